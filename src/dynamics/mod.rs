@@ -1,0 +1,23 @@
+//! Inverse and direct dynamic models (paper section II, eq. 1-2), computed by
+//! Newton-Euler recursions in Khalil's MDH frames.
+//!
+//! Each algorithm is a free function over an immutable [`Model`](crate::model::Model) and a
+//! mutable [`Data`] workspace that holds every intermediate quantity, so that evaluating the
+//! torque, the regressor or the mass matrix into caller-provided buffers allocates nothing.
+
+mod crba;
+mod data;
+mod energy;
+mod forward;
+mod friction;
+mod kinematics;
+mod regressor;
+mod rnea;
+
+pub use crba::mass_matrix;
+pub use data::Data;
+pub use energy::{energy, frame_poses};
+pub use forward::{forward_dynamics, nonlinear_effects};
+pub use friction::Coulomb;
+pub use regressor::{regressor, regressor_into};
+pub use rnea::{gravity_torque, rnea};

@@ -1,0 +1,71 @@
+//! The inverse dynamic model `tau = IDM(q, qd, qdd)` (paper eq. 1) by Newton-Euler.
+
+use super::{kinematics, Coulomb, Data};
+use crate::model::{params::idx, JointType, Model};
+use nalgebra::{Matrix3, Vector3};
+
+/// Inertia tensor of a link at its frame origin.
+#[inline]
+pub(crate) fn inertia_tensor(p: &[f64; 14]) -> Matrix3<f64> {
+    Matrix3::new(
+        p[idx::XX], p[idx::XY], p[idx::XZ],
+        p[idx::XY], p[idx::YY], p[idx::YZ],
+        p[idx::XZ], p[idx::YZ], p[idx::ZZ],
+    )
+}
+
+/// Joint torques (forces for prismatic joints) into `tau`:
+/// `tau = M(q) qdd + N(q, qd)`, including `Ia qdd + Fv qd + Fc c(qd) + OFF` per joint,
+/// with the Coulomb form `c` given by `coulomb`. Allocates nothing.
+pub fn rnea(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    coulomb: Coulomb,
+    tau: &mut [f64],
+) {
+    let n = model.dof();
+    assert!(q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n);
+    kinematics::placements(model, data, q);
+    kinematics::motion(model, data, qd, qdd, &model.gravity);
+    // Link wrenches at the origin of each frame (Khalil's F_j, N_j).
+    for (j, joint) in model.joints().iter().enumerate() {
+        let p = &joint.params.0;
+        let ms = Vector3::new(p[idx::MX], p[idx::MY], p[idx::MZ]);
+        let (w, wd, a) = (data.w[j], data.wd[j], data.a[j]);
+        let jw = inertia_tensor(p) * w;
+        data.f[j] = a * p[idx::M] + wd.cross(&ms) + w.cross(&w.cross(&ms));
+        data.m[j] = inertia_tensor(p) * wd + w.cross(&jw) + ms.cross(&a);
+    }
+    // Backward recursion: accumulate each subtree's wrench into its antecedent.
+    for j in (0..n).rev() {
+        let joint = model.joint(j);
+        let p = &joint.params.0;
+        tau[j] = match joint.kind {
+            JointType::Revolute => data.m[j].z,
+            JointType::Prismatic => data.f[j].z,
+        } + p[idx::IA] * qdd[j]
+            + p[idx::FV] * qd[j]
+            + p[idx::FC] * coulomb.eval(qd[j])
+            + p[idx::OFF];
+        if let Some(a) = joint.parent {
+            let rf = data.rot[j] * data.f[j];
+            let rm = data.rot[j] * data.m[j] + data.pos[j].cross(&rf);
+            data.f[a] += rf;
+            data.m[a] += rm;
+        }
+    }
+}
+
+/// Gravity torques `g(q)`: the IDM at rest without friction or offset.
+pub fn gravity_torque(model: &Model, data: &mut Data, q: &[f64], tau: &mut [f64]) {
+    let n = model.dof();
+    let zeros = std::mem::take(&mut data.zeros);
+    rnea(model, data, q, &zeros, &zeros, Coulomb::Sign, tau);
+    data.zeros = zeros;
+    for (j, t) in tau.iter_mut().enumerate().take(n) {
+        *t -= model.joint(j).params.0[idx::OFF];
+    }
+}

@@ -1,0 +1,258 @@
+//! The TOML model file format (documented in the README).
+
+use super::{params::STD_NAMES, Joint, JointType, Limits, Mdh, Model, StandardParams};
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct ModelFile {
+    name: String,
+    #[serde(default = "default_gravity")]
+    gravity: [f64; 3],
+    #[serde(default)]
+    joint: Vec<JointFile>,
+}
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct JointFile {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(rename = "type")]
+    kind: JointType,
+    #[serde(default)]
+    alpha: f64,
+    #[serde(default)]
+    d: f64,
+    #[serde(default)]
+    theta: f64,
+    #[serde(default)]
+    r: f64,
+    /// Antecedent: 0 = base, k = joint k (1-based). Default: the previous joint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    parent: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    drive_gain: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    limits: Option<LimitsFile>,
+    #[serde(default)]
+    params: ParamsFile,
+}
+
+#[derive(Debug, Deserialize, Serialize, Default)]
+#[serde(deny_unknown_fields)]
+struct LimitsFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    q_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    q_max: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    qd_max: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    qdd_max: Option<f64>,
+}
+
+/// The 14 standard parameters; absent ones are 0.
+#[derive(Debug, Deserialize, Serialize, Default)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+struct ParamsFile {
+    #[serde(default, skip_serializing_if = "is_zero")]
+    XX: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    XY: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    XZ: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    YY: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    YZ: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    ZZ: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    MX: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    MY: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    MZ: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    M: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    Ia: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    Fv: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    Fc: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    OFF: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+impl ParamsFile {
+    fn to_array(&self) -> [f64; 14] {
+        [
+            self.XX, self.XY, self.XZ, self.YY, self.YZ, self.ZZ, self.MX, self.MY, self.MZ,
+            self.M, self.Ia, self.Fv, self.Fc, self.OFF,
+        ]
+    }
+    fn from_array(p: &[f64; 14]) -> Self {
+        ParamsFile {
+            XX: p[0],
+            XY: p[1],
+            XZ: p[2],
+            YY: p[3],
+            YZ: p[4],
+            ZZ: p[5],
+            MX: p[6],
+            MY: p[7],
+            MZ: p[8],
+            M: p[9],
+            Ia: p[10],
+            Fv: p[11],
+            Fc: p[12],
+            OFF: p[13],
+        }
+    }
+}
+
+/// Load a model file; every error names the file (and the line, where TOML gives one).
+pub fn load_model(path: impl AsRef<Path>) -> Result<Model> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    model_from_toml_str(&text).map_err(|e| match e {
+        Error::File { message, .. } => Error::File {
+            path: path.to_path_buf(),
+            message,
+        },
+        other => other.in_file(path),
+    })
+}
+
+/// Parse a model from TOML text.
+pub fn model_from_toml_str(text: &str) -> Result<Model> {
+    let file: ModelFile = toml::from_str(text).map_err(|e| Error::File {
+        path: "<model>".into(),
+        message: e.to_string(),
+    })?;
+    if !file.gravity.iter().all(|g| g.is_finite()) {
+        return Err(Error::model("field `gravity`: NaN or infinite component"));
+    }
+    let mut joints = Vec::with_capacity(file.joint.len());
+    for (j, jf) in file.joint.iter().enumerate() {
+        let label = jf.name.clone().unwrap_or_else(|| format!("joint{}", j + 1));
+        let ctx = |field: &str| format!("joint {} (`{}`), field `{}`", j + 1, label, field);
+        for (field, v) in [("alpha", jf.alpha), ("d", jf.d), ("theta", jf.theta), ("r", jf.r)] {
+            if !v.is_finite() {
+                return Err(Error::model(format!("{}: NaN or infinite value", ctx(field))));
+            }
+        }
+        let p = jf.params.to_array();
+        if let Some(k) = p.iter().position(|v| !v.is_finite()) {
+            return Err(Error::model(format!(
+                "{}: NaN or infinite value",
+                ctx(&format!("params.{}", STD_NAMES[k]))
+            )));
+        }
+        let parent = match jf.parent {
+            None => j.checked_sub(1),
+            Some(0) => None,
+            Some(k) if k >= 1 && (k as usize) <= j => Some(k as usize - 1),
+            Some(k) => {
+                return Err(Error::model(format!(
+                    "{}: parent {} out of range (0 = base, or 1..{} for a joint listed before)",
+                    ctx("parent"),
+                    k,
+                    j
+                )))
+            }
+        };
+        let mut joint = Joint::from_mdh(
+            label.clone(),
+            jf.kind,
+            Mdh {
+                alpha: jf.alpha,
+                d: jf.d,
+                theta: jf.theta,
+                r: jf.r,
+            },
+        );
+        joint.parent = parent;
+        joint.params = StandardParams(p);
+        if let Some(g) = jf.drive_gain {
+            if !g.is_finite() || g == 0.0 {
+                return Err(Error::model(format!("{}: must be finite and non-zero", ctx("drive_gain"))));
+            }
+            joint.drive_gain = Some(g);
+        }
+        if let Some(l) = &jf.limits {
+            let d = Limits::default();
+            joint.limits = Limits {
+                q_min: l.q_min.unwrap_or(d.q_min),
+                q_max: l.q_max.unwrap_or(d.q_max),
+                qd_max: l.qd_max.unwrap_or(d.qd_max),
+                qdd_max: l.qdd_max.unwrap_or(d.qdd_max),
+            };
+            let lim = joint.limits;
+            if lim.q_min.is_nan() || lim.q_max.is_nan() || lim.q_min >= lim.q_max {
+                return Err(Error::model(format!("{}: need q_min < q_max", ctx("limits"))));
+            }
+            if !(lim.qd_max > 0.0) || !(lim.qdd_max > 0.0) {
+                return Err(Error::model(format!(
+                    "{}: qd_max and qdd_max must be positive",
+                    ctx("limits")
+                )));
+            }
+        }
+        joints.push(joint);
+    }
+    Model::new(file.name, file.gravity, joints)
+}
+
+/// Write a model back to the TOML format (e.g. with identified parameters).
+pub fn model_to_toml_string(model: &Model) -> Result<String> {
+    let mut joints = Vec::new();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let mdh = joint.mdh.ok_or_else(|| {
+            Error::model(format!(
+                "joint {} has no MDH description; only MDH models can be written as TOML",
+                j + 1
+            ))
+        })?;
+        let default_parent = j.checked_sub(1);
+        let lim = joint.limits;
+        let limits = (lim != Limits::default()).then(|| LimitsFile {
+            q_min: lim.q_min.is_finite().then_some(lim.q_min),
+            q_max: lim.q_max.is_finite().then_some(lim.q_max),
+            qd_max: lim.qd_max.is_finite().then_some(lim.qd_max),
+            qdd_max: lim.qdd_max.is_finite().then_some(lim.qdd_max),
+        });
+        joints.push(JointFile {
+            name: Some(joint.name.clone()),
+            kind: joint.kind,
+            alpha: mdh.alpha,
+            d: mdh.d,
+            theta: mdh.theta,
+            r: mdh.r,
+            parent: (joint.parent != default_parent)
+                .then(|| joint.parent.map_or(0, |p| p as i64 + 1)),
+            drive_gain: joint.drive_gain,
+            limits,
+            params: ParamsFile::from_array(&joint.params.0),
+        });
+    }
+    let file = ModelFile {
+        name: model.name.clone(),
+        gravity: model.gravity.into(),
+        joint: joints,
+    };
+    toml::to_string(&file).map_err(|e| Error::model(format!("cannot write TOML: {e}")))
+}
