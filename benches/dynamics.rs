@@ -1,1 +1,79 @@
-fn main() {}
+//! Dynamics kernels on the TX40. Baseline measured in the same run: the regressor built
+//! column by column from `14 n` inverse-dynamics calls with unit parameter vectors (the
+//! naive numerical regressor), against which the one-pass regressor is reported as a ratio.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use idim::dynamics::*;
+use idim::model::{example_model, Model};
+use std::hint::black_box;
+
+fn states(n: usize, count: usize) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|s| (0..3 * n).map(|k| ((s * 31 + k * 17) as f64 * 0.618).sin() * 2.0).collect())
+        .collect()
+}
+
+fn naive_regressor(unit_models: &[Model], data: &mut [Data], q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+    let n = q.len();
+    let ncol = unit_models.len();
+    let mut tau = vec![0.0; n];
+    for (c, (m, d)) in unit_models.iter().zip(data.iter_mut()).enumerate() {
+        rnea(m, d, q, qd, qdd, Coulomb::Sign, &mut tau);
+        for i in 0..n {
+            out[i * ncol + c] = tau[i];
+        }
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let model = example_model("tx40").unwrap().unwrap();
+    let n = model.dof();
+    let xs = states(n, 64);
+    let mut d = Data::new(&model);
+    let mut tau = vec![0.0; n];
+    let mut reg = vec![0.0; n * model.n_std()];
+    let mut acc = vec![0.0; n];
+    let mut g = c.benchmark_group("tx40");
+    let mut k = 0usize;
+    let mut next = || {
+        k = (k + 1) % xs.len();
+        &xs[k]
+    };
+    g.bench_function("idm", |b| b.iter(|| {
+        let x = next();
+        rnea(&model, &mut d, &x[..n], &x[n..2 * n], &x[2 * n..], Coulomb::Sign, &mut tau);
+        black_box(&tau);
+    }));
+    g.bench_function("regressor", |b| b.iter(|| {
+        let x = next();
+        regressor_into(&model, &mut d, &x[..n], &x[n..2 * n], &x[2 * n..], Coulomb::Sign, &mut reg);
+        black_box(&reg);
+    }));
+    g.bench_function("mass_matrix", |b| b.iter(|| {
+        let x = next();
+        black_box(mass_matrix(&model, &mut d, &x[..n]));
+    }));
+    g.bench_function("forward_dynamics", |b| b.iter(|| {
+        let x = next();
+        forward_dynamics(&model, &mut d, &x[..n], &x[n..2 * n], &x[2 * n..], Coulomb::Sign, &mut acc).unwrap();
+        black_box(&acc);
+    }));
+    // Baseline: 84 unit-parameter models, one IDM call each.
+    let unit_models: Vec<Model> = (0..model.n_std())
+        .map(|c| {
+            let mut chi = vec![0.0; model.n_std()];
+            chi[c] = 1.0;
+            model.with_standard_parameters(&chi).unwrap()
+        })
+        .collect();
+    let mut unit_data: Vec<Data> = unit_models.iter().map(Data::new).collect();
+    g.bench_function("regressor_baseline_column_by_column", |b| b.iter(|| {
+        let x = next();
+        naive_regressor(&unit_models, &mut unit_data, &x[..n], &x[n..2 * n], &x[2 * n..], &mut reg);
+        black_box(&reg);
+    }));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -9,6 +9,7 @@
 //! [`base`] (base parameters by numerical QR), [`io`] (data files).
 
 pub mod base;
+pub mod cli;
 pub mod dynamics;
 pub mod error;
 pub mod io;

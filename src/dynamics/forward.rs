@@ -1,6 +1,6 @@
 //! Direct dynamic model `qdd = M(q)^-1 (tau - N(q, qd))` for simulation.
 
-use super::{mass_matrix, rnea, Coulomb, Data};
+use super::{crba::mass_matrix_at_placements, kinematics, rnea, rnea::rnea_at_placements, Coulomb, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
 
@@ -31,11 +31,15 @@ pub fn forward_dynamics(
 ) -> Result<()> {
     let n = model.dof();
     assert!(tau.len() == n && qdd.len() == n);
-    nonlinear_effects(model, data, q, qd, coulomb, qdd);
+    assert_eq!(q.len(), n);
+    kinematics::placements(model, data, q);
+    let zeros = std::mem::take(&mut data.zeros);
+    rnea_at_placements(model, data, qd, &zeros, coulomb, qdd);
+    data.zeros = zeros;
     for j in 0..n {
         qdd[j] = tau[j] - qdd[j];
     }
-    mass_matrix(model, data, q);
+    mass_matrix_at_placements(model, data);
     cholesky_in_place(&data.mass, &mut data.chol)?;
     cholesky_solve(&data.chol, qdd);
     Ok(())

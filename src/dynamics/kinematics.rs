@@ -42,7 +42,7 @@ pub(crate) fn motion(
 ) {
     let z = Vector3::z();
     for (j, joint) in model.joints().iter().enumerate() {
-        let rt = data.rot[j].transpose();
+        let rot = &data.rot[j];
         let (w_p, wd_p, a_p) = match joint.parent {
             Some(p) => {
                 let pj = data.pos[j];
@@ -51,11 +51,11 @@ pub(crate) fn motion(
             }
             None => (Vector3::zeros(), Vector3::zeros(), -gravity),
         };
-        let w_in = rt * w_p;
-        let a_in = rt * a_p;
+        let w_in = rot.tr_mul(&w_p);
+        let a_in = rot.tr_mul(&a_p);
         match joint.kind {
             JointType::Revolute => {
-                let wd_in = rt * wd_p;
+                let wd_in = rot.tr_mul(&wd_p);
                 data.w[j] = Vector3::new(w_in.x, w_in.y, w_in.z + qd[j]);
                 // wd = R' wd_p + qdd z + (R' w_p) x (qd z)
                 data.wd[j] = Vector3::new(
@@ -67,7 +67,7 @@ pub(crate) fn motion(
             }
             JointType::Prismatic => {
                 data.w[j] = w_in;
-                data.wd[j] = rt * wd_p;
+                data.wd[j] = rot.tr_mul(&wd_p);
                 // a = R'(...) + qdd z + 2 w x (qd z)
                 data.a[j] = a_in + z * qdd[j] + w_in.cross(&z) * (2.0 * qd[j]);
             }

@@ -92,10 +92,10 @@ pub fn regressor_into(
         row[N_STD * i + idx::OFF] = 1.0;
         for &j in model.descendants(i) {
             let p = model.joint(j).parent.expect("a descendant has a parent");
-            let rt = data.rot[j].transpose();
+            let rot = &data.rot[j];
             let (up, vp) = (data.tw_u[p], data.tw_v[p]);
-            let uj = rt * up;
-            let vj = rt * (vp + up.cross(&data.pos[j]));
+            let uj = rot.tr_mul(&up);
+            let vj = rot.tr_mul(&(vp + up.cross(&data.pos[j])));
             data.tw_u[j] = uj;
             data.tw_v[j] = vj;
             inertial_row(

@@ -29,15 +29,28 @@ pub fn rnea(
     let n = model.dof();
     assert!(q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n);
     kinematics::placements(model, data, q);
+    rnea_at_placements(model, data, qd, qdd, coulomb, tau);
+}
+
+/// RNEA on the placements already in `data` (shared with forward dynamics).
+pub(crate) fn rnea_at_placements(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    qdd: &[f64],
+    coulomb: Coulomb,
+    tau: &mut [f64],
+) {
+    let n = model.dof();
     kinematics::motion(model, data, qd, qdd, &model.gravity);
     // Link wrenches at the origin of each frame (Khalil's F_j, N_j).
     for (j, joint) in model.joints().iter().enumerate() {
         let p = &joint.params.0;
         let ms = Vector3::new(p[idx::MX], p[idx::MY], p[idx::MZ]);
         let (w, wd, a) = (data.w[j], data.wd[j], data.a[j]);
-        let jw = inertia_tensor(p) * w;
+        let jt = inertia_tensor(p);
         data.f[j] = a * p[idx::M] + wd.cross(&ms) + w.cross(&w.cross(&ms));
-        data.m[j] = inertia_tensor(p) * wd + w.cross(&jw) + ms.cross(&a);
+        data.m[j] = jt * wd + w.cross(&(jt * w)) + ms.cross(&a);
     }
     // Backward recursion: accumulate each subtree's wrench into its antecedent.
     for j in (0..n).rev() {

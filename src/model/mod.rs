@@ -7,9 +7,11 @@
 //! A URDF joint with any origin and any axis fits the same representation once its child
 //! frame is rotated so that `z` is the axis.
 
+pub mod examples;
 mod file;
 pub mod params;
 
+pub use examples::example_model;
 pub use file::{load_model, model_from_toml_str, model_to_toml_string};
 pub use params::{StandardParams, N_INERTIAL, N_STD, STD_NAMES};
 
@@ -114,6 +116,7 @@ pub struct Model {
     joints: Vec<Joint>,
     /// For every joint `i`, the joints of its subtree after `i`, in order.
     descendants: Vec<Vec<usize>>,
+    chain: bool,
 }
 
 impl Model {
@@ -157,11 +160,13 @@ impl Model {
                 a = joints[i].parent;
             }
         }
+        let chain = joints.iter().enumerate().all(|(j, joint)| joint.parent == j.checked_sub(1));
         Ok(Model {
             name: name.into(),
             gravity: Vector3::from(gravity),
             joints,
             descendants,
+            chain,
         })
     }
 
@@ -181,10 +186,7 @@ impl Model {
     }
     /// True when every joint's antecedent is the joint before it (a serial chain).
     pub fn is_chain(&self) -> bool {
-        self.joints
-            .iter()
-            .enumerate()
-            .all(|(j, joint)| joint.parent == j.checked_sub(1))
+        self.chain
     }
     /// Number of standard parameters `Ns = 14 n`.
     pub fn n_std(&self) -> usize {

@@ -1,0 +1,71 @@
+//! The `idim` command line: argument parsing and one module per subcommand. The binary
+//! (`src/main.rs`) only calls [`run`].
+
+mod bench;
+mod model_show;
+mod predict;
+
+use crate::error::{Error, Result};
+use crate::model::{example_model, load_model, Model};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser, Debug)]
+#[command(name = "idim", version, about = "Dynamic identification (IDIM-LS, IDIM-ILIC) and computed-torque control of robots")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Inspect a robot model.
+    #[command(subcommand)]
+    Model(ModelCommand),
+    /// Predict joint torques along a trajectory (columns t, q1..qn, qd1..qdn, qdd1..qddn).
+    Predict(predict::PredictArgs),
+    /// Time the dynamics kernels (IDM, regressor, mass matrix, forward dynamics).
+    Bench(bench::BenchArgs),
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ModelCommand {
+    /// Joints, standard parameters, base parameters with their regrouping and the rank.
+    Show(model_show::ShowArgs),
+}
+
+/// Run the command line; returns the process exit code.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Model(ModelCommand::Show(a)) => model_show::run(a),
+        Command::Predict(a) => predict::run(a),
+        Command::Bench(a) => bench::run(a),
+    }
+}
+
+/// A model from a file, or a built-in example when `path` is `None` or names one
+/// (`tx40`, `planar2`, `emps`).
+pub(crate) fn model_arg(path: Option<&Path>, default_example: &str) -> Result<Model> {
+    match path {
+        None => example_model(default_example).expect("built-in example exists"),
+        Some(p) if !p.exists() => match p.to_str().and_then(example_model) {
+            Some(m) => m,
+            None => Err(Error::File {
+                path: p.to_path_buf(),
+                message: "no such file (and not a built-in example: tx40, planar2, emps)".into(),
+            }),
+        },
+        Some(p) => load_model(p),
+    }
+}
+
+pub(crate) fn write_json(path: Option<&PathBuf>, value: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).expect("JSON values serialize");
+    match path {
+        Some(p) => std::fs::write(p, text + "\n").map_err(|e| Error::io(p, e)),
+        None => {
+            println!("{text}");
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Physics properties over random robots and states (no reference numbers involved).
+
+mod common;
+use common::*;
+use idim::base::{BaseOptions, BaseParameters};
+use idim::dynamics::*;
+use idim::model::N_STD;
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// IDM_st(q, qd, qdd) chi_st = IDM(q, qd, qdd), for both Coulomb forms.
+    #[test]
+    fn regressor_times_parameters_is_newton_euler(seed in any::<u64>()) {
+        let model = random_model(seed, true);
+        let n = model.dof();
+        let (q, qd, qdd) = random_state(seed, n);
+        let chi = model.standard_parameters();
+        let mut d = Data::new(&model);
+        for coulomb in [Coulomb::Sign, Coulomb::Smooth { alpha: 3.0 }] {
+            let w = regressor(&model, &mut d, &q, &qd, &qdd, coulomb);
+            let mut tau = vec![0.0; n];
+            rnea(&model, &mut d, &q, &qd, &qdd, coulomb, &mut tau);
+            let y = &w * nalgebra::DVector::from_column_slice(&chi);
+            let e = rel_err(y.as_slice(), &tau);
+            prop_assert!(e < 1e-12, "relative error {:e}", e);
+        }
+    }
+
+    /// W_b chi_b = W_st chi_st at states not used to find the base parameters.
+    #[test]
+    fn base_regressor_reproduces_standard_torque(seed in any::<u64>()) {
+        let model = random_model(seed, true);
+        let n = model.dof();
+        let base = BaseParameters::compute(&model, &BaseOptions::default()).unwrap();
+        let chi = model.standard_parameters();
+        let chi_b = base.base_values(&chi);
+        let mut d = Data::new(&model);
+        let mut std_rows = vec![0.0; n * N_STD * n];
+        let mut b_rows = vec![0.0; n * base.rank()];
+        for s in 0..5 {
+            let (q, qd, qdd) = random_state(seed.wrapping_add(1000 + s), n);
+            regressor_into(&model, &mut d, &q, &qd, &qdd, Coulomb::Sign, &mut std_rows);
+            base.select_columns(&std_rows, n, &mut b_rows);
+            for i in 0..n {
+                let full: f64 = (0..N_STD * n).map(|c| std_rows[i * N_STD * n + c] * chi[c]).sum();
+                let reduced: f64 = (0..base.rank()).map(|c| b_rows[i * base.rank() + c] * chi_b[c]).sum();
+                prop_assert!((full - reduced).abs() <= 1e-9 * (1.0 + full.abs()), "{} vs {}", full, reduced);
+            }
+        }
+    }
+
+    /// M(q) is symmetric positive definite and tau(qdd) - tau(0) = M qdd.
+    #[test]
+    fn mass_matrix_is_spd_and_consistent(seed in any::<u64>()) {
+        let model = random_model(seed, true);
+        let n = model.dof();
+        let (q, qd, qdd) = random_state(seed, n);
+        let mut d = Data::new(&model);
+        let m = mass_matrix(&model, &mut d, &q).clone();
+        prop_assert!((&m - m.transpose()).amax() < 1e-12 * m.amax());
+        let eig = nalgebra::SymmetricEigen::new(m.clone());
+        prop_assert!(eig.eigenvalues.min() > 0.0);
+        let (mut t1, mut t0) = (vec![0.0; n], vec![0.0; n]);
+        rnea(&model, &mut d, &q, &qd, &qdd, Coulomb::Sign, &mut t1);
+        nonlinear_effects(&model, &mut d, &q, &qd, Coulomb::Sign, &mut t0);
+        let mq = &m * nalgebra::DVector::from_column_slice(&qdd);
+        for j in 0..n {
+            prop_assert!((t1[j] - t0[j] - mq[j]).abs() < 1e-10 * (1.0 + t1[j].abs()));
+        }
+    }
+
+    /// Forward dynamics inverts inverse dynamics.
+    #[test]
+    fn forward_dynamics_inverts_inverse_dynamics(seed in any::<u64>()) {
+        let model = random_model(seed, true);
+        let n = model.dof();
+        let (q, qd, qdd) = random_state(seed, n);
+        let mut d = Data::new(&model);
+        let mut tau = vec![0.0; n];
+        rnea(&model, &mut d, &q, &qd, &qdd, Coulomb::Sign, &mut tau);
+        let mut acc = vec![0.0; n];
+        forward_dynamics(&model, &mut d, &q, &qd, &tau, Coulomb::Sign, &mut acc).unwrap();
+        prop_assert!(rel_err(&acc, &qdd) < 1e-9, "{:?} vs {:?}", acc, qdd);
+    }
+
+    /// Without friction, the power qd' tau equals d/dt (kinetic + potential energy).
+    #[test]
+    fn power_balance_without_friction(seed in any::<u64>()) {
+        let model = random_model(seed, false);
+        let n = model.dof();
+        let (q, qd, qdd) = random_state(seed, n);
+        let mut d = Data::new(&model);
+        let mut tau = vec![0.0; n];
+        rnea(&model, &mut d, &q, &qd, &qdd, Coulomb::Sign, &mut tau);
+        let power: f64 = qd.iter().zip(&tau).map(|(a, b)| a * b).sum();
+        // Energy along q(t) = q + qd t + qdd t^2 / 2, differentiated by a 4th-order stencil.
+        let h = 1e-3;
+        let mut e_at = |t: f64| {
+            let qt: Vec<f64> = (0..n).map(|j| q[j] + qd[j] * t + 0.5 * qdd[j] * t * t).collect();
+            let vt: Vec<f64> = (0..n).map(|j| qd[j] + qdd[j] * t).collect();
+            let (k, u) = energy(&model, &mut d, &qt, &vt);
+            k + u
+        };
+        let de = (-e_at(2.0 * h) + 8.0 * e_at(h) - 8.0 * e_at(-h) + e_at(-2.0 * h)) / (12.0 * h);
+        let scale = tau.iter().zip(&qd).map(|(a, b)| (a * b).abs()).sum::<f64>() + 1.0;
+        prop_assert!((power - de).abs() < 1e-6 * scale, "power {} vs dE/dt {}", power, de);
+    }
+}
