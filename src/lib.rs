@@ -14,5 +14,6 @@ pub mod dynamics;
 pub mod error;
 pub mod io;
 pub mod model;
+pub mod signal;
 
 pub use error::{Error, Result};

@@ -1,0 +1,40 @@
+//! Down-sampling after an anti-aliasing low-pass (MATLAB `decimate`), the "parallel
+//! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
+
+use super::{cheby1, filtfilt, Padding};
+use crate::error::{Error, Result};
+
+/// Which samples are kept after filtering.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DecimateOffset {
+    /// MATLAB: samples `nbeg, nbeg + r, ...` (1-based), `nbeg = r - (r nout - n)`,
+    /// `nout = ceil(n / r)`: the last sample is always kept. The default.
+    Matlab,
+    /// SciPy: samples `0, r, 2r, ...` (0-based).
+    Scipy,
+}
+
+/// First kept index (0-based) and number of kept samples.
+pub fn decimate_len(n: usize, r: usize, offset: DecimateOffset) -> (usize, usize) {
+    let nout = n.div_ceil(r);
+    match offset {
+        DecimateOffset::Matlab => (r - (r * nout - n) - 1, nout),
+        DecimateOffset::Scipy => (0, nout),
+    }
+}
+
+/// `decimate(x, r)`: Chebyshev type I low-pass of order 8, 0.05 dB ripple, cut-off `0.8/r`
+/// (normalised to Nyquist), applied zero-phase, then every `r`-th sample. `r = 1` copies.
+pub fn decimate(x: &[f64], r: usize, padding: Padding, offset: DecimateOffset) -> Result<Vec<f64>> {
+    if r == 0 {
+        return Err(Error::setting("decimate", "the factor must be at least 1"));
+    }
+    if r == 1 {
+        return Ok(x.to_vec());
+    }
+    let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
+    let y = filtfilt(&tf, x, padding)?;
+    let (start, _) = decimate_len(x.len(), r, offset);
+    Ok(y[start..].iter().step_by(r).copied().collect())
+}

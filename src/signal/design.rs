@@ -1,0 +1,108 @@
+//! Digital IIR low-pass designs: analog prototype, frequency pre-warping, bilinear
+//! transform (as MATLAB's `butter`/`cheby1` and SciPy's `signal.butter`/`signal.cheby1`).
+
+use crate::error::{Error, Result};
+use nalgebra::Complex;
+use std::f64::consts::PI;
+
+/// A digital filter `b(z) / a(z)` with `a[0] = 1`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferFunction {
+    pub b: Vec<f64>,
+    pub a: Vec<f64>,
+}
+
+impl TransferFunction {
+    /// `max(len(a), len(b))`, MATLAB's `nfilt`.
+    pub fn nfilt(&self) -> usize {
+        self.a.len().max(self.b.len())
+    }
+    /// Magnitude of the frequency response at normalised frequency `w` (1 = Nyquist).
+    pub fn magnitude(&self, w: f64) -> f64 {
+        let z = Complex::from_polar(1.0, -PI * w);
+        let eval = |c: &[f64]| c.iter().rev().fold(Complex::new(0.0, 0.0), |acc, &x| acc * z + x);
+        (eval(&self.b) / eval(&self.a)).norm()
+    }
+}
+
+fn check(order: usize, wn: f64) -> Result<()> {
+    if order == 0 || order > 20 {
+        return Err(Error::setting("order", format!("{order}: expected 1..=20")));
+    }
+    if !(wn > 0.0 && wn < 1.0) {
+        return Err(Error::setting(
+            "cut-off",
+            format!("normalised cut-off {wn} must be inside (0, 1) (1 = Nyquist frequency)"),
+        ));
+    }
+    Ok(())
+}
+
+/// Polynomial coefficients (highest power first) with the given roots; real part.
+fn poly(roots: &[Complex<f64>]) -> Vec<f64> {
+    let mut c = vec![Complex::new(1.0, 0.0)];
+    for r in roots {
+        let mut next = vec![Complex::new(0.0, 0.0); c.len() + 1];
+        for (i, ci) in c.iter().enumerate() {
+            next[i] += ci;
+            next[i + 1] -= ci * r;
+        }
+        c = next;
+    }
+    c.into_iter().map(|x| x.re).collect()
+}
+
+/// Low-pass from analog prototype poles (no finite zeros) and gain, cut-off `wn`.
+fn lowpass_from_prototype(poles: Vec<Complex<f64>>, gain: f64, wn: f64) -> TransferFunction {
+    let fs = 2.0;
+    let warped = 2.0 * fs * (PI * wn / fs).tan();
+    let degree = poles.len();
+    let p: Vec<Complex<f64>> = poles.iter().map(|p| p * warped).collect();
+    let k = gain * warped.powi(degree as i32);
+    // Bilinear transform: s = 2 fs (z - 1) / (z + 1); zeros at infinity go to z = -1.
+    let fs2 = 2.0 * fs;
+    let pd: Vec<Complex<f64>> = p.iter().map(|p| (p + fs2) / (-p + fs2)).collect();
+    let zd = vec![Complex::new(-1.0, 0.0); degree];
+    let denom = p.iter().fold(Complex::new(1.0, 0.0), |acc, p| acc * (-p + fs2));
+    let kd = k * (Complex::new(1.0, 0.0) / denom).re;
+    let b = poly(&zd).into_iter().map(|c| c * kd).collect();
+    let a = poly(&pd);
+    TransferFunction { b, a }
+}
+
+/// Butterworth low-pass of `order`, cut-off `wn` normalised to the Nyquist frequency.
+pub fn butter(order: usize, wn: f64) -> Result<TransferFunction> {
+    check(order, wn)?;
+    let n = order as f64;
+    let poles = (0..order)
+        .map(|k| {
+            let m = -(order as f64) + 1.0 + 2.0 * k as f64;
+            -Complex::from_polar(1.0, PI * m / (2.0 * n))
+        })
+        .collect();
+    Ok(lowpass_from_prototype(poles, 1.0, wn))
+}
+
+/// Chebyshev type I low-pass of `order`, pass-band ripple `rp` dB, cut-off `wn` (the edge of
+/// the pass band, normalised to Nyquist).
+pub fn cheby1(order: usize, rp: f64, wn: f64) -> Result<TransferFunction> {
+    check(order, wn)?;
+    if !(rp > 0.0 && rp.is_finite()) {
+        return Err(Error::setting("ripple", format!("{rp} dB must be positive")));
+    }
+    let n = order as f64;
+    let eps = (10f64.powf(0.1 * rp) - 1.0).sqrt();
+    let mu = (1.0 / eps).asinh() / n;
+    let poles: Vec<Complex<f64>> = (0..order)
+        .map(|k| {
+            let m = -(order as f64) + 1.0 + 2.0 * k as f64;
+            let theta = PI * m / (2.0 * n);
+            -(Complex::new(mu, theta)).sinh()
+        })
+        .collect();
+    let mut k = poles.iter().fold(Complex::new(1.0, 0.0), |acc, p| acc * (-p)).re;
+    if order % 2 == 0 {
+        k /= (1.0 + eps * eps).sqrt();
+    }
+    Ok(lowpass_from_prototype(poles, k, wn))
+}

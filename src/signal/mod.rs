@@ -1,0 +1,16 @@
+//! Signal processing for IDIM-LS (paper section III, after eq. 10): zero-phase low-pass
+//! filtering, differentiation and parallel decimation, MATLAB-compatible by default
+//! because the field compares its results with MATLAB's.
+//!
+//! Hand-written: the Rust crates measured here either lack Chebyshev designs (sci-rs panics
+//! with `todo!()`), or reproduce neither MATLAB's `decimate` nor its edge handling.
+
+mod decimate;
+mod design;
+mod diff;
+mod filtfilt;
+
+pub use decimate::{decimate, decimate_len, DecimateOffset};
+pub use design::{butter, cheby1, TransferFunction};
+pub use diff::central_difference;
+pub use filtfilt::{filtfilt, lfilter, lfilter_zi, Padding};

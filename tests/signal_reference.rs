@@ -1,0 +1,105 @@
+//! Filter designs, filtfilt and decimate against SciPy configured to MATLAB's behaviour
+//! (vectors generated once by tools/gen_signal_reference.py).
+
+mod common;
+use common::*;
+use idim::signal::*;
+
+fn scale(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// 1e-10 of the signal scale, except for the 8th-order Chebyshev filter of `decimate` at
+/// cut-offs below 0.1 (r >= 8): in transfer-function form its coefficients (of order 70)
+/// sum to 1e-6, so its steady state and its DF2T states carry round-off of about 1e-8 of
+/// the signal in any implementation (SciPy, MATLAB and idim each differ at that level;
+/// numpy's pairwise sum and a plain loop already disagree on its DC gain at 1e-9).
+fn tolerance(wn: f64) -> f64 {
+    if wn < 0.1 { 5e-8 } else { 1e-10 }
+}
+
+fn design(d: &serde_json::Value) -> TransferFunction {
+    let order = d["order"].as_u64().unwrap() as usize;
+    let wn = d["wn"].as_f64().unwrap();
+    match d["kind"].as_str().unwrap() {
+        "butter" => butter(order, wn).unwrap(),
+        _ => cheby1(order, d["rp"].as_f64().unwrap(), wn).unwrap(),
+    }
+}
+
+#[test]
+fn designs_match_scipy() {
+    let r = json(data("signal/reference.json"));
+    for d in r["designs"].as_array().unwrap() {
+        let tf = design(d);
+        let (b, a) = (vec_of(&d["b"]), vec_of(&d["a"]));
+        assert!(max_diff(&tf.b, &b) <= 1e-10 * scale(&b), "{d:?}: b {:?}", tf.b);
+        assert!(max_diff(&tf.a, &a) <= 1e-10 * scale(&a), "{d:?}: a {:?}", tf.a);
+    }
+}
+
+#[test]
+fn filtfilt_matches_matlab_via_scipy() {
+    let r = json(data("signal/reference.json"));
+    let x = vec_of(&r["x"]);
+    for f in r["filtfilt"].as_array().unwrap() {
+        let y = filtfilt(&design(f), &x, Padding::Matlab).unwrap();
+        let yr = vec_of(&f["y"]);
+        let e = max_diff(&y, &yr) / scale(&x);
+        eprintln!("filtfilt {} order {} wn {}: {e:e}", f["kind"], f["order"], f["wn"]);
+        assert!(e <= tolerance(f["wn"].as_f64().unwrap()), "{}: {e:e}", f["kind"]);
+    }
+}
+
+/// Stock SciPy filtfilt solves for its initial state by LU, which for the decimation filter
+/// is ill-conditioned (about 1e10): it differs from the exact steady state by about 1e-8 of
+/// the signal scale, and MATLAB (another LAPACK) by a similar, different amount.
+#[test]
+fn filtfilt_is_within_lapack_round_off_of_stock_scipy() {
+    let r = json(data("signal/reference.json"));
+    let x = vec_of(&r["x"]);
+    for f in r["stock_filtfilt"].as_array().unwrap() {
+        let y = filtfilt(&design(f), &x, Padding::Matlab).unwrap();
+        let e = max_diff(&y, &vec_of(&f["y"])) / scale(&x);
+        assert!(e <= 5e-8, "{}: {e:e}", f["kind"]);
+    }
+}
+
+#[test]
+fn decimate_matches_matlab_via_scipy() {
+    let r = json(data("signal/reference.json"));
+    let x = vec_of(&r["x"]);
+    for d in r["decimate"].as_array().unwrap() {
+        let (f, n) = (d["r"].as_u64().unwrap() as usize, d["n"].as_u64().unwrap() as usize);
+        let y = decimate(&x[..n], f, Padding::Matlab, DecimateOffset::Matlab).unwrap();
+        let yr = vec_of(&d["y"]);
+        let e = max_diff(&y, &yr) / scale(&x);
+        eprintln!("decimate r={f} n={n}: {e:e}");
+        assert!(e <= tolerance(0.8 / f as f64), "r={f} n={n}: {e:e}");
+    }
+}
+
+#[test]
+fn designs_have_the_specified_response() {
+    // Butterworth: -3 dB at the cut-off; Chebyshev I: gain 10^(-rp/20) at the edge.
+    let tf = butter(4, 0.2).unwrap();
+    assert!((tf.magnitude(0.2) - 0.5f64.sqrt()).abs() < 1e-12);
+    assert!((tf.magnitude(0.0) - 1.0).abs() < 1e-12);
+    let tf = cheby1(8, 0.05, 0.08).unwrap();
+    assert!((tf.magnitude(0.08) - 10f64.powf(-0.05 / 20.0)).abs() < 1e-9);
+    assert!(tf.magnitude(0.2) < 1e-3);
+}
+
+#[test]
+fn short_signals_and_bad_settings_are_errors() {
+    let tf = butter(4, 0.2).unwrap();
+    let e = filtfilt(&tf, &[1.0; 12], Padding::Matlab).unwrap_err().to_string();
+    assert!(e.contains("more than 12 samples"), "{e}");
+    assert!(butter(4, 1.2).unwrap_err().to_string().contains("cut-off"));
+    assert!(cheby1(8, -1.0, 0.1).unwrap_err().to_string().contains("ripple"));
+}
