@@ -12,8 +12,10 @@ pub mod base;
 pub mod cli;
 pub mod dynamics;
 pub mod error;
+pub mod identification;
 pub mod io;
 pub mod model;
+pub mod report;
 pub mod signal;
 
 pub use error::{Error, Result};

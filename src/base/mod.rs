@@ -20,6 +20,9 @@ pub enum ParameterSet {
     Full,
     /// The 10 inertial parameters per link (`XX .. M`) only.
     Inertial,
+    /// Inertial parameters and rotor inertia (`XX .. Ia`): everything but friction and offset,
+    /// which identification models separately (symmetric or asymmetric friction).
+    Rigid,
 }
 
 /// Settings of the numerical base-parameter computation.
@@ -73,7 +76,11 @@ impl BaseParameters {
         let n = model.dof();
         let ns = model.n_std();
         let candidates: Vec<usize> = (0..ns)
-            .filter(|c| opts.set == ParameterSet::Full || c % N_STD < N_INERTIAL)
+            .filter(|c| match opts.set {
+                ParameterSet::Full => true,
+                ParameterSet::Inertial => c % N_STD < N_INERTIAL,
+                ParameterSet::Rigid => c % N_STD <= params::idx::IA,
+            })
             .collect();
         let states = opts.states.max(ns / n + 10);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);

@@ -2,6 +2,7 @@
 //! (`src/main.rs`) only calls [`run`].
 
 mod bench;
+mod identify;
 mod model_show;
 mod predict;
 
@@ -24,6 +25,8 @@ pub enum Command {
     Model(ModelCommand),
     /// Predict joint torques along a trajectory (columns t, q1..qn, qd1..qdn, qdd1..qddn).
     Predict(predict::PredictArgs),
+    /// IDIM-LS: identify base parameters from a log (CSV or MAT-file).
+    Identify(identify::IdentifyArgs),
     /// Time the dynamics kernels (IDM, regressor, mass matrix, forward dynamics).
     Bench(bench::BenchArgs),
 }
@@ -40,6 +43,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Model(ModelCommand::Show(a)) => model_show::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Identify(a) => identify::run(a),
     }
 }
 

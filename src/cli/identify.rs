@@ -1,0 +1,137 @@
+//! `idim identify`: IDIM-LS on a log, with a parameter table, cross-validation, JSON, a
+//! plot and the identified model.
+
+use crate::base::format_sig;
+use crate::error::{Error, Result};
+use crate::identification::{cross_validate, identify, Derivatives, Fit, IdentifyConfig, Log, ParameterModel};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct IdentifyArgs {
+    /// Identification config (TOML).
+    pub config: PathBuf,
+    /// Estimation data (CSV or MAT), overriding the config's `data`.
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Cross-validation data, overriding the config's `validate`.
+    #[arg(long)]
+    pub validate: Option<PathBuf>,
+    /// Write the results as JSON to this file (`-` for standard output).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Plot measured and estimated torque and the error (PNG or SVG by extension).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Write the model with the identified base values (TOML).
+    #[arg(long)]
+    pub write_model: Option<PathBuf>,
+}
+
+fn fit_json(f: &Fit) -> serde_json::Value {
+    json!({
+        "relative_error_pct": f.relative_error_pct, "condition_number": f.condition_number,
+        "error_norm": f.error_norm, "residual_std": f.residual_std, "rows": f.rows, "per_joint": f.per_joint,
+    })
+}
+
+pub fn run(args: IdentifyArgs) -> Result<()> {
+    let mut cfg = IdentifyConfig::load(&args.config)?;
+    if args.data.is_some() {
+        cfg.data = args.data.clone();
+    }
+    if args.validate.is_some() {
+        cfg.validate = args.validate.clone();
+    }
+    let model = super::model_arg(Some(&cfg.model), "emps")?;
+    let data = cfg
+        .data
+        .clone()
+        .ok_or_else(|| Error::setting("data", "no estimation data: set `data` in the config or pass --data"))?;
+    let n = model.dof();
+    let logged = cfg.processing.derivatives == Derivatives::Logged;
+    let pm = ParameterModel::new(&model, cfg.estimation.friction, cfg.estimation.offset)?;
+    let log = Log::read(&data, &cfg.columns, &cfg.gains, n, logged)?;
+    let id = identify(&model, &pm, &log, &cfg)?;
+    let validation = match &cfg.validate {
+        Some(v) => {
+            let vlog = Log::read(v, &cfg.columns, &cfg.gains, n, logged)?;
+            Some(cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg)?)
+        }
+        None => None,
+    };
+    let s = &id.solution;
+    let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
+    let params: Vec<_> = (0..pm.len())
+        .map(|i| {
+            if s.excited[i] {
+                json!({"name": id.names[i], "value": s.values[i], "std": s.std[i], "std_pct": s.std_pct(i), "excited": true})
+            } else {
+                json!({"name": id.names[i], "value": null, "std": null, "std_pct": null, "excited": false})
+            }
+        })
+        .collect();
+    let report = json!({
+        "data": data.display().to_string(),
+        "parameters": params,
+        "relative_error_pct": id.fit.relative_error_pct,
+        "condition_number": s.condition_number,
+        "error_norm": id.fit.error_norm,
+        "residual_std": id.fit.residual_std,
+        "sigma_rho": s.sigma_rho,
+        "rows": id.fit.rows,
+        "rank": s.rank,
+        "not_excited": not_excited,
+        "per_joint": id.fit.per_joint,
+        "weighting": format!("{:?}", id.weighting).to_lowercase(),
+        "validation": validation.as_ref().map(fit_json),
+    });
+    if let Some(p) = &args.json {
+        if p.as_os_str() == "-" {
+            return super::write_json(None, &report);
+        }
+        super::write_json(Some(p), &report)?;
+    }
+    println!("IDIM-LS on {} ({} rows after decimation, {} parameters, rank {})", data.display(), id.fit.rows, pm.len(), s.rank);
+    let w = id.names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
+    println!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "σ", "%σ");
+    for i in 0..pm.len() {
+        if s.excited[i] {
+            let pct = s.std_pct(i).map_or("-".to_string(), |v| format!("{v:.4}"));
+            println!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], format_sig(s.values[i], 8), format_sig(s.std[i], 4), pct);
+        } else {
+            println!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], "not excited", "-", "-");
+        }
+    }
+    if !not_excited.is_empty() {
+        println!("  not excited by this trajectory (not estimated): {}", not_excited.join(", "));
+    }
+    println!("condition number {:.4}", s.condition_number);
+    println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", id.fit.relative_error_pct, id.fit.error_norm, id.fit.residual_std);
+    if n > 1 {
+        for j in &id.fit.per_joint {
+            println!("  joint {}: relative error {:.4} %, rms {:.4}", j.joint, j.relative_error_pct, j.rms);
+        }
+    }
+    if let (Some(v), Some(f)) = (&cfg.validate, &validation) {
+        println!(
+            "cross-validation on {}: relative error {:.4} %, condition number {:.4}, error norm {:.4}",
+            v.display(),
+            f.relative_error_pct,
+            f.condition_number,
+            f.error_norm
+        );
+    }
+    if let Some(p) = &args.write_model {
+        let m = pm.to_model(&model, &s.values)?;
+        let text = crate::model::model_to_toml_string(&m)?;
+        let header = format!("# {} with parameters identified by IDIM-LS from {}\n", model.name, data.display());
+        std::fs::write(p, header + &text).map_err(|e| Error::io(p, e))?;
+        println!("identified model written to {}", p.display());
+    }
+    if let Some(p) = &args.plot {
+        crate::report::plot_identification(p, &id, n)?;
+        println!("plot written to {}", p.display());
+    }
+    Ok(())
+}

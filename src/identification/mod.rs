@@ -1,0 +1,122 @@
+//! IDIM-LS (paper section III, eq. 4-10): offline identification from recorded positions and
+//! torques, with filtering, parallel decimation, least squares by QR, standard deviations,
+//! relative error, IDIM-WLS and cross-validation.
+
+pub mod config;
+mod log;
+mod ls;
+mod observation;
+mod parameters;
+
+pub use config::{Derivatives, Estimation, FrictionModel, IdentifyConfig, Processing, SigmaEstimate, Weighting};
+pub use log::{check_time, Log};
+pub use ls::{solve, LsSolution};
+pub use observation::{build_observation, joint_states, Observation};
+pub use parameters::ParameterModel;
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+use nalgebra::DVector;
+
+/// Fit statistics of parameters on one data set.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Fit {
+    /// `100 ||Y - W chi|| / ||Y||`.
+    pub relative_error_pct: f64,
+    pub error_norm: f64,
+    /// Sample standard deviation of the residual.
+    pub residual_std: f64,
+    pub condition_number: f64,
+    pub rows: usize,
+    /// Per joint: relative error (%) and RMS residual.
+    pub per_joint: Vec<JointFit>,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct JointFit {
+    pub joint: usize,
+    pub relative_error_pct: f64,
+    pub rms: f64,
+}
+
+/// Result of IDIM-LS on one data set.
+#[derive(Debug, Clone)]
+pub struct Identification {
+    pub names: Vec<String>,
+    pub solution: LsSolution,
+    pub fit: Fit,
+    pub observation: Observation,
+    /// Estimated `W chi` on the decimated rows (for plots).
+    pub estimate: Vec<f64>,
+    pub weighting: Weighting,
+}
+
+fn fit_of(obs: &Observation, values: &[f64], n: usize) -> Fit {
+    let est = &obs.w * DVector::from_column_slice(values);
+    let e = &obs.y - &est;
+    let mean = e.mean();
+    let rows = obs.y.len();
+    let per_joint = (0..n)
+        .map(|j| {
+            let idx: Vec<usize> = (0..rows).filter(|&r| obs.joint[r] == j).collect();
+            let en: f64 = idx.iter().map(|&r| e[r] * e[r]).sum::<f64>();
+            let yn: f64 = idx.iter().map(|&r| obs.y[r] * obs.y[r]).sum::<f64>();
+            JointFit {
+                joint: j + 1,
+                relative_error_pct: if yn > 0.0 { 100.0 * (en / yn).sqrt() } else { 0.0 },
+                rms: (en / idx.len().max(1) as f64).sqrt(),
+            }
+        })
+        .collect();
+    let sv = obs.w.clone().singular_values();
+    Fit {
+        relative_error_pct: 100.0 * e.norm() / obs.y.norm(),
+        error_norm: e.norm(),
+        residual_std: (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rows - 1) as f64).sqrt(),
+        condition_number: sv.max() / sv.min(),
+        rows,
+        per_joint,
+    }
+}
+
+/// IDIM-LS (or IDIM-WLS) on a log.
+pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyConfig) -> Result<Identification> {
+    let obs = build_observation(model, pm, log, &cfg.processing)?;
+    let est = &cfg.estimation;
+    let mut solution = solve(&obs.w, &obs.y, est.sigma, est.rank_tol)?;
+    if est.weighting == Weighting::Wls && model.dof() > 1 {
+        // sigma_j^2 = ||e_j||^2 / (r_j - b r_j / r): the degrees of freedom shared by rows.
+        let rows = obs.y.len();
+        let b = solution.rank as f64;
+        let mut weights = vec![1.0; model.dof()];
+        for (j, w) in weights.iter_mut().enumerate() {
+            let idx: Vec<usize> = (0..rows).filter(|&r| obs.joint[r] == j).collect();
+            let rj = idx.len() as f64;
+            let ss: f64 = idx.iter().map(|&r| solution.residual[r].powi(2)).sum();
+            let sj = (ss / (rj - b * rj / rows as f64).max(1.0)).sqrt();
+            if sj > 0.0 {
+                *w = 1.0 / sj;
+            }
+        }
+        let mut ww = obs.w.clone();
+        let mut yw = obs.y.clone();
+        for r in 0..rows {
+            let g = weights[obs.joint[r]];
+            ww.row_mut(r).scale_mut(g);
+            yw[r] *= g;
+        }
+        solution = solve(&ww, &yw, est.sigma, est.rank_tol)?;
+    }
+    let fit = fit_of(&obs, &solution.values, model.dof());
+    let estimate = (&obs.w * DVector::from_column_slice(&solution.values)).iter().copied().collect();
+    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting })
+}
+
+/// Cross-validation: the parameters applied to another log, processed the same way.
+pub fn cross_validate(model: &Model, pm: &ParameterModel, values: &[f64], log: &Log, cfg: &IdentifyConfig) -> Result<Fit> {
+    let obs = build_observation(model, pm, log, &cfg.processing)?;
+    if values.len() != pm.len() {
+        return Err(Error::numerical("parameter count does not match the identification model"));
+    }
+    Ok(fit_of(&obs, values, model.dof()))
+}

@@ -1,0 +1,181 @@
+//! IDIM-LS against the EMPS benchmark's published MATLAB results, on a 6-joint arm with
+//! exact and with filtered derivatives, and on bad input.
+
+mod common;
+use common::*;
+use idim::dynamics::{Coulomb, Data};
+use idim::identification::*;
+use idim::model::load_model;
+
+fn run(config: &str) -> (Identification, Option<Fit>, ParameterModel, idim::model::Model) {
+    let cfg = IdentifyConfig::load(example(config)).unwrap();
+    let model = load_model(&cfg.model).unwrap();
+    let logged = cfg.processing.derivatives == Derivatives::Logged;
+    let pm = ParameterModel::new(&model, cfg.estimation.friction, cfg.estimation.offset).unwrap();
+    let log = Log::read(cfg.data.as_ref().unwrap(), &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
+    let id = identify(&model, &pm, &log, &cfg).unwrap();
+    let val = cfg.validate.as_ref().map(|v| {
+        let vlog = Log::read(v, &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
+        cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg).unwrap()
+    });
+    (id, val, pm, model)
+}
+
+fn within_pct(x: f64, truth: f64, pct: f64) -> bool {
+    (x - truth).abs() <= pct / 100.0 * truth.abs()
+}
+
+#[test]
+fn emps_matches_the_published_matlab_results() {
+    let (id, val, _, _) = run("emps/identify.toml");
+    let s = &id.solution;
+    assert_eq!(id.names, ["M1R", "Fv1", "Fc1", "OFF1"]);
+    let published = [(95.1089, 0.1085, 0.01), (203.5034, 1.1460, 0.01), (20.3935, 0.1012, 0.01), (-3.1648, 0.0444, 0.05)];
+    for (i, (value, std, tol)) in published.iter().enumerate() {
+        assert!(within_pct(s.values[i], *value, *tol), "{}: {} vs {}", id.names[i], s.values[i], value);
+        assert!(within_pct(s.std[i], *std, 0.5), "{} sigma: {} vs {}", id.names[i], s.std[i], std);
+    }
+    assert!((s.condition_number - 25.9883).abs() < 0.01, "cond {}", s.condition_number);
+    assert!((id.fit.relative_error_pct - 4.0834).abs() < 0.01, "{}", id.fit.relative_error_pct);
+    assert_eq!(id.fit.rows, 2480);
+    let val = val.unwrap();
+    assert!((val.relative_error_pct - 5.9824).abs() < 0.01, "validation {}", val.relative_error_pct);
+    assert!((val.condition_number - 26.0217).abs() < 0.01);
+}
+
+#[test]
+fn emps_asymmetric_friction_matches_the_published_results() {
+    let (id, _, _, _) = run("emps/identify-asymmetric.toml");
+    let published = [95.1540, 166.7061, 20.1440, 240.4236, 20.6277];
+    for (i, v) in published.iter().enumerate() {
+        assert!(within_pct(id.solution.values[i], *v, 0.01), "{}: {} vs {}", id.names[i], id.solution.values[i], v);
+    }
+    assert!((id.fit.relative_error_pct - 3.1117).abs() < 0.01);
+    assert!((id.solution.condition_number - 26.0197).abs() < 0.01);
+}
+
+/// Torque predicted by identified values at every logged state (exact q, qd, qdd).
+fn predicted_torque_error(pm: &ParameterModel, model: &idim::model::Model, values: &[f64]) -> f64 {
+    let table = idim::io::Table::read_csv(data("pinocchio/seed3_dof6/trajectory.csv")).unwrap();
+    let traj = idim::io::JointTrajectory::from_table(&table, model.dof()).unwrap();
+    let n = model.dof();
+    let tau = traj.tau.as_ref().unwrap();
+    let mut d = Data::new(model);
+    let mut scratch = vec![0.0; pm.scratch_len()];
+    let mut rows = vec![0.0; n * pm.len()];
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..traj.len() {
+        traj.state(k, &mut q, &mut qd, &mut qdd);
+        pm.rows_into(model, &mut d, &mut scratch, &q, &qd, &qdd, Coulomb::Sign, &mut rows);
+        for i in 0..n {
+            let p: f64 = (0..pm.len()).map(|c| rows[i * pm.len() + c] * values[c]).sum();
+            num += (p - tau[i][k]).powi(2);
+            den += tau[i][k].powi(2);
+        }
+    }
+    (num / den).sqrt()
+}
+
+#[test]
+fn six_joint_arm_from_logged_derivatives_recovers_the_base_parameters() {
+    let (id, _, pm, model) = run("seed3_dof6/identify-logged.toml");
+    let truth = pm.values_of(&model);
+    assert_eq!(id.solution.rank, pm.len(), "every base parameter is excited");
+    for (i, (v, t)) in id.solution.values.iter().zip(&truth).enumerate() {
+        let err = if *t == 0.0 { v.abs() } else { ((v - t) / t).abs() };
+        assert!(err < 1e-6, "{}: {v} vs {t}", pm.names[i]);
+    }
+    let e = predicted_torque_error(&pm, &model, &id.solution.values);
+    assert!(e < 1e-9, "torque relative error {e:e}");
+}
+
+#[test]
+fn six_joint_arm_from_positions_predicts_the_torque_within_one_percent() {
+    let (id, _, pm, model) = run("seed3_dof6/identify.toml");
+    let e = predicted_torque_error(&pm, &model, &id.solution.values);
+    eprintln!("filtered-derivative IDIM-WLS: torque relative error on the whole run {:.4} %", 100.0 * e);
+    assert!(e < 0.01, "torque relative error {e}");
+}
+
+fn emps_cfg() -> IdentifyConfig {
+    IdentifyConfig::load(example("emps/identify.toml")).unwrap()
+}
+
+fn write_csv(name: &str, t: &[f64], q: &[f64], tau: &[f64]) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("idim-id-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    let mut s = String::from("t,q1,tau1\n");
+    for k in 0..t.len() {
+        s.push_str(&format!("{},{},{}\n", t[k], q[k], tau[k]));
+    }
+    std::fs::write(&p, s).unwrap();
+    p
+}
+
+fn csv_log(path: &std::path::Path) -> idim::Result<Log> {
+    Log::read(path, &Default::default(), &Default::default(), 1, false)
+}
+
+#[test]
+fn bad_logs_are_reported_clearly() {
+    let t: Vec<f64> = (0..2000).map(|k| k as f64 * 1e-3).collect();
+    let q: Vec<f64> = t.iter().map(|t| (3.0 * t).sin() * 0.1).collect();
+    let tau: Vec<f64> = t.iter().map(|t| (3.0 * t).cos()).collect();
+    let mut bad = q.clone();
+    bad[700] = f64::NAN;
+    let e = csv_log(&write_csv("nan.csv", &t, &bad, &tau)).unwrap_err().to_string();
+    assert!(e.contains("`q1`") && e.contains("row 701"), "{e}");
+    let mut tb = t.clone();
+    tb.swap(10, 11);
+    let e = csv_log(&write_csv("order.csv", &tb, &q, &tau)).unwrap_err().to_string();
+    assert!(e.contains("not increasing"), "{e}");
+    let mut ti = t.clone();
+    for v in ti.iter_mut().skip(1000) {
+        *v += 0.0005;
+    }
+    let e = csv_log(&write_csv("irregular.csv", &ti, &q, &tau)).unwrap_err().to_string();
+    assert!(e.contains("irregular time stamps at row 1001"), "{e}");
+    // A missing MAT variable.
+    let mut cfg = emps_cfg();
+    cfg.columns.q = Some(vec!["qx".into()]);
+    let e = Log::read(&example("emps/DATA_EMPS.mat"), &cfg.columns, &cfg.gains, 1, false).unwrap_err().to_string();
+    assert!(e.contains("missing variable `qx`") && e.contains("qm"), "{e}");
+    let mut cfg = emps_cfg();
+    cfg.gains.tau = Some(vec![config::Gain::Variable("gain".into())]);
+    let e = Log::read(&example("emps/DATA_EMPS.mat"), &cfg.columns, &cfg.gains, 1, false).unwrap_err().to_string();
+    assert!(e.contains("missing variable `gain`"), "{e}");
+}
+
+#[test]
+fn too_few_rows_and_unexcited_parameters_are_reported() {
+    let model = load_model(example("emps/model.toml")).unwrap();
+    let pm = ParameterModel::new(&model, FrictionModel::Symmetric, true).unwrap();
+    // 80 samples decimated by 10 and 49 dropped: 4 rows for 4 parameters.
+    let t: Vec<f64> = (0..80).map(|k| k as f64 * 1e-3).collect();
+    let q: Vec<f64> = t.iter().map(|t| (30.0 * t).sin() * 0.01).collect();
+    let tau: Vec<f64> = t.iter().map(|t| (30.0 * t).cos()).collect();
+    let log = csv_log(&write_csv("short.csv", &t, &q, &tau)).unwrap();
+    let mut cfg = emps_cfg();
+    let e = identify(&model, &pm, &log, &cfg).unwrap_err().to_string();
+    assert!(e.contains("rows after decimation") && e.contains("4 parameters"), "{e}");
+    // Constant velocity in one direction: M (no acceleration) is not excited, nor is the
+    // Coulomb column distinguishable from the offset.
+    let t: Vec<f64> = (0..3000).map(|k| k as f64 * 1e-3).collect();
+    let q: Vec<f64> = t.iter().map(|t| 0.05 * t).collect();
+    let tau: Vec<f64> = t.iter().map(|_| 30.0).collect();
+    let log = csv_log(&write_csv("ramp.csv", &t, &q, &tau)).unwrap();
+    cfg.processing.drop_end = 49;
+    let id = identify(&model, &pm, &log, &cfg).unwrap();
+    let s = &id.solution;
+    assert!(s.rank < 4, "rank {}", s.rank);
+    let unexcited: Vec<&str> = (0..4).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
+    assert!(unexcited.contains(&"M1R"), "{unexcited:?}");
+    assert!(s.values.iter().chain(&s.std).all(|v| v.is_finite()));
+    for i in 0..4 {
+        if !s.excited[i] {
+            assert!(s.std_pct(i).is_none(), "no %sigma for an unexcited parameter");
+        }
+    }
+}
