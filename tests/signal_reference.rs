@@ -103,3 +103,19 @@ fn short_signals_and_bad_settings_are_errors() {
     assert!(butter(4, 1.2).unwrap_err().to_string().contains("cut-off"));
     assert!(cheby1(8, -1.0, 0.1).unwrap_err().to_string().contains("ripple"));
 }
+
+#[test]
+fn batched_filtering_is_identical_to_one_signal_at_a_time() {
+    let r = json(data("signal/reference.json"));
+    let x = vec_of(&r["x"]);
+    let shifted: Vec<Vec<f64>> = (0..6).map(|s| x.iter().map(|v| v * (1.0 + s as f64) - s as f64).collect()).collect();
+    let refs: Vec<&[f64]> = shifted.iter().map(|v| v.as_slice()).collect();
+    for tf in [butter(4, 0.2).unwrap(), cheby1(8, 0.05, 0.08).unwrap(), butter(3, 0.1).unwrap()] {
+        let many = filtfilt_many(&tf, &refs, Padding::Matlab).unwrap();
+        for (one, m) in refs.iter().zip(&many) {
+            assert_eq!(&filtfilt(&tf, one, Padding::Matlab).unwrap(), m);
+        }
+    }
+    let many = decimate_many(&refs, 10, Padding::Matlab, DecimateOffset::Matlab).unwrap();
+    assert_eq!(many[3], decimate(refs[3], 10, Padding::Matlab, DecimateOffset::Matlab).unwrap());
+}

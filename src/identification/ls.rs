@@ -37,8 +37,11 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
     if let Some(i) = w.iter().chain(y.iter()).position(|v| !v.is_finite()) {
         return Err(Error::numerical(format!("the observation system holds a non-finite value (entry {i})")));
     }
-    // A column whose norm is below `rank_tol` of the largest is round-off, not excitation.
-    let split = rank_revealing_qr(w, rank_tol, rank_tol, Pivoting::Priority);
+    // Identifiability on R of W = QR: the orthogonal factor keeps column norms and linear
+    // relations, so the (small) R decides the rank as W would. A column whose norm is below
+    // `rank_tol` of the largest is round-off, not excitation.
+    let full = w.clone().qr();
+    let split = rank_revealing_qr(&full.r(), rank_tol, rank_tol, Pivoting::Priority);
     let mut cols = split.independent.clone();
     cols.sort_unstable();
     if cols.is_empty() {
@@ -49,7 +52,7 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
         return Err(Error::numerical(format!("{r} rows for {b} parameters: need more rows than parameters")));
     }
     let we = w.select_columns(&cols);
-    let qr = we.clone().qr();
+    let qr = if b == p { full } else { we.clone().qr() };
     let rmat = qr.r();
     let mut qty = y.clone();
     qr.q_tr_mul(&mut qty);
@@ -83,4 +86,10 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
         return Err(Error::numerical("least squares produced a non-finite value (rank-deficient data?)"));
     }
     Ok(LsSolution { values, std, excited, residual: resid.iter().copied().collect(), sigma_rho, condition_number, rank: b })
+}
+
+/// Condition number `sigma_max / sigma_min` of a tall matrix, from the R of its QR.
+pub fn condition_number(w: &DMatrix<f64>) -> f64 {
+    let sv = w.clone().qr().r().singular_values();
+    sv.max() / sv.min()
 }

@@ -10,7 +10,7 @@ mod parameters;
 
 pub use config::{Derivatives, Estimation, FrictionModel, IdentifyConfig, Processing, SigmaEstimate, Weighting};
 pub use log::{check_time, Log};
-pub use ls::{solve, LsSolution};
+pub use ls::{condition_number, solve, LsSolution};
 pub use observation::{build_observation, joint_states, Observation};
 pub use parameters::ParameterModel;
 
@@ -51,7 +51,7 @@ pub struct Identification {
     pub weighting: Weighting,
 }
 
-fn fit_of(obs: &Observation, values: &[f64], n: usize) -> Fit {
+fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
     let est = &obs.w * DVector::from_column_slice(values);
     let e = &obs.y - &est;
     let mean = e.mean();
@@ -68,12 +68,11 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize) -> Fit {
             }
         })
         .collect();
-    let sv = obs.w.clone().singular_values();
     Fit {
         relative_error_pct: 100.0 * e.norm() / obs.y.norm(),
         error_norm: e.norm(),
         residual_std: (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rows - 1) as f64).sqrt(),
-        condition_number: sv.max() / sv.min(),
+        condition_number,
         rows,
         per_joint,
     }
@@ -107,7 +106,7 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyCon
         }
         solution = solve(&ww, &yw, est.sigma, est.rank_tol)?;
     }
-    let fit = fit_of(&obs, &solution.values, model.dof());
+    let fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let estimate = (&obs.w * DVector::from_column_slice(&solution.values)).iter().copied().collect();
     Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting })
 }
@@ -118,5 +117,5 @@ pub fn cross_validate(model: &Model, pm: &ParameterModel, values: &[f64], log: &
     if values.len() != pm.len() {
         return Err(Error::numerical("parameter count does not match the identification model"));
     }
-    Ok(fit_of(&obs, values, model.dof()))
+    Ok(fit_of(&obs, values, model.dof(), condition_number(&obs.w)))
 }

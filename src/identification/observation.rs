@@ -8,7 +8,7 @@ use super::parameters::ParameterModel;
 use crate::dynamics::{Coulomb, Data};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::signal::{butter, central_difference, decimate, filtfilt};
+use crate::signal::{butter, central_difference, filtfilt};
 use nalgebra::{DMatrix, DVector};
 
 /// The stacked, filtered system. Rows are grouped by joint: joint 0's samples first.
@@ -70,31 +70,38 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     }
     let range = p.drop_start..total - p.drop_end;
     let m = range.len();
-    // series[j * np + c]: column c of joint j's rows over time.
-    let mut series = vec![vec![0.0; m]; n * np];
+    // series[s]: entry pm.structure[s] (row j, column c) of the observation rows over time.
+    let structure = &pm.structure;
+    let mut series = vec![vec![0.0; m]; structure.len()];
     let mut data = Data::new(model);
     let mut scratch = vec![0.0; pm.scratch_len()];
-    let mut rows = vec![0.0; n * np];
+    // Rows of a block of samples, then copied series by series (cache-friendly transpose).
+    const BLOCK: usize = 256;
+    let mut block = vec![0.0; BLOCK * n * np];
     let (mut qs, mut qds, mut qdds) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for (s, k) in range.clone().enumerate() {
-        for j in 0..n {
-            qs[j] = q[j][k];
-            qds[j] = qd[j][k];
-            qdds[j] = qdd[j][k];
+    let start = range.start;
+    for b0 in (0..m).step_by(BLOCK) {
+        let len = BLOCK.min(m - b0);
+        for s in 0..len {
+            let k = start + b0 + s;
+            for j in 0..n {
+                qs[j] = q[j][k];
+                qds[j] = qd[j][k];
+                qdds[j] = qdd[j][k];
+            }
+            let rows = &mut block[s * n * np..(s + 1) * n * np];
+            pm.rows_into(model, &mut data, &mut scratch, &qs, &qds, &qdds, Coulomb::Sign, rows);
         }
-        pm.rows_into(model, &mut data, &mut scratch, &qs, &qds, &qdds, Coulomb::Sign, &mut rows);
-        for (i, v) in rows.iter().enumerate() {
-            series[i][s] = *v;
+        for (si, &e) in structure.iter().enumerate() {
+            let dst = &mut series[si][b0..b0 + len];
+            for (s, d) in dst.iter_mut().enumerate() {
+                *d = block[s * n * np + e];
+            }
         }
     }
-    let dec = |x: &[f64]| -> Result<Vec<f64>> {
-        if x.iter().all(|v| *v == 0.0) {
-            let (_, len) = crate::signal::decimate_len(x.len(), p.decimate, p.decimate_offset);
-            return Ok(vec![0.0; len]);
-        }
-        decimate(x, p.decimate, p.padding, p.decimate_offset)
-    };
-    let t_dec = dec(&log.t[range.clone()])?;
+    // Parallel decimation: Y and every non-zero column of W through the same filter.
+    let dec = |xs: &[&[f64]]| crate::signal::decimate_many(xs, p.decimate, p.padding, p.decimate_offset);
+    let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
     let nout = t_dec.len();
     let rows_total = n * nout;
     if rows_total <= np {
@@ -103,20 +110,22 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
             format!("{rows_total} rows after decimation by {} for {np} parameters: need more rows than parameters", p.decimate),
         ));
     }
+    let mut inputs: Vec<&[f64]> = (0..n).map(|j| &log.tau[j][range.clone()]).collect();
+    inputs.extend(series.iter().map(|s| s.as_slice()));
+    let outputs = dec(&inputs)?;
     let mut w = DMatrix::zeros(rows_total, np);
     let mut y = DVector::zeros(rows_total);
     let mut joint = vec![0; rows_total];
     for j in 0..n {
-        let yj = dec(&log.tau[j][range.clone()])?;
         for k in 0..nout {
-            y[j * nout + k] = yj[k];
+            y[j * nout + k] = outputs[j][k];
             joint[j * nout + k] = j;
         }
-        for c in 0..np {
-            let col = dec(&series[j * np + c])?;
-            for k in 0..nout {
-                w[(j * nout + k, c)] = col[k];
-            }
+    }
+    for (si, &e) in structure.iter().enumerate() {
+        let (j, c) = (e / np, e % np);
+        for k in 0..nout {
+            w[(j * nout + k, c)] = outputs[n + si][k];
         }
     }
     Ok(Observation { w, y, joint, t: t_dec })

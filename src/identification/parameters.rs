@@ -30,6 +30,9 @@ pub struct ParameterModel {
     columns: Vec<Column>,
     pub names: Vec<String>,
     std_buf_len: usize,
+    /// `(row, column)` pairs of the observation rows that can be non-zero at all (a joint's
+    /// torque depends only on the parameters of its subtree), as indices `row * len + col`.
+    pub structure: Vec<usize>,
 }
 
 impl ParameterModel {
@@ -65,7 +68,26 @@ impl ParameterModel {
                 names.push(format!("OFF{j1}"));
             }
         }
-        Ok(ParameterModel { n, rigid, friction, offset, columns, names, std_buf_len: n * N_STD * n })
+        let mut pm = ParameterModel { n, rigid, friction, offset, columns, names, std_buf_len: n * N_STD * n, structure: Vec::new() };
+        // Structural non-zeros: an entry non-zero at a random state is non-zero almost
+        // everywhere; structural zeros are zero at every state. Both signs of every velocity
+        // are probed, for the sign-dependent (asymmetric friction) columns.
+        let mut data = Data::new(model);
+        let mut scratch = vec![0.0; pm.std_buf_len];
+        let p = pm.len();
+        let mut rows = vec![0.0; n * p];
+        let mut any = vec![false; n * p];
+        for s in 0..4 {
+            let mut st: Vec<f64> = (0..3 * n).map(|k| ((k * 7 + s * 13 + 1) as f64 * 0.7548).sin() * 1.3 + 0.1).collect();
+            let sign = if s % 2 == 0 { 1.0 } else { -1.0 };
+            st[n..2 * n].iter_mut().for_each(|v| *v = sign * (v.abs() + 0.1));
+            pm.rows_into(model, &mut data, &mut scratch, &st[..n], &st[n..2 * n], &st[2 * n..], Coulomb::Sign, &mut rows);
+            for (a, v) in any.iter_mut().zip(&rows) {
+                *a |= *v != 0.0;
+            }
+        }
+        pm.structure = (0..n * p).filter(|&i| any[i]).collect();
+        Ok(pm)
     }
 
     /// Number of identified parameters.

@@ -1,11 +1,98 @@
-//! Reports: plots of identification and simulation results.
+//! Reports: plots of identification (and later simulation) results, PNG or SVG by the
+//! file extension, drawn with plotters.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::identification::Identification;
+use plotters::coord::Shift;
+use plotters::prelude::*;
 use std::path::Path;
+
+/// One panel: named series over a common time axis.
+pub struct Panel<'a> {
+    pub title: String,
+    pub y_label: String,
+    pub series: Vec<(&'a str, &'a [f64], RGBColor)>,
+}
+
+fn draw_panels<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, t: &[f64], panels: &[Panel]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: &dyn std::fmt::Display| Error::numerical(format!("plot: {e}"));
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let areas = root.split_evenly((panels.len(), 1));
+    for (area, panel) in areas.iter().zip(panels) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (_, s, _) in &panel.series {
+            for v in s.iter().filter(|v| v.is_finite()) {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            lo = -1.0;
+            hi = 1.0;
+        }
+        let pad = ((hi - lo) * 0.05).max(1e-12);
+        let (t0, t1) = (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0));
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - pad)..(hi + pad))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(panel.y_label.as_str())
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (name, s, color) in &panel.series {
+            let color = *color;
+            chart
+                .draw_series(LineSeries::new(t.iter().copied().zip(s.iter().copied()), color))
+                .map_err(|e| err(&e))?
+                .label(*name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// Draw stacked panels to a PNG or SVG file (chosen by extension).
+pub fn plot_panels(path: &Path, t: &[f64], panels: &[Panel], width: u32) -> Result<()> {
+    let height = 260 * panels.len().max(1) as u32;
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some("svg") => draw_panels(SVGBackend::new(path, (width, height)).into_drawing_area(), t, panels),
+        Some("png") => draw_panels(BitMapBackend::new(path, (width, height)).into_drawing_area(), t, panels),
+        _ => Err(Error::setting("--plot", format!("{}: use a .png or .svg file name", path.display()))),
+    }
+}
 
 /// Measured and estimated torque and their difference, one panel per joint.
 pub fn plot_identification(path: &Path, id: &Identification, n: usize) -> Result<()> {
-    let _ = (path, id, n);
-    Err(crate::Error::setting("--plot", "plots are not available yet"))
+    let obs = &id.observation;
+    let m = obs.t.len();
+    let y: Vec<f64> = obs.y.iter().copied().collect();
+    let err: Vec<f64> = y.iter().zip(&id.estimate).map(|(a, b)| a - b).collect();
+    let panels: Vec<Panel> = (0..n)
+        .map(|j| Panel {
+            title: format!("joint {}: measured and estimated torque (IDIM-LS)", j + 1),
+            y_label: "torque".into(),
+            series: vec![
+                ("measured Y", &y[j * m..(j + 1) * m], BLUE),
+                ("estimated W chi", &id.estimate[j * m..(j + 1) * m], RED),
+                ("error", &err[j * m..(j + 1) * m], BLACK),
+            ],
+        })
+        .collect();
+    plot_panels(path, &obs.t, &panels, 1000)
 }

@@ -1,7 +1,7 @@
 //! Down-sampling after an anti-aliasing low-pass (MATLAB `decimate`), the "parallel
 //! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
 
-use super::{cheby1, filtfilt, Padding};
+use super::{cheby1, filtfilt, filtfilt_many, Padding};
 use crate::error::{Error, Result};
 
 /// Which samples are kept after filtering.
@@ -37,4 +37,18 @@ pub fn decimate(x: &[f64], r: usize, padding: Padding, offset: DecimateOffset) -
     let y = filtfilt(&tf, x, padding)?;
     let (start, _) = decimate_len(x.len(), r, offset);
     Ok(y[start..].iter().step_by(r).copied().collect())
+}
+
+/// [`decimate`] of several signals of equal length at once (vectorised across signals).
+pub fn decimate_many(xs: &[&[f64]], r: usize, padding: Padding, offset: DecimateOffset) -> Result<Vec<Vec<f64>>> {
+    if r == 0 {
+        return Err(Error::setting("decimate", "the factor must be at least 1"));
+    }
+    if r == 1 {
+        return Ok(xs.iter().map(|x| x.to_vec()).collect());
+    }
+    let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
+    let ys = filtfilt_many(&tf, xs, padding)?;
+    let (start, _) = decimate_len(xs.first().map_or(0, |x| x.len()), r, offset);
+    Ok(ys.into_iter().map(|y| y[start..].iter().step_by(r).copied().collect()).collect())
 }

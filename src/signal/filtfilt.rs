@@ -95,3 +95,113 @@ pub fn filtfilt(tf: &TransferFunction, x: &[f64], padding: Padding) -> Result<Ve
     ext.reverse();
     Ok(ext[pad..pad + n].to_vec())
 }
+
+/// Lanes filtered together by [`filtfilt_many`]: independent recursions side by side, so
+/// the compiler can vectorise them.
+const LANES: usize = 4;
+
+/// `filtfilt` of several signals of equal length (the columns of an observation matrix in
+/// parallel decimation), bit-identical to calling [`filtfilt`] on each.
+pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> Result<Vec<Vec<f64>>> {
+    let Some(first) = xs.first() else { return Ok(Vec::new()) };
+    let n = first.len();
+    if xs.iter().any(|x| x.len() != n) {
+        return Err(Error::numerical("filtfilt_many: signals of different lengths"));
+    }
+    let pad = padding.len(tf);
+    if n <= pad {
+        return Err(Error::numerical(format!("filtfilt needs more than {pad} samples (the edge padding), got {n}")));
+    }
+    let nf = tf.nfilt();
+    let m = nf - 1;
+    let coef = |c: &[f64], i: usize| c.get(i).copied().unwrap_or(0.0) / tf.a[0];
+    let b: Vec<f64> = (0..nf).map(|i| coef(&tf.b, i)).collect();
+    let a: Vec<f64> = (0..nf).map(|i| coef(&tf.a, i)).collect();
+    let zi = lfilter_zi(tf)?;
+    let len = n + 2 * pad;
+    let mut out = Vec::with_capacity(xs.len());
+    let mut ext = vec![[0.0f64; LANES]; len];
+    let mut z = vec![[0.0f64; LANES]; m.max(1)];
+    for chunk in xs.chunks(LANES) {
+        for (lane, x) in chunk.iter().enumerate() {
+            for i in 0..pad {
+                ext[i][lane] = 2.0 * x[0] - x[pad - i];
+                ext[pad + n + i][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
+            }
+            for k in 0..n {
+                ext[pad + k][lane] = x[k];
+            }
+        }
+        for pass in 0..2 {
+            let start = if pass == 0 { 0 } else { len - 1 };
+            let x0 = ext[start];
+            let init = |i: usize| std::array::from_fn(|l| zi[i] * x0[l]);
+            match m {
+                4 => df2t::<4>(&mut ext, &b, &a, std::array::from_fn(init), pass == 1),
+                6 => df2t::<6>(&mut ext, &b, &a, std::array::from_fn(init), pass == 1),
+                8 => df2t::<8>(&mut ext, &b, &a, std::array::from_fn(init), pass == 1),
+                _ => {
+                    for i in 0..m {
+                        z[i] = init(i);
+                    }
+                    df2t_dyn(&mut ext, &b, &a, &mut z[..m], pass == 1);
+                }
+            }
+        }
+        for lane in 0..chunk.len() {
+            out.push((0..n).map(|k| ext[pad + k][lane]).collect());
+        }
+    }
+    Ok(out)
+}
+
+/// One DF2T pass over interleaved lanes, order fixed at compile time so that the state
+/// stays in registers (SciPy's operation order, as in [`lfilter`]).
+fn df2t<const M: usize>(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64], mut z: [[f64; LANES]; M], reverse: bool) {
+    let bb: [f64; 16] = std::array::from_fn(|i| b.get(i).copied().unwrap_or(0.0));
+    let aa: [f64; 16] = std::array::from_fn(|i| a.get(i).copied().unwrap_or(0.0));
+    let mut step = |v: &mut [f64; LANES]| {
+        let xi = *v;
+        let y: [f64; LANES] = std::array::from_fn(|l| z[0][l] + bb[0] * xi[l]);
+        for i in 0..M - 1 {
+            for l in 0..LANES {
+                z[i][l] = z[i + 1][l] + xi[l] * bb[i + 1] - y[l] * aa[i + 1];
+            }
+        }
+        for l in 0..LANES {
+            z[M - 1][l] = xi[l] * bb[M] - y[l] * aa[M];
+        }
+        *v = y;
+    };
+    if reverse {
+        ext.iter_mut().rev().for_each(&mut step);
+    } else {
+        ext.iter_mut().for_each(&mut step);
+    }
+}
+
+fn df2t_dyn(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64], z: &mut [[f64; LANES]], reverse: bool) {
+    let m = z.len();
+    let mut step = |v: &mut [f64; LANES]| {
+        let xi = *v;
+        if m == 0 {
+            *v = std::array::from_fn(|l| xi[l] * b[0]);
+            return;
+        }
+        let y: [f64; LANES] = std::array::from_fn(|l| z[0][l] + b[0] * xi[l]);
+        for i in 0..m - 1 {
+            for l in 0..LANES {
+                z[i][l] = z[i + 1][l] + xi[l] * b[i + 1] - y[l] * a[i + 1];
+            }
+        }
+        for l in 0..LANES {
+            z[m - 1][l] = xi[l] * b[m] - y[l] * a[m];
+        }
+        *v = y;
+    };
+    if reverse {
+        ext.iter_mut().rev().for_each(&mut step);
+    } else {
+        ext.iter_mut().for_each(&mut step);
+    }
+}

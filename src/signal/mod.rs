@@ -10,7 +10,7 @@ mod design;
 mod diff;
 mod filtfilt;
 
-pub use decimate::{decimate, decimate_len, DecimateOffset};
+pub use decimate::{decimate, decimate_len, decimate_many, DecimateOffset};
 pub use design::{butter, cheby1, TransferFunction};
 pub use diff::central_difference;
-pub use filtfilt::{filtfilt, lfilter, lfilter_zi, Padding};
+pub use filtfilt::{filtfilt, filtfilt_many, lfilter, lfilter_zi, Padding};

@@ -1,0 +1,64 @@
+//! IDIM-LS end to end: the EMPS benchmark (read the MAT-file, filter, decimate, solve,
+//! cross-validate) and a 6-joint, 60 s, 1 kHz log. Baseline measured in the same run: the
+//! same EMPS identification without decimation (LS on all 24792 rows), which shows what the
+//! parallel decimation costs and saves.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use idim::identification::*;
+use idim::model::load_model;
+use std::path::PathBuf;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn emps_once(cfg: &IdentifyConfig) -> f64 {
+    let model = load_model(&cfg.model).unwrap();
+    let pm = ParameterModel::new(&model, cfg.estimation.friction, cfg.estimation.offset).unwrap();
+    let log = Log::read(cfg.data.as_ref().unwrap(), &cfg.columns, &cfg.gains, 1, false).unwrap();
+    let id = identify(&model, &pm, &log, cfg).unwrap();
+    let vlog = Log::read(cfg.validate.as_ref().unwrap(), &cfg.columns, &cfg.gains, 1, false).unwrap();
+    cross_validate(&model, &pm, &id.solution.values, &vlog, cfg).unwrap().relative_error_pct
+}
+
+/// A 60 s, 1 kHz log of the seed3 arm: its 10 s trajectory repeated six times.
+fn six_joint_log() -> (idim::model::Model, Log) {
+    let dir = root().join("tests/data/pinocchio/seed3_dof6");
+    let model = load_model(dir.join("model.toml")).unwrap();
+    let cfg = IdentifyConfig::load(root().join("examples/seed3_dof6/identify.toml")).unwrap();
+    let base = Log::read(&dir.join("trajectory.csv"), &cfg.columns, &cfg.gains, 6, false).unwrap();
+    let m = base.len() - 1;
+    let mut log = base.clone();
+    log.t.clear();
+    log.q.iter_mut().for_each(|v| v.clear());
+    log.tau.iter_mut().for_each(|v| v.clear());
+    for rep in 0..6 {
+        for k in 0..m {
+            log.t.push((rep * m + k) as f64 * base.dt);
+            for j in 0..6 {
+                log.q[j].push(base.q[j][k]);
+                log.tau[j].push(base.tau[j][k]);
+            }
+        }
+    }
+    (model, log)
+}
+
+fn bench(c: &mut Criterion) {
+    let cfg = IdentifyConfig::load(root().join("examples/emps/identify.toml")).unwrap();
+    let mut g = c.benchmark_group("idim_ls");
+    g.sample_size(20);
+    g.bench_function("emps_end_to_end", |b| b.iter(|| emps_once(&cfg)));
+    let mut nodec = cfg.clone();
+    nodec.processing.decimate = 1;
+    g.bench_function("emps_baseline_without_decimation", |b| b.iter(|| emps_once(&nodec)));
+    let (model, log) = six_joint_log();
+    let cfg6 = IdentifyConfig::load(root().join("examples/seed3_dof6/identify.toml")).unwrap();
+    let pm = ParameterModel::new(&model, cfg6.estimation.friction, cfg6.estimation.offset).unwrap();
+    g.sample_size(10);
+    g.bench_function("six_joint_60s", |b| b.iter(|| identify(&model, &pm, &log, &cfg6).unwrap().fit.relative_error_pct));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
