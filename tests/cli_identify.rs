@@ -2,12 +2,7 @@
 
 mod common;
 use common::*;
-use std::process::Command;
 
-fn idim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_idim")).args(args).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
-}
 
 #[test]
 fn identify_writes_json_plot_and_model() {
@@ -15,7 +10,7 @@ fn identify_writes_json_plot_and_model() {
     std::fs::create_dir_all(&dir).unwrap();
     let (json, png, svg, model) = (dir.join("r.json"), dir.join("r.png"), dir.join("r.svg"), dir.join("m.toml"));
     let cfg = example("emps/identify.toml").display().to_string();
-    let (code, out, err) = idim(&[
+    let (code, out, err) = idim_cli(&[
         "identify", &cfg, "--json", &json.display().to_string(), "--plot", &png.display().to_string(),
         "--write-model", &model.display().to_string(),
     ]);
@@ -33,7 +28,7 @@ fn identify_writes_json_plot_and_model() {
     let m = idim::model::load_model(&model).unwrap();
     assert!((m.joint(0).params.0[9] - 95.1089).abs() < 1e-3);
     assert!((m.joint(0).params.0[11] - 203.5034).abs() < 1e-3);
-    let (code, _, err) = idim(&["identify", &cfg, "--plot", &svg.display().to_string()]);
+    let (code, _, err) = idim_cli(&["identify", &cfg, "--plot", &svg.display().to_string()]);
     assert_eq!(code, 0, "{err}");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
 }
@@ -53,7 +48,7 @@ fn identify_config_errors_are_clear() {
     for (name, text, needle) in cases {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
-        let (code, _, err) = idim(&["identify", &p.display().to_string()]);
+        let (code, _, err) = idim_cli(&["identify", &p.display().to_string()]);
         assert_eq!(code, 1, "{name}: {err}");
         assert!(err.contains(needle) && !err.contains("panicked"), "{name}: {err}");
     }

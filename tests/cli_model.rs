@@ -3,16 +3,7 @@
 
 mod common;
 use common::*;
-use std::process::Command;
 
-fn idim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_idim")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn tmp(name: &str, text: &str) -> String {
     let dir = std::env::temp_dir().join(format!("idim-cli-{}", std::process::id()));
@@ -24,7 +15,7 @@ fn tmp(name: &str, text: &str) -> String {
 
 #[test]
 fn model_show_json_reports_rank_and_regrouping() {
-    let (code, out, err) = idim(&["model", "show", &example("emps/model.toml").display().to_string(), "--json"]);
+    let (code, out, err) = idim_cli(&["model", "show", &example("emps/model.toml").display().to_string(), "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["joints"], 1);
@@ -37,7 +28,7 @@ fn model_show_json_reports_rank_and_regrouping() {
 
 #[test]
 fn model_show_default_runs_on_builtin_example() {
-    let (code, out, _) = idim(&["model", "show"]);
+    let (code, out, _) = idim_cli(&["model", "show"]);
     assert_eq!(code, 0);
     assert!(out.contains("ZZ1R = ZZ1 + Ia1"), "{out}");
     assert!(out.contains("rank b = 58"), "{out}");
@@ -48,7 +39,7 @@ fn predict_reports_relative_error_against_logged_torque() {
     let model = data("pinocchio/seed3_dof6/model.toml").display().to_string();
     let traj = data("pinocchio/seed3_dof6/trajectory.csv").display().to_string();
     let out_csv = std::env::temp_dir().join(format!("idim-pred-{}.csv", std::process::id()));
-    let (code, out, err) = idim(&["predict", &model, &traj, "--json", "-o", &out_csv.display().to_string()]);
+    let (code, out, err) = idim_cli(&["predict", &model, &traj, "--json", "-o", &out_csv.display().to_string()]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["rows"], 10001);
@@ -61,7 +52,7 @@ fn predict_reports_relative_error_against_logged_torque() {
 
 #[test]
 fn bench_json_has_the_four_timings() {
-    let (code, out, err) = idim(&["bench", "planar2", "--json", "--states", "50", "--repeats", "3"]);
+    let (code, out, err) = idim_cli(&["bench", "planar2", "--json", "--states", "50", "--repeats", "3"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in ["idm_ns", "regressor_ns", "mass_matrix_ns", "forward_dynamics_ns"] {
@@ -84,7 +75,7 @@ fn bad_models_give_clear_errors() {
     ];
     for (file, text, needles) in cases {
         let p = tmp(file, text);
-        let (code, _, err) = idim(&["model", "show", &p]);
+        let (code, _, err) = idim_cli(&["model", "show", &p]);
         assert_eq!(code, 1, "{file}: {err}");
         assert!(!err.contains("panicked"), "{file}: {err}");
         for needle in *needles {
@@ -92,7 +83,7 @@ fn bad_models_give_clear_errors() {
         }
     }
     let p = tmp("good.toml", GOOD);
-    assert_eq!(idim(&["model", "show", &p]).0, 0);
+    assert_eq!(idim_cli(&["model", "show", &p]).0, 0);
 }
 
 #[test]
@@ -107,7 +98,7 @@ fn bad_trajectories_give_clear_errors() {
     ];
     for (file, text, needles) in cases {
         let p = tmp(file, text);
-        let (code, _, err) = idim(&["predict", &model, &p]);
+        let (code, _, err) = idim_cli(&["predict", &model, &p]);
         assert_eq!(code, 1, "{file}: {err}");
         assert!(!err.contains("panicked"), "{file}: {err}");
         for needle in *needles {
