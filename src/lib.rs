@@ -17,5 +17,6 @@ pub mod io;
 pub mod model;
 pub mod report;
 pub mod signal;
+pub mod trajectory;
 
 pub use error::{Error, Result};

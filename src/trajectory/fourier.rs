@@ -1,0 +1,103 @@
+//! Finite Fourier series per joint (Swevers' periodic exciting trajectories):
+//! `q_j(t) = q0_j + sum_k a_jk / (k wf) sin(k wf t) - b_jk / (k wf) cos(k wf t)`,
+//! scaled so as to stay inside position, velocity and acceleration limits.
+
+use super::Trajectory;
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+#[derive(Debug, Clone)]
+pub struct Fourier {
+    /// Fundamental pulsation `wf` [rad/s].
+    pub wf: f64,
+    pub q0: Vec<f64>,
+    /// `a[j][k]`, `b[j][k]` for harmonics `k + 1`.
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+}
+
+impl Fourier {
+    pub fn new(wf: f64, q0: Vec<f64>, a: Vec<Vec<f64>>, b: Vec<Vec<f64>>) -> Result<Fourier> {
+        if !(wf > 0.0 && wf.is_finite()) {
+            return Err(Error::setting("trajectory.wf", "the fundamental pulsation must be positive"));
+        }
+        if a.len() != q0.len() || b.len() != q0.len() || a.iter().zip(&b).any(|(x, y)| x.len() != y.len()) {
+            return Err(Error::setting("trajectory", "q0, a and b must have one row per joint and equal harmonics"));
+        }
+        Ok(Fourier { wf, q0, a, b })
+    }
+
+    /// Deterministic pseudo-random coefficients for `harmonics` harmonics, centred in the
+    /// model's position limits and scaled to use `fraction` of every limit.
+    pub fn exciting(model: &Model, wf: f64, harmonics: usize, seed: u64, fraction: f64) -> Result<Fourier> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let n = model.dof();
+        let mut q0 = Vec::with_capacity(n);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for j in model.joints() {
+            let l = j.limits;
+            q0.push(if l.q_min.is_finite() && l.q_max.is_finite() { 0.5 * (l.q_min + l.q_max) } else { 0.0 });
+            a.push((0..harmonics).map(|_| rng.random_range(-1.0..1.0)).collect());
+            b.push((0..harmonics).map(|_| rng.random_range(-1.0..1.0)).collect());
+        }
+        let mut f = Fourier::new(wf, q0, a, b)?;
+        f.fit_to_limits(model, fraction)?;
+        Ok(f)
+    }
+
+    /// Scale each joint's harmonics so that its position excursion, velocity and acceleration
+    /// peaks use at most `fraction` of the model's limits (infinite limits are ignored).
+    pub fn fit_to_limits(&mut self, model: &Model, fraction: f64) -> Result<()> {
+        let period = 2.0 * std::f64::consts::PI / self.wf;
+        let samples = 2000;
+        for (j, joint) in model.joints().iter().enumerate() {
+            let l = joint.limits;
+            let (mut dq, mut vmax, mut amax) = (0.0f64, 0.0f64, 0.0f64);
+            for s in 0..samples {
+                let t = period * s as f64 / samples as f64;
+                let (q, v, a) = self.joint(j, t);
+                dq = dq.max((q - self.q0[j]).abs());
+                vmax = vmax.max(v.abs());
+                amax = amax.max(a.abs());
+            }
+            let half_range = 0.5 * (l.q_max - l.q_min);
+            let mut scale = f64::INFINITY;
+            for (peak, lim) in [(dq, half_range), (vmax, l.qd_max), (amax, l.qdd_max)] {
+                if lim.is_finite() && peak > 0.0 {
+                    scale = scale.min(fraction * lim / peak);
+                }
+            }
+            if scale.is_finite() {
+                self.a[j].iter_mut().chain(self.b[j].iter_mut()).for_each(|c| *c *= scale);
+            }
+        }
+        Ok(())
+    }
+
+    fn joint(&self, j: usize, t: f64) -> (f64, f64, f64) {
+        let (mut q, mut v, mut acc) = (self.q0[j], 0.0, 0.0);
+        for (k, (a, b)) in self.a[j].iter().zip(&self.b[j]).enumerate() {
+            let w = self.wf * (k + 1) as f64;
+            let (s, c) = (w * t).sin_cos();
+            q += a / w * s - b / w * c;
+            v += a * c + b * s;
+            acc += -a * w * s + b * w * c;
+        }
+        (q, v, acc)
+    }
+}
+
+impl Trajectory for Fourier {
+    fn dof(&self) -> usize {
+        self.q0.len()
+    }
+    fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        for j in 0..self.q0.len() {
+            (q[j], qd[j], qdd[j]) = self.joint(j, t);
+        }
+    }
+    fn period(&self) -> Option<f64> {
+        Some(2.0 * std::f64::consts::PI / self.wf)
+    }
+}
