@@ -75,25 +75,7 @@ pub fn lfilter_zi(tf: &TransferFunction) -> Result<Vec<f64>> {
 /// Zero-phase filtering: odd reflection of `padding` length at both ends, forward pass from
 /// `zi * x_ext[0]`, backward pass from `zi * y[end]`, reflection removed.
 pub fn filtfilt(tf: &TransferFunction, x: &[f64], padding: Padding) -> Result<Vec<f64>> {
-    let n = x.len();
-    let pad = padding.len(tf);
-    if n <= pad {
-        return Err(Error::numerical(format!(
-            "filtfilt needs more than {pad} samples (the edge padding), got {n}"
-        )));
-    }
-    let mut ext = Vec::with_capacity(n + 2 * pad);
-    ext.extend((1..=pad).rev().map(|i| 2.0 * x[0] - x[i]));
-    ext.extend_from_slice(x);
-    ext.extend((1..=pad).map(|i| 2.0 * x[n - 1] - x[n - 1 - i]));
-    let zi = lfilter_zi(tf)?;
-    let mut z: Vec<f64> = zi.iter().map(|v| v * ext[0]).collect();
-    lfilter(tf, &mut ext, &mut z);
-    ext.reverse();
-    let mut z: Vec<f64> = zi.iter().map(|v| v * ext[0]).collect();
-    lfilter(tf, &mut ext, &mut z);
-    ext.reverse();
-    Ok(ext[pad..pad + n].to_vec())
+    Ok(filtfilt_many(tf, &[x], padding)?.pop().expect("one signal in, one out"))
 }
 
 /// Lanes filtered together by [`filtfilt_many`]: independent recursions side by side, so
@@ -136,15 +118,16 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
             let start = if pass == 0 { 0 } else { len - 1 };
             let x0 = ext[start];
             let init = |i: usize| std::array::from_fn(|l| zi[i] * x0[l]);
+            let rev = pass == 1;
             match m {
-                4 => df2t::<4>(&mut ext, &b, &a, std::array::from_fn(init), pass == 1),
-                6 => df2t::<6>(&mut ext, &b, &a, std::array::from_fn(init), pass == 1),
-                8 => df2t::<8>(&mut ext, &b, &a, std::array::from_fn(init), pass == 1),
+                4 => df2t(&mut ext, &b, &a, std::array::from_fn::<_, 4, _>(init), rev),
+                6 => df2t(&mut ext, &b, &a, std::array::from_fn::<_, 6, _>(init), rev),
+                8 => df2t(&mut ext, &b, &a, std::array::from_fn::<_, 8, _>(init), rev),
                 _ => {
                     for i in 0..m {
                         z[i] = init(i);
                     }
-                    df2t_dyn(&mut ext, &b, &a, &mut z[..m], pass == 1);
+                    df2t(&mut ext, &b, &a, &mut z[..m], rev);
                 }
             }
         }
@@ -155,32 +138,11 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
     Ok(out)
 }
 
-/// One DF2T pass over interleaved lanes, order fixed at compile time so that the state
-/// stays in registers (SciPy's operation order, as in [`lfilter`]).
-fn df2t<const M: usize>(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64], mut z: [[f64; LANES]; M], reverse: bool) {
-    let bb: [f64; 16] = std::array::from_fn(|i| b.get(i).copied().unwrap_or(0.0));
-    let aa: [f64; 16] = std::array::from_fn(|i| a.get(i).copied().unwrap_or(0.0));
-    let mut step = |v: &mut [f64; LANES]| {
-        let xi = *v;
-        let y: [f64; LANES] = std::array::from_fn(|l| z[0][l] + bb[0] * xi[l]);
-        for i in 0..M - 1 {
-            for l in 0..LANES {
-                z[i][l] = z[i + 1][l] + xi[l] * bb[i + 1] - y[l] * aa[i + 1];
-            }
-        }
-        for l in 0..LANES {
-            z[M - 1][l] = xi[l] * bb[M] - y[l] * aa[M];
-        }
-        *v = y;
-    };
-    if reverse {
-        ext.iter_mut().rev().for_each(&mut step);
-    } else {
-        ext.iter_mut().for_each(&mut step);
-    }
-}
-
-fn df2t_dyn(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64], z: &mut [[f64; LANES]], reverse: bool) {
+/// One DF2T pass over interleaved lanes (SciPy's operation order, as in [`lfilter`]). The
+/// state is a fixed-size array for the common orders, so that it stays in registers and the
+/// loops unroll, or a slice for any other order.
+fn df2t<Z: AsMut<[[f64; LANES]]>>(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64], mut state: Z, reverse: bool) {
+    let z = state.as_mut();
     let m = z.len();
     let mut step = |v: &mut [f64; LANES]| {
         let xi = *v;
