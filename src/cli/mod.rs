@@ -37,7 +37,7 @@ pub enum ModelCommand {
     Show(model_show::ShowArgs),
 }
 
-/// Run the command line; returns the process exit code.
+/// Run the command line; the binary prints an error and exits with code 1.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Model(ModelCommand::Show(a)) => model_show::run(a),

@@ -58,9 +58,9 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
     let rows = obs.y.len();
     let per_joint = (0..n)
         .map(|j| {
-            let idx: Vec<usize> = (0..rows).filter(|&r| obs.joint[r] == j).collect();
-            let en: f64 = idx.iter().map(|&r| e[r] * e[r]).sum::<f64>();
-            let yn: f64 = idx.iter().map(|&r| obs.y[r] * obs.y[r]).sum::<f64>();
+            let idx = obs.joint_rows(j);
+            let en: f64 = idx.clone().map(|r| e[r] * e[r]).sum::<f64>();
+            let yn: f64 = idx.clone().map(|r| obs.y[r] * obs.y[r]).sum::<f64>();
             JointFit {
                 joint: j + 1,
                 relative_error_pct: if yn > 0.0 { 100.0 * (en / yn).sqrt() } else { 0.0 },
@@ -89,9 +89,9 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyCon
         let b = solution.rank as f64;
         let mut weights = vec![1.0; model.dof()];
         for (j, w) in weights.iter_mut().enumerate() {
-            let idx: Vec<usize> = (0..rows).filter(|&r| obs.joint[r] == j).collect();
+            let idx = obs.joint_rows(j);
             let rj = idx.len() as f64;
-            let ss: f64 = idx.iter().map(|&r| solution.residual[r].powi(2)).sum();
+            let ss: f64 = idx.map(|r| solution.residual[r].powi(2)).sum();
             let sj = (ss / (rj - b * rj / rows as f64).max(1.0)).sqrt();
             if sj > 0.0 {
                 *w = 1.0 / sj;

@@ -22,6 +22,14 @@ pub struct Observation {
     pub t: Vec<f64>,
 }
 
+impl Observation {
+    /// Rows of joint `j` (rows are grouped by joint, each joint has `t.len()` rows).
+    pub fn joint_rows(&self, j: usize) -> std::ops::Range<usize> {
+        let m = self.t.len();
+        j * m..(j + 1) * m
+    }
+}
+
 /// Positions, velocities and accelerations per the processing settings (full length).
 pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>)> {
     let dt = p.dt.unwrap_or(log.dt);
