@@ -8,7 +8,13 @@ use idim::model::N_STD;
 use proptest::prelude::*;
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    // A fixed seed keeps CI repeatable; change it locally to explore new robots.
+    #![proptest_config(ProptestConfig {
+        cases: 96,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20261213),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// IDM_st(q, qd, qdd) chi_st = IDM(q, qd, qdd), for both Coulomb forms.
     #[test]
@@ -31,6 +37,19 @@ proptest! {
     /// W_b chi_b = W_st chi_st at states not used to find the base parameters.
     #[test]
     fn base_regressor_reproduces_standard_torque(seed in any::<u64>()) {
+        check_base_regressor(seed)?;
+    }
+}
+
+/// A robot on which dropping regrouping coefficients below 1e-9 (relative) broke
+/// `W_b chi_b = W_st chi_st` by 1.3e-9; found by a random proptest run.
+#[test]
+fn base_regressor_regression_seed() {
+    check_base_regressor(17591175093342783502).unwrap();
+}
+
+fn check_base_regressor(seed: u64) -> Result<(), TestCaseError> {
+    {
         let model = random_model(seed, true);
         let n = model.dof();
         let base = BaseParameters::compute(&model, &BaseOptions::default()).unwrap();
@@ -50,6 +69,16 @@ proptest! {
             }
         }
     }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 96,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20261214),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// M(q) is symmetric positive definite and tau(qdd) - tau(0) = M qdd.
     #[test]

@@ -168,7 +168,7 @@ impl BaseParameters {
             }
             for i in 0..beta.nrows() {
                 let b = beta[(i, k)];
-                if (b * n1[i]).abs() < 1e-9 * n2[k] {
+                if (b * n1[i]).abs() < 1e-12 * n2[k] {
                     beta[(i, k)] = 0.0;
                 } else if (b - b.round()).abs() < 1e-10 * b.abs().max(1.0) {
                     beta[(i, k)] = b.round();
