@@ -10,6 +10,7 @@
 
 pub mod base;
 pub mod cli;
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod identification;
@@ -17,6 +18,7 @@ pub mod io;
 pub mod model;
 pub mod report;
 pub mod signal;
+pub mod simulation;
 pub mod trajectory;
 
 pub use error::{Error, Result};

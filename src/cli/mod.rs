@@ -5,6 +5,7 @@ mod bench;
 mod identify;
 mod model_show;
 mod predict;
+mod simulate;
 
 use crate::error::{Error, Result};
 use crate::model::{example_model, load_model, Model};
@@ -27,6 +28,8 @@ pub enum Command {
     Predict(predict::PredictArgs),
     /// IDIM-LS: identify base parameters from a log (CSV or MAT-file).
     Identify(identify::IdentifyArgs),
+    /// Closed-loop simulation of a scenario (CTC or cascade control, sensors, plant).
+    Simulate(simulate::SimulateArgs),
     /// Time the dynamics kernels (IDM, regressor, mass matrix, forward dynamics).
     Bench(bench::BenchArgs),
 }
@@ -44,6 +47,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Predict(a) => predict::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Identify(a) => identify::run(a),
+        Command::Simulate(a) => simulate::run(a),
     }
 }
 

@@ -2,9 +2,11 @@
 //! the IDIM-ILIC regressor is built from them). Evaluating allocates nothing.
 
 mod fourier;
+mod sampled;
 mod trapezoidal;
 
 pub use fourier::Fourier;
+pub use sampled::Sampled;
 pub use trapezoidal::{Move, Trapezoidal};
 
 /// A joint-space reference trajectory.

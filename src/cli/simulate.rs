@@ -1,0 +1,64 @@
+//! `idim simulate`: run a closed-loop scenario, write the log and a plot.
+
+use crate::error::Result;
+use crate::report::{plot_panels, Panel};
+use crate::simulation::{Scenario, Simulation};
+use plotters::style::{BLACK, BLUE, RED};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Write the log (t, qr*, qdr*, qddr*, q*, tau*, u*) as CSV.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Plot reference, position and error x 100 per joint (PNG or SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+pub fn run(args: SimulateArgs) -> Result<()> {
+    let s = Scenario::load(&args.scenario)?;
+    let mut sim = Simulation::new(&s, None)?;
+    let tty = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
+    let start = std::time::Instant::now();
+    sim.run(|k, total| {
+        if tty {
+            eprint!("\r  simulating {:>5.1} %", 100.0 * k as f64 / total as f64);
+        }
+    })?;
+    if tty {
+        eprintln!("\r  simulating 100.0 %");
+    }
+    let elapsed = start.elapsed().as_secs_f64();
+    let log = &sim.log;
+    let n = log.dof();
+    let sim_time = log.t.len() as f64 * sim.dt;
+    println!("{} s simulated in {:.3} s ({:.0} x real time), {} samples", sim_time, elapsed, sim_time / elapsed, log.t.len());
+    for j in 0..n {
+        let e: Vec<f64> = log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| a - b).collect();
+        let mean = log.q[j].iter().sum::<f64>() / log.q[j].len() as f64;
+        let rel = (e.iter().map(|x| x * x).sum::<f64>() / log.q[j].iter().map(|x| (x - mean).powi(2)).sum::<f64>()).sqrt();
+        let emax = e.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        println!("  joint {}: tracking error max {:.3e}, ||e|| / ||q - mean(q)|| = {:.3e}", j + 1, emax, rel);
+    }
+    if let Some(p) = &args.output {
+        log.to_table(&p.display().to_string()).write_csv(p)?;
+        println!("log written to {}", p.display());
+    }
+    if let Some(p) = &args.plot {
+        let err100: Vec<Vec<f64>> = (0..n).map(|j| log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| 100.0 * (a - b)).collect()).collect();
+        let panels: Vec<Panel> = (0..n)
+            .map(|j| Panel {
+                title: format!("joint {}: reference, measured position, error x 100", j + 1),
+                y_label: "position".into(),
+                series: vec![("reference", &log.qr[j][..], RED), ("measured", &log.q[j][..], BLUE), ("error x 100", &err100[j][..], BLACK)],
+            })
+            .collect();
+        plot_panels(p, &log.t, &panels, 1000)?;
+        println!("plot written to {}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,15 @@
+//! Controllers (paper section IV): Computed Torque Control on base parameters, and the
+//! EMPS benchmark's cascade controller. Both output a joint torque per control period and
+//! allocate nothing per step.
+
+mod cascade;
+mod ctc;
+
+pub use cascade::Cascade;
+pub use ctc::{Ctc, EdotMode};
+
+/// A discrete-time joint controller running at a fixed period.
+pub trait Controller {
+    /// Torque command for measured positions `q` and the reference at the current sample.
+    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]);
+}

@@ -1,0 +1,177 @@
+//! The simulated robot: a true model integrated with a fixed step finer than the controller
+//! period, torque held constant over each period (zero-order hold).
+//!
+//! Integration: classical RK4 with `substeps` steps per control period. With a true
+//! (`sign`) Coulomb friction the friction sign is frozen over each sub-step (the right-hand
+//! side is then smooth, so RK4 keeps its order inside the sub-step), and a joint whose velocity
+//! changes sign during a sub-step is stopped there: it then *sticks* while the force needed to
+//! hold it stays within `Fc`, and breaks away in the direction of that force otherwise. For
+//! one joint this holding force is exact (`tau - OFF - g`); for several joints it is
+//! approximated joint by joint from the free accelerations (`M_jj qdd_j`), which is exact for
+//! the stuck joint when the others are at rest. Stop times are resolved to a sub-step.
+
+use crate::dynamics::{forward_dynamics, Coulomb, Data};
+use crate::error::{Error, Result};
+use crate::model::{params::idx, Model, N_STD};
+
+/// The plant's Coulomb friction.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase", tag = "kind")]
+pub enum PlantFriction {
+    /// `Fc sign(qd)` with sticking at rest.
+    Sign,
+    /// `Fc (2/pi) atan(alpha qd)`, as the controller models it.
+    Smooth { alpha: f64 },
+}
+
+/// State and workspace of the simulated robot.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    /// The true model with its Coulomb parameters moved out (handled here).
+    rigid: Model,
+    fc: Vec<f64>,
+    data: Data,
+    pub friction: PlantFriction,
+    pub substeps: usize,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    stuck: Vec<bool>,
+    // RK4 scratch.
+    k: [Vec<f64>; 8],
+    tmp_q: Vec<f64>,
+    tmp_qd: Vec<f64>,
+    tau_eff: Vec<f64>,
+    sign: Vec<f64>,
+}
+
+impl Plant {
+    pub fn new(model: &Model, friction: PlantFriction, substeps: usize, q0: &[f64]) -> Result<Plant> {
+        if substeps == 0 {
+            return Err(Error::setting("plant.substeps", "must be at least 1"));
+        }
+        if let PlantFriction::Smooth { alpha } = friction {
+            if !(alpha > 0.0 && alpha.is_finite()) {
+                return Err(Error::setting("plant.alpha", "must be positive"));
+            }
+        }
+        let n = model.dof();
+        let mut p = Plant {
+            rigid: model.clone(),
+            fc: vec![0.0; n],
+            data: Data::new(model),
+            friction,
+            substeps,
+            q: q0.to_vec(),
+            qd: vec![0.0; n],
+            stuck: vec![false; n],
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            tmp_q: vec![0.0; n],
+            tmp_qd: vec![0.0; n],
+            tau_eff: vec![0.0; n],
+            sign: vec![0.0; n],
+        };
+        p.set_model(model)?;
+        Ok(p)
+    }
+
+    /// Replace the true model (a payload event), keeping the state.
+    pub fn set_model(&mut self, model: &Model) -> Result<()> {
+        let mut chi = model.standard_parameters();
+        for j in 0..model.dof() {
+            self.fc[j] = chi[j * N_STD + idx::FC];
+            chi[j * N_STD + idx::FC] = 0.0;
+        }
+        self.rigid = model.with_standard_parameters(&chi)?;
+        self.data = Data::new(&self.rigid);
+        Ok(())
+    }
+
+    pub fn dof(&self) -> usize {
+        self.q.len()
+    }
+
+    /// Accelerations at (q, qd) (or the RK4 stage state) for held torque `tau`, Coulomb per
+    /// the frozen signs; stuck joints do not accelerate. Allocates nothing.
+    fn accel(&mut self, which: usize, use_tmp: bool, tau: &[f64]) -> Result<()> {
+        let Plant { rigid, fc, data, friction, q, qd, stuck, k, tmp_q, tmp_qd, tau_eff, sign, .. } = self;
+        let (q, qd) = if use_tmp { (&*tmp_q, &*tmp_qd) } else { (&*q, &*qd) };
+        for j in 0..q.len() {
+            let c = match *friction {
+                PlantFriction::Sign => sign[j],
+                PlantFriction::Smooth { alpha } => Coulomb::Smooth { alpha }.eval(qd[j]),
+            };
+            tau_eff[j] = tau[j] - fc[j] * c;
+        }
+        forward_dynamics(rigid, data, q, qd, tau_eff, Coulomb::Sign, &mut k[which])?;
+        for j in 0..q.len() {
+            if stuck[j] {
+                k[which][j] = 0.0;
+            }
+        }
+        Ok(())
+    }
+
+    /// Integrate over `dt` with the torque `tau` held constant.
+    pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<()> {
+        let n = self.dof();
+        let h = dt / self.substeps as f64;
+        for _ in 0..self.substeps {
+            if self.friction == PlantFriction::Sign {
+                self.update_stiction(tau)?;
+            }
+            // k[0..4]: accelerations, k[4..8]: velocities at the RK4 stages.
+            self.k[4].copy_from_slice(&self.qd);
+            self.accel(0, false, tau)?;
+            for stage in 1..4 {
+                let c = if stage == 3 { h } else { 0.5 * h };
+                for j in 0..n {
+                    self.tmp_q[j] = self.q[j] + c * self.k[3 + stage][j];
+                    self.tmp_qd[j] = self.qd[j] + c * self.k[stage - 1][j];
+                }
+                self.k[4 + stage].copy_from_slice(&self.tmp_qd);
+                self.accel(stage, true, tau)?;
+            }
+            for j in 0..n {
+                let k = &self.k;
+                let dq = h / 6.0 * (k[4][j] + 2.0 * k[5][j] + 2.0 * k[6][j] + k[7][j]);
+                let dv = h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+                self.q[j] += dq;
+                self.qd[j] += dv;
+                if self.friction == PlantFriction::Sign && self.sign[j] != 0.0 && self.qd[j] * self.sign[j] < 0.0 {
+                    // Velocity reversed inside the sub-step: the joint stops here.
+                    self.qd[j] = 0.0;
+                }
+            }
+            if let Some(j) = (0..n).find(|&j| !self.q[j].is_finite() || !self.qd[j].is_finite()) {
+                return Err(Error::numerical(format!("the plant state of joint {} became non-finite", j + 1)));
+            }
+        }
+        Ok(())
+    }
+
+    /// Stick/slip decision for joints at rest, and frozen signs for the moving ones.
+    fn update_stiction(&mut self, tau: &[f64]) -> Result<()> {
+        let n = self.dof();
+        for j in 0..n {
+            self.stuck[j] = false;
+            self.sign[j] = Coulomb::Sign.eval(self.qd[j]);
+        }
+        if self.qd.iter().all(|v| *v != 0.0) {
+            return Ok(());
+        }
+        // Free accelerations with no Coulomb force on the resting joints.
+        self.accel(0, false, tau)?;
+        // forward_dynamics left M(q) of the current state in the workspace.
+        for j in 0..n {
+            if self.qd[j] == 0.0 {
+                let hold = self.data.mass[(j, j)] * self.k[0][j];
+                if hold.abs() <= self.fc[j] {
+                    self.stuck[j] = true;
+                } else {
+                    self.sign[j] = hold.signum();
+                }
+            }
+        }
+        Ok(())
+    }
+}
