@@ -88,18 +88,6 @@ pub fn build_trajectory(s: &Scenario, plant: &Model) -> Result<Box<dyn Trajector
     })
 }
 
-impl<T: Trajectory + ?Sized> Trajectory for Box<T> {
-    fn dof(&self) -> usize {
-        (**self).dof()
-    }
-    fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
-        (**self).eval(t, q, qd, qdd)
-    }
-    fn period(&self) -> Option<f64> {
-        (**self).period()
-    }
-}
-
 /// The controller's initial parameters (eq. 28 by default: zero except the rotor inertias).
 pub fn initial_parameters(pm: &ParameterModel, plant: &Model, initial: &Option<Initial>) -> Result<Vec<f64>> {
     match initial {
@@ -136,8 +124,9 @@ pub struct Simulation {
     gain: Vec<f64>,
     saturation: Vec<f64>,
     step_size: Vec<f64>,
-    pos_noise: Vec<Normal<f64>>,
-    tau_noise: Vec<Normal<f64>>,
+    /// Noise generators; `None` where the standard deviation is zero (no draw at all).
+    pos_noise: Vec<Option<Normal<f64>>>,
+    tau_noise: Vec<Option<Normal<f64>>>,
     rng: rand_chacha::ChaCha8Rng,
     events: Vec<super::scenario::Event>,
     limits: Vec<(f64, f64)>,
@@ -192,7 +181,12 @@ impl Simulation {
             // Start on the reference: its position and velocity.
             plant.qd.copy_from_slice(&a);
         }
-        let normal = |sd: f64| Normal::new(0.0, sd.max(0.0)).map_err(|e| Error::setting("sensors", e.to_string()));
+        let normal = |sd: f64| -> Result<Option<Normal<f64>>> {
+            if !(sd >= 0.0 && sd.is_finite()) {
+                return Err(Error::setting("sensors", format!("noise standard deviation {sd} must be finite and non-negative")));
+            }
+            Ok((sd > 0.0).then(|| Normal::new(0.0, sd).expect("valid")))
+        };
         let sens = &s.sensors;
         let limits = plant_model
             .joints()
@@ -255,7 +249,10 @@ impl Simulation {
         let [qr, qdr, qddr, qm, tau, u] = &mut self.buf;
         self.trajectory.eval(t, qr, qdr, qddr);
         for j in 0..n {
-            let mut q = self.plant.q[j] + self.pos_noise[j].sample(&mut self.rng);
+            let mut q = self.plant.q[j];
+            if let Some(noise) = &self.pos_noise[j] {
+                q += noise.sample(&mut self.rng);
+            }
             if self.step_size[j] > 0.0 {
                 q = (q / self.step_size[j]).round() * self.step_size[j];
             }
@@ -280,7 +277,9 @@ impl Simulation {
             log.qd_true[j].push(self.plant.qd[j]);
             log.tau[j].push(tau[j]);
             log.u[j].push(u[j]);
-            tau[j] += self.tau_noise[j].sample(&mut self.rng);
+            if let Some(noise) = &self.tau_noise[j] {
+                tau[j] += noise.sample(&mut self.rng);
+            }
         }
         self.plant.step(tau, self.dt).map_err(|e| Error::numerical(format!("t = {t:.4} s: {e}")))?;
         for j in 0..n {

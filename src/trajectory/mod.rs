@@ -21,6 +21,18 @@ pub trait Trajectory {
     }
 }
 
+impl<T: Trajectory + ?Sized> Trajectory for Box<T> {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        (**self).eval(t, q, qd, qdd)
+    }
+    fn period(&self) -> Option<f64> {
+        (**self).period()
+    }
+}
+
 /// A trajectory followed until `t_stop`, then held at rest where it was: a scenario that
 /// stops exciting (loss of persistent excitation, paper section V-E).
 pub struct HoldAfter<T: Trajectory> {
