@@ -14,6 +14,7 @@ pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod identification;
+pub mod ilic;
 pub mod io;
 pub mod model;
 pub mod report;

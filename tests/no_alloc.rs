@@ -3,10 +3,25 @@
 use idim::dynamics::*;
 use idim::model::example_model;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::Ordering;
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// Counted per thread, so that tests running in parallel do not see each other's allocations.
+thread_local! {
+    static COUNT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+struct PerThread;
+impl PerThread {
+    fn load(&self, _: Ordering) -> usize {
+        COUNT.with(|c| c.get())
+    }
+    fn fetch_add(&self, n: usize, _: Ordering) {
+        let _ = COUNT.try_with(|c| c.set(c.get() + n));
+    }
+}
+static ALLOCS: PerThread = PerThread;
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
@@ -48,3 +63,26 @@ fn dynamics_kernels_do_not_allocate() {
     assert_eq!(after - before, 0, "{} allocations in the kernels", after - before);
 }
 
+
+#[test]
+fn an_ilic_control_step_does_not_allocate() {
+    use idim::control::{Controller, Ctc, EdotMode};
+    use idim::identification::{FrictionModel, ParameterModel};
+    use idim::ilic::{CoulombColumn, Formulation, IlicController};
+    use idim::trajectory::{Fourier, Trajectory};
+    let model = example_model("tx40").unwrap().unwrap();
+    let n = model.dof();
+    let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
+    let chi = pm.values_of(&model);
+    let ctc = Ctc::new(&model, pm, chi, 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
+    let traj = Fourier::exciting(&model, 0.6, 5, 3, 0.5).unwrap();
+    let mut ctrl = IlicController::new(ctc, &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 10_000, 10_000, 5.0, 50).unwrap();
+    let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let before = ALLOCS.load(Ordering::SeqCst);
+    for k in 0..200 {
+        traj.eval(k as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
+        ctrl.command(&qr, &qr, &qdr, &qddr, &mut tau);
+    }
+    let after = ALLOCS.load(Ordering::SeqCst);
+    assert_eq!(after - before, 0, "{} allocations in 200 ILIC control steps", after - before);
+}

@@ -3,6 +3,7 @@
 
 mod bench;
 mod identify;
+mod ilic;
 mod model_show;
 mod predict;
 mod simulate;
@@ -28,6 +29,8 @@ pub enum Command {
     Predict(predict::PredictArgs),
     /// IDIM-LS: identify base parameters from a log (CSV or MAT-file).
     Identify(identify::IdentifyArgs),
+    /// IDIM-ILIC: iterative learning identification and CTC (default: the paper's study).
+    Ilic(ilic::IlicArgs),
     /// Closed-loop simulation of a scenario (CTC or cascade control, sensors, plant).
     Simulate(simulate::SimulateArgs),
     /// Time the dynamics kernels (IDM, regressor, mass matrix, forward dynamics).
@@ -48,6 +51,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Ilic(a) => ilic::run(a),
     }
 }
 

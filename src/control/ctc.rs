@@ -106,4 +106,7 @@ impl Controller for Ctc {
             tau[i] = (0..p).map(|c| self.rows[i * p + c] * self.chi[c]).sum();
         }
     }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
 }

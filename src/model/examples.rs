@@ -4,13 +4,14 @@ use super::{model_from_toml_str, Model};
 use crate::error::Result;
 
 /// `(name, TOML text)` of the shipped examples.
-pub const EXAMPLES: [(&str, &str); 3] = [
+pub const EXAMPLES: [(&str, &str); 4] = [
     ("tx40", include_str!("../../examples/tx40/model.toml")),
     ("planar2", include_str!("../../examples/planar2/model.toml")),
     ("emps", include_str!("../../examples/emps/model.toml")),
+    ("emps-paper", include_str!("../../examples/emps/paper-plant.toml")),
 ];
 
-/// A built-in example model by name (`tx40`, `planar2`, `emps`).
+/// A built-in example model by name (`tx40`, `planar2`, `emps`, `emps-paper`).
 pub fn example_model(name: &str) -> Option<Result<Model>> {
     EXAMPLES
         .iter()

@@ -153,6 +153,9 @@ pub struct Scenario {
     /// Initial positions (default: the reference at t = 0).
     #[serde(default)]
     pub q0: Option<Vec<f64>>,
+    /// IDIM-ILIC settings (used by `idim ilic`).
+    #[serde(default)]
+    pub ilic: Option<crate::ilic::IlicSettings>,
     /// Simulation aborts if a joint leaves its limits by more than this fraction of its range.
     #[serde(default = "d_limit_margin")]
     pub limit_margin: f64,

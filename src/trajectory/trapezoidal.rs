@@ -83,16 +83,19 @@ impl Trapezoidal {
 
     /// The EMPS excitation used in the paper's simulation study: six moves between 0 and
     /// 0.2 m, plateau speeds 0.08-0.2 m/s, accelerations up to 2.5 m/s^2, a direct reversal
-    /// through zero velocity, rests, cycle 6.2 s.
+    /// through zero velocity, rests, cycle 6.2 s. Every segment lasts a whole number of
+    /// milliseconds, so that at 1 kHz the acceleration switches on controller samples, as a
+    /// sampled trajectory generator's does (a switch inside a zero-order hold is a torque the
+    /// controller cannot apply, and biases the identification).
     pub fn emps_cycle() -> Trapezoidal {
         let mv = |target, v_max, a_max, dwell| Move { target, v_max, a_max, dwell };
         let moves = [
             mv(0.10, 0.20, 2.5, 0.15),
             mv(0.16, 0.08, 1.0, 0.15),
             mv(0.04, 0.15, 2.0, 0.0),
-            mv(0.20, 0.12, 1.5, 0.2),
+            mv(0.20, 0.16, 2.0, 0.2),
             mv(0.12, 0.08, 2.5, 0.15),
-            mv(0.00, 0.18, 2.0, 0.0),
+            mv(0.00, 0.20, 2.5, 0.0),
         ];
         Trapezoidal::new(0.0, &moves, Some(6.2)).expect("valid moves")
     }
@@ -107,8 +110,14 @@ impl Trajectory for Trapezoidal {
         1
     }
     fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
-        let tc = t.rem_euclid(self.cycle);
-        let i = self.segments.partition_point(|s| s.t0 <= tc).saturating_sub(1);
+        // Times within 1e-9 s of a boundary belong to the segment that starts there, so that a
+        // boundary on a controller sample (t = k T) is not decided by round-off.
+        let eps = 1e-9;
+        let mut tc = t.rem_euclid(self.cycle);
+        if self.cycle - tc < eps {
+            tc = 0.0;
+        }
+        let i = self.segments.partition_point(|s| s.t0 <= tc + eps).saturating_sub(1);
         let s = &self.segments[i];
         let tau = tc - s.t0;
         q[0] = s.q0 + s.v0 * tau + 0.5 * s.a * tau * tau;

@@ -1,0 +1,132 @@
+//! `idim ilic`: IDIM-ILIC on a scenario (default: the paper's study), with a Table I-like
+//! table per window, IDIM-LS on the same windows, JSON and a report folder.
+
+use crate::error::{Error, Result};
+use crate::ilic::{run_ilic, Formulation, IlicRun};
+use crate::report::{plot_panels, Panel};
+use crate::simulation::Scenario;
+use plotters::style::{BLACK, BLUE, RED};
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// The paper's study (examples/emps/ilic.toml), embedded so that `idim ilic` needs no file.
+const DEFAULT_SCENARIO: &str = include_str!("../../examples/emps/ilic.toml");
+
+#[derive(clap::Args, Debug)]
+pub struct IlicArgs {
+    /// Scenario (TOML). Default: the paper's study (section VI-E, G).
+    pub scenario: Option<PathBuf>,
+    /// `paper` or `improved` (default: the scenario's, else improved).
+    #[arg(long)]
+    pub formulation: Option<String>,
+    /// Write the windows as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Report folder (table.md, windows.json, position.png, mass.png). Default `report`.
+    #[arg(long, default_value = "report")]
+    pub report: PathBuf,
+}
+
+fn run_json(r: &IlicRun) -> serde_json::Value {
+    let windows: Vec<_> = r
+        .windows
+        .iter()
+        .map(|w| {
+            let params: Vec<_> = (0..r.names.len())
+                .map(|i| json!({"name": r.names[i], "value": w.chi[i], "estimate": w.estimate[i], "std_pct": w.std_pct[i], "updated": w.updated[i], "truth": w.truth[i]}))
+                .collect();
+            let ls: Vec<_> = w.idim_ls.as_ref().map_or(vec![], |v| {
+                v.iter().enumerate().map(|(i, (x, s))| json!({"name": r.names[i], "value": x, "std_pct": s})).collect()
+            });
+            json!({"k": w.k, "t_end": w.t_end, "parameters": params, "tracking_error_rel": w.tracking_error_rel,
+                   "torque_error_rel": w.torque_error_rel, "idim_ls": ls})
+        })
+        .collect();
+    json!({"formulation": format!("{:?}", r.formulation).to_lowercase(), "names": r.names, "chi0": r.chi0, "windows": windows})
+}
+
+fn table(r: &IlicRun) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "### IDIM-ILIC, {:?} formulation\n", r.formulation);
+    let mut head = "| k | t_end [s] |".to_string();
+    for n in &r.names {
+        let _ = write!(head, " {n} | %σ |");
+    }
+    head.push_str(" updated | ‖e‖/‖q−q̄‖ | torque error | IDIM-LS |");
+    let _ = writeln!(s, "{head}");
+    let _ = writeln!(s, "|{}", "---|".repeat(2 + 2 * r.names.len() + 4));
+    let init: Vec<String> = r.chi0.iter().map(|v| format!(" {v:.4} | - |")).collect();
+    let _ = writeln!(s, "| 0 | 0 |{} | | | |", init.concat());
+    for w in &r.windows {
+        let mut row = format!("| {} | {:.1} |", w.k, w.t_end);
+        for i in 0..r.names.len() {
+            let pct = w.std_pct[i].map_or("-".into(), |v| format!("{v:.3}"));
+            let _ = write!(row, " {:.4} | {pct} |", w.chi[i]);
+        }
+        let upd: String = w.updated.iter().map(|u| if *u { 'y' } else { 'n' }).collect();
+        let ls = w.idim_ls.as_ref().map_or("-".into(), |v| v.iter().map(|(x, _)| format!("{x:.3}")).collect::<Vec<_>>().join(" "));
+        let _ = writeln!(s, "{row} {upd} | {:.2e} | {:.2}% | {ls} |", w.tracking_error_rel, 100.0 * w.torque_error_rel);
+    }
+    if !r.failures.is_empty() {
+        let _ = writeln!(s, "\nWindows not solved (parameters kept): {}", r.failures.join("; "));
+    }
+    s
+}
+
+pub fn run(args: IlicArgs) -> Result<()> {
+    let formulation = match args.formulation.as_deref() {
+        None => None,
+        Some("paper") => Some(Formulation::Paper),
+        Some("improved") => Some(Formulation::Improved),
+        Some(o) => return Err(Error::setting("--formulation", format!("`{o}`: expected `paper` or `improved`"))),
+    };
+    let (scenario, default) = match &args.scenario {
+        Some(p) => (Scenario::load(p)?, false),
+        None => (Scenario::from_toml_str(&DEFAULT_SCENARIO.replace("\"paper-plant.toml\"", "\"emps-paper\""))?, true),
+    };
+    let main = run_ilic(&scenario, formulation)?;
+    // The default study also shows the paper's literal formulation beside the improved one.
+    let other = if default && formulation.is_none() { Some(run_ilic(&scenario, Some(Formulation::Paper))?) } else { None };
+    let mut text = table(&main);
+    if let Some(o) = &other {
+        text.push('\n');
+        text.push_str(&table(o));
+    }
+    println!("{text}");
+    println!("({} windows, {:.2} s)", main.windows.len(), main.elapsed_s + other.as_ref().map_or(0.0, |o| o.elapsed_s));
+    let mut all = vec![run_json(&main)];
+    if let Some(o) = &other {
+        all.push(run_json(o));
+    }
+    let doc = if all.len() == 1 { all.remove(0) } else { json!({"windows": all[0]["windows"], "formulation": all[0]["formulation"], "names": all[0]["names"], "paper": all[1]}) };
+    let dir = &args.report;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    if let Some(p) = &args.json {
+        super::write_json(Some(p), &doc)?;
+    }
+    std::fs::write(dir.join("table.md"), &text).map_err(|e| Error::io(dir.join("table.md"), e))?;
+    super::write_json(Some(&dir.join("windows.json")), &doc)?;
+    // Fig. 3: position, reference and error x 100 (first joint).
+    let log = &main.log;
+    let err: Vec<f64> = log.qr[0].iter().zip(&log.q[0]).map(|(a, b)| 100.0 * (a - b)).collect();
+    plot_panels(
+        &dir.join("position.png"),
+        &log.t,
+        &[Panel { title: "position: reference (red), measured (blue), error x 100 (black)".into(), y_label: "q".into(), series: vec![("reference", &log.qr[0][..], RED), ("measured", &log.q[0][..], BLUE), ("error x 100", &err[..], BLACK)] }],
+        1000,
+    )?;
+    // Fig. 4: identified first parameter (the mass) per window, ILIC and IDIM-LS.
+    let t: Vec<f64> = main.windows.iter().map(|w| w.t_end).collect();
+    let ilic: Vec<f64> = main.windows.iter().map(|w| w.chi[0]).collect();
+    let ls: Vec<f64> = main.windows.iter().map(|w| w.idim_ls.as_ref().map_or(f64::NAN, |v| v[0].0)).collect();
+    let truth: Vec<f64> = main.windows.iter().map(|w| w.truth[0]).collect();
+    plot_panels(
+        &dir.join("mass.png"),
+        &t,
+        &[Panel { title: format!("identified {} per window", main.names[0]), y_label: main.names[0].clone(), series: vec![("IDIM-ILIC", &ilic[..], RED), ("IDIM-LS", &ls[..], BLUE), ("truth", &truth[..], BLACK)] }],
+        900,
+    )?;
+    println!("report written to {}", dir.display());
+    Ok(())
+}

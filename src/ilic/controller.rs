@@ -1,0 +1,170 @@
+//! The IDIM-ILIC control loop (paper Fig. 1): CTC with `chi_hat^k`, the identifier fed every
+//! period, and the essential-parameter update at the update rate.
+
+use super::{CoulombColumn, Formulation, Identifier};
+use crate::control::{Controller, Ctc};
+use crate::dynamics::{Coulomb, Data};
+use crate::error::Result;
+use crate::identification::ParameterModel;
+use crate::model::Model;
+use crate::trajectory::Trajectory;
+
+/// What one window produced.
+#[derive(Debug, Clone)]
+pub struct WindowRecord {
+    /// 1-based window index.
+    pub k: usize,
+    /// Samples `[start, end)` of the window.
+    pub start: usize,
+    pub end: usize,
+    /// The LS estimate of this window and its `%sigma`.
+    pub estimate: Vec<f64>,
+    pub std_pct: Vec<Option<f64>>,
+    /// Whether each parameter was put into the controller.
+    pub updated: Vec<bool>,
+    /// `chi_hat^k`: the controller's parameters after the update.
+    pub chi: Vec<f64>,
+    pub torque_error_rel: f64,
+}
+
+pub struct IlicController {
+    ctc: Ctc,
+    ident: Identifier,
+    pm: ParameterModel,
+    model: Model,
+    trajectory: Box<dyn Trajectory>,
+    formulation: Formulation,
+    coulomb: Coulomb,
+    sigma_max: f64,
+    dt: f64,
+    window: usize,
+    update_every: usize,
+    k: usize,
+    data: Data,
+    scratch: Vec<f64>,
+    rows: Vec<f64>,
+    acc: Vec<f64>,
+    ref_buf: [Vec<f64>; 3],
+    pub windows: Vec<WindowRecord>,
+    /// Errors of window solves (kept, not fatal: the controller keeps its parameters).
+    pub failures: Vec<String>,
+}
+
+impl IlicController {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        ctc: Ctc,
+        model: &Model,
+        trajectory: Box<dyn Trajectory>,
+        formulation: Formulation,
+        column: CoulombColumn,
+        alpha: f64,
+        sigma_max: f64,
+        dt: f64,
+        window: usize,
+        update_every: usize,
+        lowpass: f64,
+        keep: usize,
+    ) -> Result<IlicController> {
+        let pm = ctc.parameter_model().clone();
+        let n = model.dof();
+        let ident = Identifier::new(&pm, n, window, dt, lowpass, keep)?;
+        let coulomb = match column {
+            CoulombColumn::Atan => Coulomb::Smooth { alpha },
+            CoulombColumn::Sign => Coulomb::Sign,
+        };
+        Ok(IlicController {
+            scratch: vec![0.0; pm.scratch_len()],
+            rows: vec![0.0; n * pm.len()],
+            acc: vec![0.0; n * pm.len()],
+            ref_buf: std::array::from_fn(|_| vec![0.0; n]),
+            ident,
+            pm,
+            ctc,
+            model: model.clone(),
+            trajectory,
+            formulation,
+            coulomb,
+            sigma_max,
+            dt,
+            window,
+            update_every: update_every.max(1),
+            k: 0,
+            data: Data::new(model),
+            windows: Vec::new(),
+            failures: Vec::new(),
+        })
+    }
+
+    /// Current `chi_hat` and the names of its entries.
+    pub fn estimates(&self) -> (&[String], &[f64]) {
+        (&self.pm.names, self.ctc.parameters())
+    }
+
+    /// The regressor rows fed to the identifier for the hold starting at sample k.
+    fn identification_rows(&mut self, qr: &[f64], qdr: &[f64], qddr: &[f64]) {
+        match self.formulation {
+            Formulation::Paper => {
+                self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, qr, qdr, qddr, self.coulomb, &mut self.acc);
+            }
+            Formulation::Improved => {
+                // Simpson average of the rows over the hold [t_k, t_k + T].
+                let t = self.k as f64 * self.dt;
+                self.acc.fill(0.0);
+                for (weight, dt) in [(1.0 / 6.0, 0.0), (4.0 / 6.0, 0.5 * self.dt), (1.0 / 6.0, self.dt)] {
+                    let [q, qd, qdd] = &mut self.ref_buf;
+                    self.trajectory.eval(t + dt, q, qd, qdd);
+                    self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.rows);
+                    for (a, r) in self.acc.iter_mut().zip(&self.rows) {
+                        *a += weight * r;
+                    }
+                }
+            }
+        }
+    }
+
+    fn update(&mut self) {
+        match self.ident.solve() {
+            Ok(sol) => {
+                let mut chi = self.ctc.parameters().to_vec();
+                let updated: Vec<bool> = (0..chi.len())
+                    .map(|i| sol.excited[i] && sol.std_pct[i].is_some_and(|s| s < self.sigma_max))
+                    .collect();
+                for i in 0..chi.len() {
+                    if updated[i] {
+                        chi[i] = sol.values[i];
+                    }
+                }
+                self.ctc.set_parameters(&chi);
+                self.windows.push(WindowRecord {
+                    k: self.windows.len() + 1,
+                    start: self.k - self.window,
+                    end: self.k,
+                    estimate: sol.values,
+                    std_pct: sol.std_pct,
+                    updated,
+                    chi,
+                    torque_error_rel: sol.torque_error_rel,
+                });
+            }
+            Err(e) => self.failures.push(format!("window ending at t = {:.3} s: {e}", self.k as f64 * self.dt)),
+        }
+    }
+}
+
+impl Controller for IlicController {
+    /// One 1 kHz step: CTC command, then the identifier is fed with the applied torque and the
+    /// reference regressor (no allocation); at the update instants the window is solved.
+    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+        self.ctc.command(q, qr, qdr, qddr, tau);
+        self.identification_rows(qr, qdr, qddr);
+        self.ident.push(tau, &self.acc);
+        self.k += 1;
+        if self.ident.is_full() && (self.k - self.window) % self.update_every == 0 {
+            self.update();
+        }
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+}

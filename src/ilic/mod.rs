@@ -1,0 +1,87 @@
+//! IDIM-ILIC (paper section V, eq. 17-28): the robot runs under CTC with `chi_hat^k`; over a
+//! moving window the parameters are re-identified by least squares from the applied torque
+//! `tau(chi_hat^k)` and the base regressor of the noise-free reference (eq. 23-24), and only
+//! the essential ones (`%sigma < sigma_max`, section V-E) are put back into the controller.
+
+mod controller;
+mod identifier;
+mod run;
+
+pub use controller::{IlicController, WindowRecord};
+pub use identifier::{Identifier, WindowSolution};
+pub use run::{run_ilic, IlicRun, WindowReport};
+
+use serde::{Deserialize, Serialize};
+
+/// The two discrete-time formulations (see the README and shared/notes/ilic-findings.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Formulation {
+    /// The literal reading: `e_dot = qd_r - (q_k - q_(k-1))/T` (eq. 25), regressor sampled at
+    /// `t_k`, Coulomb column `(2/pi) atan(alpha qd_r)`.
+    Paper,
+    /// Discrete-time corrections: `e_dot = (e_k - e_(k-1))/T` (no T/2 velocity lag, hence no
+    /// steady offset while accelerating and no frozen holding force at stops), regressor
+    /// averaged over each zero-order hold (Simpson over `[t_k, t_k + T]`, removing the
+    /// `Fv T / (2 M)` bias on M of sampling at `t_k`), and the Coulomb column matching the
+    /// plant's friction (`sign` on a sticking plant).
+    Improved,
+}
+
+/// Coulomb column of the identification regressor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoulombColumn {
+    Atan,
+    Sign,
+}
+
+/// ILIC settings (the `[ilic]` table of a scenario). Every key has a default.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IlicSettings {
+    /// Default `improved`.
+    #[serde(default = "d_formulation")]
+    pub formulation: Formulation,
+    /// Window length `T_obs` [s]. Default: the trajectory period.
+    #[serde(default)]
+    pub t_obs: Option<f64>,
+    /// Update rate `f_i` [Hz]. Default `1 / T_obs` (windows do not overlap).
+    #[serde(default)]
+    pub update_rate: Option<f64>,
+    /// Essential-parameter bound `%sigma_max`. Default 15 (paper: 10-30).
+    #[serde(default = "d_sigma_max")]
+    pub sigma_max: f64,
+    /// Low-pass cut-off applied zero-phase to Y and every column of W [Hz]. Default 5.
+    #[serde(default = "d_lowpass")]
+    pub lowpass: f64,
+    /// One sample kept every `keep_every` s after the low-pass. Default 0.05 (20 Hz).
+    #[serde(default = "d_keep")]
+    pub keep_every: f64,
+    /// Coulomb column; default `atan` for `paper`, and for `improved` the plant's form
+    /// (`sign` on a sticking plant, `atan` on a smooth one).
+    #[serde(default)]
+    pub coulomb: Option<CoulombColumn>,
+    /// Identify an offset per joint. Default false (the paper's chi = (M, Fv, Fc)).
+    #[serde(default)]
+    pub offset: bool,
+}
+
+fn d_formulation() -> Formulation {
+    Formulation::Improved
+}
+fn d_sigma_max() -> f64 {
+    15.0
+}
+fn d_lowpass() -> f64 {
+    5.0
+}
+fn d_keep() -> f64 {
+    0.05
+}
+
+impl Default for IlicSettings {
+    fn default() -> Self {
+        toml::from_str("").expect("defaults parse")
+    }
+}

@@ -1,0 +1,147 @@
+//! Running a scenario under IDIM-ILIC and reporting every window, with IDIM-LS on the same
+//! closed-loop data and windows beside it (paper Table II, Fig. 4).
+
+use super::{CoulombColumn, Formulation, IlicController, IlicSettings};
+use crate::control::{Ctc, EdotMode};
+use crate::error::{Error, Result};
+use crate::identification::{identify, Derivatives, FrictionModel, IdentifyConfig, Log, ParameterModel, Processing, SigmaEstimate};
+use crate::model::{params::idx, Model};
+use crate::simulation::scenario::ControllerSpec;
+use crate::simulation::{build_trajectory, initial_parameters, PlantFriction, Scenario, SimLog, Simulation};
+
+/// One window of an ILIC run.
+#[derive(Debug, Clone)]
+pub struct WindowReport {
+    pub k: usize,
+    pub t_end: f64,
+    /// `chi_hat^k` (after this window's update), its LS estimate and `%sigma`.
+    pub chi: Vec<f64>,
+    pub estimate: Vec<f64>,
+    pub std_pct: Vec<Option<f64>>,
+    pub updated: Vec<bool>,
+    /// `||e|| / ||q - mean(q)||` over the window (run under `chi_hat^(k-1)`).
+    pub tracking_error_rel: f64,
+    pub torque_error_rel: f64,
+    /// IDIM-LS on the same window from measured positions: `(value, %sigma)`.
+    pub idim_ls: Option<Vec<(f64, Option<f64>)>>,
+    /// The plant's true values at the end of the window (payload included).
+    pub truth: Vec<f64>,
+}
+
+pub struct IlicRun {
+    pub formulation: Formulation,
+    pub names: Vec<String>,
+    pub chi0: Vec<f64>,
+    pub windows: Vec<WindowReport>,
+    pub log: SimLog,
+    pub failures: Vec<String>,
+    /// Wall-clock time of the run.
+    pub elapsed_s: f64,
+}
+
+fn plant_at(plant: &Model, s: &Scenario, t: f64) -> Model {
+    let mut m = plant.clone();
+    for e in s.events.iter().filter(|e| e.t <= t) {
+        let p = &mut m.params_mut(e.joint - 1).0;
+        p[idx::M] += e.mass;
+        for (k, c) in [idx::MX, idx::MY, idx::MZ].iter().enumerate() {
+            p[*c] += e.first_moment[k];
+        }
+        for (k, c) in [idx::XX, idx::XY, idx::XZ, idx::YY, idx::YZ, idx::ZZ].iter().enumerate() {
+            p[*c] += e.inertia[k];
+        }
+    }
+    m
+}
+
+fn tracking_error(log: &SimLog, range: std::ops::Range<usize>) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for j in 0..log.dof() {
+        let q = &log.q[j][range.clone()];
+        let mean = q.iter().sum::<f64>() / q.len() as f64;
+        num += log.qr[j][range.clone()].iter().zip(q).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        den += q.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+    }
+    (num / den).sqrt()
+}
+
+/// IDIM-LS on a window of the closed-loop log: positions low-passed (Butterworth 4, 100 Hz,
+/// zero-phase), central differences, parallel decimation by 10, OLS.
+fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::ops::Range<usize>, dt: f64) -> Option<Vec<(f64, Option<f64>)>> {
+    let n = log.dof();
+    let w = Log {
+        source: "closed-loop window".into(),
+        t: log.t[range.clone()].to_vec(),
+        dt,
+        q: (0..n).map(|j| log.q[j][range.clone()].to_vec()).collect(),
+        qd: None,
+        qdd: None,
+        tau: (0..n).map(|j| log.tau[j][range.clone()].to_vec()).collect(),
+    };
+    let mut cfg: IdentifyConfig = toml::from_str("model = \"-\"").ok()?;
+    cfg.processing = Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: 25, drop_end: 25, decimate: 10, ..Processing::default() };
+    cfg.estimation.sigma = SigmaEstimate::Unbiased;
+    let id = identify(plant, pm, &w, &cfg).ok()?;
+    Some((0..pm.len()).map(|i| (id.solution.values[i], id.solution.std_pct(i))).collect())
+}
+
+/// Run a scenario under IDIM-ILIC (its `[ilic]` table, or the defaults), optionally
+/// overriding the formulation.
+pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRun> {
+    let start = std::time::Instant::now();
+    let plant = crate::cli::model_arg(Some(&s.plant), "emps")?;
+    let set: IlicSettings = s.ilic.clone().unwrap_or_default();
+    let formulation = formulation.unwrap_or(set.formulation);
+    let dt = 1.0 / s.rate;
+    let trajectory = build_trajectory(s, &plant)?;
+    let t_obs = set
+        .t_obs
+        .or(trajectory.period())
+        .ok_or_else(|| Error::setting("ilic.t_obs", "needed for a trajectory without a period"))?;
+    let window = (t_obs / dt).round() as usize;
+    let update_every = (set.update_rate.map_or(t_obs, |f| 1.0 / f) / dt).round() as usize;
+    let keep = (set.keep_every / dt).round().max(1.0) as usize;
+    let ControllerSpec::Ctc { omega, xi, alpha, initial, .. } = &s.controller else {
+        return Err(Error::setting("controller", "IDIM-ILIC needs `kind = \"ctc\"`"));
+    };
+    let pm = ParameterModel::new(&plant, FrictionModel::Symmetric, set.offset)?;
+    let chi0 = initial_parameters(&pm, &plant, initial)?;
+    let edot = match formulation {
+        Formulation::Paper => EdotMode::Backward,
+        Formulation::Improved => EdotMode::ErrorDifference,
+    };
+    let ctc = Ctc::new(&plant, pm.clone(), chi0.clone(), *omega, *xi, *alpha, edot, dt)?;
+    let column = set.coulomb.unwrap_or(match (formulation, s.plant_friction) {
+        (Formulation::Improved, PlantFriction::Sign) => CoulombColumn::Sign,
+        _ => CoulombColumn::Atan,
+    });
+    let ctrl = IlicController::new(ctc, &plant, trajectory, formulation, column, *alpha, set.sigma_max, dt, window, update_every, set.lowpass, keep)?;
+    let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
+    sim.run(|_, _| {})?;
+    let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
+    let windows = ctrl
+        .windows
+        .iter()
+        .map(|w| WindowReport {
+            k: w.k,
+            t_end: w.end as f64 * dt,
+            chi: w.chi.clone(),
+            estimate: w.estimate.clone(),
+            std_pct: w.std_pct.clone(),
+            updated: w.updated.clone(),
+            tracking_error_rel: tracking_error(&sim.log, w.start..w.end),
+            torque_error_rel: w.torque_error_rel,
+            idim_ls: idim_ls_window(&plant, &pm, &sim.log, w.start..w.end, dt),
+            truth: pm.values_of(&plant_at(&plant, s, w.end as f64 * dt)),
+        })
+        .collect();
+    Ok(IlicRun {
+        formulation,
+        names: pm.names.clone(),
+        chi0,
+        windows,
+        failures: ctrl.failures.clone(),
+        log: sim.log,
+        elapsed_s: start.elapsed().as_secs_f64(),
+    })
+}
