@@ -74,3 +74,26 @@ fn ilic_cli_default_writes_the_report() {
     let (code, _, err) = idim_cli(&["ilic", "--formulation", "fast"]);
     assert!(code == 1 && err.contains("fast"), "{err}");
 }
+
+#[test]
+fn loss_of_excitation_updates_nothing_and_keeps_tracking() {
+    // The reference stops at 18.6 s (end of window 3) and holds: windows 4 and 5 excite
+    // nothing; on noise-free data %sigma alone would accept their (meaningless) estimates.
+    let text = std::fs::read_to_string(example("emps/ilic.toml"))
+        .unwrap()
+        .replace("\"paper-plant.toml\"", &format!("\"{}\"", example("emps/paper-plant.toml").display()))
+        .replace("duration = 105.4", "duration = 31.0\nhold_after = 18.6")
+        .replace("[[event]]\nt = 60.0\njoint = 1\nmass = 10.0\n", "");
+    let r = run_ilic(&Scenario::from_toml_str(&text).unwrap(), None).unwrap();
+    let w = &r.windows;
+    assert_eq!(w.len(), 5);
+    for k in 3..5 {
+        assert!(w[k].updated.iter().all(|u| !u), "window {}: nothing updated", k + 1);
+        assert_eq!(w[k].chi, w[2].chi, "the controller keeps chi_hat^3");
+        assert!(w[k].torque_error_rel.is_none());
+    }
+    let max_err = |a: usize, b: usize| (a..b).map(|i| (r.log.qr[0][i] - r.log.q[0][i]).abs()).fold(0.0, f64::max);
+    let (before, after) = (max_err(12400, 18600), max_err(18600, 31000));
+    eprintln!("max |e| in window 3 {before:.2e} m, during the hold {after:.2e} m");
+    assert!(after <= before, "the tracking error does not grow: {after} vs {before}");
+}

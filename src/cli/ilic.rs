@@ -66,7 +66,8 @@ fn table(r: &IlicRun) -> String {
         }
         let upd: String = w.updated.iter().map(|u| if *u { 'y' } else { 'n' }).collect();
         let ls = w.idim_ls.as_ref().map_or("-".into(), |v| v.iter().map(|(x, _)| format!("{x:.3}")).collect::<Vec<_>>().join(" "));
-        let _ = writeln!(s, "{row} {upd} | {:.2e} | {:.2}% | {ls} |", w.tracking_error_rel, 100.0 * w.torque_error_rel);
+        let terr = w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.2}%", 100.0 * e));
+        let _ = writeln!(s, "{row} {upd} | {:.2e} | {terr} | {ls} |", w.tracking_error_rel);
     }
     if !r.failures.is_empty() {
         let _ = writeln!(s, "\nWindows not solved (parameters kept): {}", r.failures.join("; "));

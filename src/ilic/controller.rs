@@ -24,7 +24,8 @@ pub struct WindowRecord {
     pub updated: Vec<bool>,
     /// `chi_hat^k`: the controller's parameters after the update.
     pub chi: Vec<f64>,
-    pub torque_error_rel: f64,
+    /// `None` when the window could not be solved (no excitation): nothing was updated.
+    pub torque_error_rel: Option<f64>,
 }
 
 pub struct IlicController {
@@ -144,10 +145,24 @@ impl IlicController {
                     std_pct: sol.std_pct,
                     updated,
                     chi,
-                    torque_error_rel: sol.torque_error_rel,
+                    torque_error_rel: Some(sol.torque_error_rel),
                 });
             }
-            Err(e) => self.failures.push(format!("window ending at t = {:.3} s: {e}", self.k as f64 * self.dt)),
+            Err(e) => {
+                self.failures.push(format!("window ending at t = {:.3} s: {e}", self.k as f64 * self.dt));
+                let chi = self.ctc.parameters().to_vec();
+                let p = chi.len();
+                self.windows.push(WindowRecord {
+                    k: self.windows.len() + 1,
+                    start: self.k - self.window,
+                    end: self.k,
+                    estimate: chi.clone(),
+                    std_pct: vec![None; p],
+                    updated: vec![false; p],
+                    chi,
+                    torque_error_rel: None,
+                });
+            }
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The online identifier: samples pushed at the control rate into a preallocated window;
 //! a window solve filters, down-samples and solves the LS (eq. 24) with standard deviations.
 
+use crate::base::{rank_revealing_qr, Pivoting};
 use crate::error::{Error, Result};
 use crate::identification::{solve, ParameterModel, SigmaEstimate};
 use crate::signal::{butter, filtfilt_many, Padding, TransferFunction};
@@ -112,7 +113,24 @@ impl Identifier {
                 w[(j * rows + r, c)] = filtered[n + si][s];
             }
         }
-        let sol = solve(&w, &y, SigmaEstimate::Unbiased, 1e-6)?;
+        // Excitation is judged on the window's own, unfiltered rows: the filter carries some of
+        // the margin's motion into the window, and on noise-free data %sigma alone would then
+        // accept estimates from a window with no excitation (a hold).
+        let mut raw = DMatrix::zeros(n * rows, p);
+        for &e in &self.structure {
+            let (j, c) = (e / p, e % p);
+            for (r, &s) in kept.iter().enumerate() {
+                raw[(j * rows + r, c)] = self.w[order(s) * n * p + e];
+            }
+        }
+        let raw_split = rank_revealing_qr(&raw, 1e-6, 1e-6, Pivoting::Priority);
+        if raw_split.independent.is_empty() {
+            return Err(Error::numerical("the window excites no parameter (the reference is at rest or constant)"));
+        }
+        let mut sol = solve(&w, &y, SigmaEstimate::Unbiased, 1e-6)?;
+        for c in raw_split.dependent {
+            sol.excited[c] = false;
+        }
         let std_pct = (0..p).map(|i| sol.std_pct(i)).collect();
         let res: f64 = sol.residual.iter().map(|e| e * e).sum::<f64>().sqrt();
         Ok(WindowSolution { values: sol.values, std_pct, excited: sol.excited, torque_error_rel: res / y.norm() })

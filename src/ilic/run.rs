@@ -21,7 +21,8 @@ pub struct WindowReport {
     pub updated: Vec<bool>,
     /// `||e|| / ||q - mean(q)||` over the window (run under `chi_hat^(k-1)`).
     pub tracking_error_rel: f64,
-    pub torque_error_rel: f64,
+    /// `None` for a window that could not be solved.
+    pub torque_error_rel: Option<f64>,
     /// IDIM-LS on the same window from measured positions: `(value, %sigma)`.
     pub idim_ls: Option<Vec<(f64, Option<f64>)>>,
     /// The plant's true values at the end of the window (payload included).

@@ -46,7 +46,8 @@ impl<T: Trajectory> Trajectory for HoldAfter<T> {
     }
     fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         self.inner.eval(t.min(self.t_stop), q, qd, qdd);
-        if t > self.t_stop {
+        // From t_stop on (inclusive): at rest where the trajectory was.
+        if t >= self.t_stop {
             qd.fill(0.0);
             qdd.fill(0.0);
         }
