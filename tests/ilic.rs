@@ -97,3 +97,20 @@ fn loss_of_excitation_updates_nothing_and_keeps_tracking() {
     eprintln!("max |e| in window 3 {before:.2e} m, during the hold {after:.2e} m");
     assert!(after <= before, "the tracking error does not grow: {after} vs {before}");
 }
+
+#[test]
+fn two_joint_arm_converges_from_rotor_inertias_only() {
+    // Beyond the paper: chi_hat^0 = 0 but Ia (eq. 28), Fourier excitation, noise-free.
+    let r = run_ilic(&Scenario::load(example("planar2/ilic.toml")).unwrap(), None).unwrap();
+    let w = &r.windows[3];
+    for i in 0..r.names.len() {
+        let ok = w.std_pct[i].is_some_and(|s| s < 15.0);
+        if ok && w.truth[i] != 0.0 {
+            let e = ((w.chi[i] - w.truth[i]) / w.truth[i]).abs();
+            assert!(e < 0.01, "window 4: {} = {} vs {} ({e:.2e})", r.names[i], w.chi[i], w.truth[i]);
+        }
+    }
+    let track: Vec<f64> = r.windows.iter().map(|w| w.tracking_error_rel).collect();
+    eprintln!("planar2 tracking error per window: {track:?}");
+    assert!(track[4] < track[0] / 1000.0, "{track:?}");
+}

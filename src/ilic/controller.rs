@@ -124,16 +124,45 @@ impl IlicController {
         }
     }
 
+    /// Whether the controller model with parameters `chi` has a positive definite inertia
+    /// matrix at 16 reference states of the current window.
+    fn inertia_is_positive(&mut self, chi: &[f64]) -> bool {
+        let Ok(m) = self.pm.to_model(&self.model, chi) else { return false };
+        let mut data = Data::new(&m);
+        let n = m.dof();
+        for s in 0..16 {
+            let t = (self.k - self.window) as f64 * self.dt + self.window as f64 * self.dt * (s as f64 + 0.5) / 16.0;
+            let [q, qd, qdd] = &mut self.ref_buf;
+            self.trajectory.eval(t, q, qd, qdd);
+            let mass = crate::dynamics::mass_matrix(&m, &mut data, q);
+            if nalgebra::Cholesky::new(mass.clone()).is_none() || (0..n).any(|j| !(mass[(j, j)] > 0.0)) {
+                return false;
+            }
+        }
+        true
+    }
+
     fn update(&mut self) {
         match self.ident.solve() {
             Ok(sol) => {
+                // Essential parameters (%sigma < sigma_max), applied in order of increasing
+                // %sigma; one whose update would leave the controller's inertia matrix not
+                // positive definite at the window's reference states is skipped (mixing
+                // updated and kept inertial parameters can produce an unphysical model).
                 let mut chi = self.ctc.parameters().to_vec();
-                let updated: Vec<bool> = (0..chi.len())
-                    .map(|i| sol.excited[i] && sol.std_pct[i].is_some_and(|s| s < self.sigma_max))
+                let p = chi.len();
+                let mut order: Vec<usize> = (0..p)
+                    .filter(|&i| sol.excited[i] && sol.std_pct[i].is_some_and(|s| s < self.sigma_max))
                     .collect();
-                for i in 0..chi.len() {
-                    if updated[i] {
-                        chi[i] = sol.values[i];
+                order.sort_by(|&a, &b| sol.std_pct[a].unwrap().total_cmp(&sol.std_pct[b].unwrap()));
+                let mut updated = vec![false; p];
+                for i in order {
+                    let previous = chi[i];
+                    chi[i] = sol.values[i];
+                    if self.inertia_is_positive(&chi) {
+                        updated[i] = true;
+                    } else {
+                        chi[i] = previous;
                     }
                 }
                 self.ctc.set_parameters(&chi);

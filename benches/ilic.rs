@@ -1,0 +1,55 @@
+//! IDIM-ILIC costs on the TX40: one control step (CTC plus feeding the identifier with the
+//! hold-averaged regressor) and one window solve (10 s window). Baseline in the same run: the
+//! plain CTC step without the identifier.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use idim::control::{Controller, Ctc, EdotMode};
+use idim::identification::{FrictionModel, ParameterModel};
+use idim::ilic::{CoulombColumn, Formulation, Identifier, IlicController};
+use idim::model::example_model;
+use idim::trajectory::{Fourier, Trajectory};
+
+fn bench(c: &mut Criterion) {
+    let model = example_model("tx40").unwrap().unwrap();
+    let n = model.dof();
+    let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
+    let chi = pm.values_of(&model);
+    let traj = Fourier::exciting(&model, 0.628, 5, 3, 0.5).unwrap();
+    let mk_ctc = || Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
+    // Window larger than the benchmark's steps, so that no solve happens inside it.
+    let mut ilic = IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 100_000_000, 100_000_000, 5.0, 50).unwrap();
+    let mut ctc = mk_ctc();
+    let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut g = c.benchmark_group("ilic_tx40");
+    let mut k = 0usize;
+    g.bench_function("control_step_ctc_plus_identifier", |b| b.iter(|| {
+        k += 1;
+        traj.eval((k % 10000) as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
+        ilic.command(&qr, &qr, &qdr, &qddr, &mut tau);
+    }));
+    g.bench_function("control_step_ctc_baseline", |b| b.iter(|| {
+        k += 1;
+        traj.eval((k % 10000) as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
+        ctc.command(&qr, &qr, &qdr, &qddr, &mut tau);
+    }));
+    // A full 10 s window of samples, then the solve.
+    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50).unwrap();
+    let mut data = idim::dynamics::Data::new(&model);
+    let mut scratch = vec![0.0; pm.scratch_len()];
+    let mut rows = vec![0.0; n * pm.len()];
+    let mut y = vec![0.0; n];
+    for s in 0..10_500 {
+        traj.eval(s as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
+        pm.rows_into(&model, &mut data, &mut scratch, &qr, &qdr, &qddr, idim::dynamics::Coulomb::Smooth { alpha: 1000.0 }, &mut rows);
+        for i in 0..n {
+            y[i] = (0..pm.len()).map(|c| rows[i * pm.len() + c] * chi[c]).sum();
+        }
+        ident.push(&y, &rows);
+    }
+    g.sample_size(20);
+    g.bench_function("window_solve_10s", |b| b.iter(|| ident.solve().unwrap().values.len()));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
