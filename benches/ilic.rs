@@ -16,16 +16,21 @@ fn bench(c: &mut Criterion) {
     let chi = pm.values_of(&model);
     let traj = Fourier::exciting(&model, 0.628, 5, 3, 0.5).unwrap();
     let mk_ctc = || Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
-    // Window larger than the benchmark's steps, so that no solve happens inside it.
-    let mut ilic = IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 100_000_000, 100_000_000, 5.0, 50).unwrap();
+    // A 20 s window; at most 15000 steps are timed per sample, so no solve runs inside.
+    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 20_000, 20_000, 5.0, 50).unwrap();
     let mut ctc = mk_ctc();
     let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut g = c.benchmark_group("ilic_tx40");
     let mut k = 0usize;
-    g.bench_function("control_step_ctc_plus_identifier", |b| b.iter(|| {
-        k += 1;
-        traj.eval((k % 10000) as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
-        ilic.command(&qr, &qr, &qdr, &qddr, &mut tau);
+    g.bench_function("control_step_ctc_plus_identifier", |b| b.iter_custom(|iters| {
+        let steps = iters.min(15_000);
+        let mut ilic = mk_ilic();
+        let start = std::time::Instant::now();
+        for s in 0..steps {
+            traj.eval(s as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
+            ilic.command(&qr, &qr, &qdr, &qddr, &mut tau);
+        }
+        start.elapsed().mul_f64(iters as f64 / steps as f64)
     }));
     g.bench_function("control_step_ctc_baseline", |b| b.iter(|| {
         k += 1;

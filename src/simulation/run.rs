@@ -209,7 +209,21 @@ impl Simulation {
             dt,
             steps,
             saturation: per_joint(&sens.saturation, n, f64::INFINITY, "saturation")?,
-            step_size: per_joint(&sens.position_step, n, 0.0, "position_step")?,
+            step_size: {
+                let mut step = per_joint(&sens.position_step, n, 0.0, "position_step")?;
+                if !sens.counts_per_revolution.is_empty() {
+                    let counts = per_joint(&sens.counts_per_revolution, n, 0.0, "counts_per_revolution")?;
+                    let ratio = per_joint(&sens.transmission, n, 1.0, "transmission")?;
+                    for (j, joint) in plant_model.joints().iter().enumerate() {
+                        let unit = if joint.is_revolute() { 2.0 * std::f64::consts::PI } else { 1.0 };
+                        if !(counts[j] > 0.0 && ratio[j] > 0.0) {
+                            return Err(Error::setting("sensors.counts_per_revolution", "counts and transmission must be positive"));
+                        }
+                        step[j] = unit / (counts[j] * ratio[j]);
+                    }
+                }
+                step
+            },
             pos_noise: per_joint(&sens.position_noise, n, 0.0, "position_noise")?.into_iter().map(normal).collect::<Result<_>>()?,
             tau_noise: per_joint(&sens.torque_noise, n, 0.0, "torque_noise")?.into_iter().map(normal).collect::<Result<_>>()?,
             rng: rand_chacha::ChaCha8Rng::seed_from_u64(s.seed),

@@ -94,6 +94,15 @@ pub struct Sensors {
     /// Encoder resolution on the joint side (m or rad per count); 0 = none.
     #[serde(default)]
     pub position_step: Vec<f64>,
+    /// Encoder counts per motor revolution (alternative to `position_step`, with
+    /// `transmission`): step = 2 pi / (counts transmission) rad for a revolute joint,
+    /// 1 / (counts transmission) m for a prismatic one (EMPS: 50000 counts, 400 rev/m).
+    #[serde(default)]
+    pub counts_per_revolution: Vec<f64>,
+    /// Motor revolutions per joint unit: the gear ratio (revolute) or revolutions per metre
+    /// (prismatic). Default 1.
+    #[serde(default)]
+    pub transmission: Vec<f64>,
     /// White position noise, 1 sigma.
     #[serde(default)]
     pub position_noise: Vec<f64>,
