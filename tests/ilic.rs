@@ -26,10 +26,11 @@ fn improved_formulation_converges_in_two_windows_and_follows_the_payload() {
             assert!(rel(&w[k], i) < e[i], "window {}: {} off by {:.2e}", k + 1, r.names[i], rel(&w[k], i));
         }
     }
-    // Window 3: M within 1e-4. (Fv and Fc settle at 3.3e-3 and 2e-3: not yet the 1e-3 the
-    // issue asks for; see the note.)
+    // Window 3: M within 1e-4, all within 1e-3 (measured 1.2e-5, 7.5e-5, 9.8e-5).
     assert!(rel(&w[2], 0) < 1e-4, "M at window 3: {:.2e}", rel(&w[2], 0));
-    assert!(rel(&w[2], 1) < 5e-3 && rel(&w[2], 2) < 5e-3);
+    for i in 0..3 {
+        assert!(rel(&w[2], i) < 1e-3, "window 3: {} off by {:.2e}", r.names[i], rel(&w[2], i));
+    }
     // Tracking under chi^2 (window 3) at least 10 times better than under chi^0 (window 1).
     assert!(w[0].tracking_error_rel > 10.0 * w[2].tracking_error_rel, "{} vs {}", w[0].tracking_error_rel, w[2].tracking_error_rel);
     // Payload at 60 s (inside window 10); window 12 is the second complete one after it.

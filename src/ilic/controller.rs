@@ -112,7 +112,11 @@ impl IlicController {
                 // Simpson average of the rows over the hold [t_k, t_k + T].
                 let t = self.k as f64 * self.dt;
                 self.acc.fill(0.0);
-                for (weight, dt) in [(1.0 / 6.0, 0.0), (4.0 / 6.0, 0.5 * self.dt), (1.0 / 6.0, self.dt)] {
+                // The end point is taken as a left limit (1e-5 T before t_k + T): a segment
+                // boundary on the next sample belongs to the next hold, and giving this hold
+                // 1/6 of the next segment's acceleration biased Fv and Fc by a few 1e-3.
+                let end = self.dt * (1.0 - 1e-5);
+                for (weight, dt) in [(1.0 / 6.0, 0.0), (4.0 / 6.0, 0.5 * self.dt), (1.0 / 6.0, end)] {
                     let [q, qd, qdd] = &mut self.ref_buf;
                     self.trajectory.eval(t + dt, q, qd, qdd);
                     self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.rows);
