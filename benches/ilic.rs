@@ -17,7 +17,7 @@ fn bench(c: &mut Criterion) {
     let traj = Fourier::exciting(&model, 0.628, 5, 3, 0.5).unwrap();
     let mk_ctc = || Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
     // A 20 s window; at most 15000 steps are timed per sample, so no solve runs inside.
-    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 20_000, 20_000, 5.0, 50).unwrap();
+    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 20_000, 20_000, 5.0, 50, true).unwrap();
     let mut ctc = mk_ctc();
     let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut g = c.benchmark_group("ilic_tx40");
@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
         ctc.command(&qr, &qr, &qdr, &qddr, &mut tau);
     }));
     // A full 10 s window of samples, then the solve.
-    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50).unwrap();
+    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50, true).unwrap();
     let mut data = idim::dynamics::Data::new(&model);
     let mut scratch = vec![0.0; pm.scratch_len()];
     let mut rows = vec![0.0; n * pm.len()];

@@ -115,3 +115,28 @@ fn two_joint_arm_converges_from_rotor_inertias_only() {
     eprintln!("planar2 tracking error per window: {track:?}");
     assert!(track[4] < track[0] / 1000.0, "{track:?}");
 }
+
+#[test]
+fn sticking_plant_improved_settles_within_1e3_and_the_paper_reading_is_biased() {
+    let s = Scenario::load(example("emps/ilic-stiction.toml")).unwrap();
+    let improved = run_ilic(&s, None).unwrap();
+    let paper = run_ilic(&s, Some(Formulation::Paper)).unwrap();
+    assert_eq!(improved.formulation, Formulation::Improved);
+    let w = &improved.windows;
+    // From window 5 to the last one before the payload (window 9), every parameter within 1e-3.
+    for k in 4..9 {
+        for i in 0..3 {
+            assert!(rel(&w[k], i) < 1e-3, "window {}: {} off by {:.2e}", k + 1, improved.names[i], rel(&w[k], i));
+        }
+    }
+    // The payload from the second complete window after 60 s on.
+    for k in 11..17 {
+        assert!(rel(&w[k], 0) < 0.005 && rel(&w[k], 1) < 0.01 && rel(&w[k], 2) < 0.01, "window {}: {:?}", k + 1, w[k].chi);
+    }
+    // The literal reading stays biased by more than 0.5 % on every parameter (its T/2 velocity
+    // lag leaves a holding force at each stop), and more than 10x the improved bias.
+    for i in 0..3 {
+        let (b, g) = (rel(&paper.windows[8], i), rel(&w[8], i));
+        assert!(b > 0.005 && b > 10.0 * g, "{}: paper {b:.2e} vs improved {g:.2e}", paper.names[i]);
+    }
+}

@@ -76,7 +76,7 @@ fn an_ilic_control_step_does_not_allocate() {
     let chi = pm.values_of(&model);
     let ctc = Ctc::new(&model, pm, chi, 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
     let traj = Fourier::exciting(&model, 0.6, 5, 3, 0.5).unwrap();
-    let mut ctrl = IlicController::new(ctc, &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 10_000, 10_000, 5.0, 50).unwrap();
+    let mut ctrl = IlicController::new(ctc, &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 10_000, 10_000, 5.0, 50, true).unwrap();
     let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let before = ALLOCS.load(Ordering::SeqCst);
     for k in 0..200 {

@@ -65,6 +65,11 @@ pub struct IlicSettings {
     /// Identify an offset per joint. Default false (the paper's chi = (M, Fv, Fc)).
     #[serde(default)]
     pub offset: bool,
+    /// Zero a joint's samples in Y and W while its reference velocity is zero at the start of
+    /// the hold (at rest or leaving rest; see `IlicController`).
+    /// Default: true for `improved` with the `sign` column (a sticking plant), else false.
+    #[serde(default)]
+    pub rest_mask: Option<bool>,
 }
 
 fn d_formulation() -> Formulation {

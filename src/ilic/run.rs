@@ -116,7 +116,8 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
         (Formulation::Improved, PlantFriction::Sign) => CoulombColumn::Sign,
         _ => CoulombColumn::Atan,
     });
-    let ctrl = IlicController::new(ctc, &plant, trajectory, formulation, column, *alpha, set.sigma_max, dt, window, update_every, set.lowpass, keep)?;
+    let rest_mask = set.rest_mask.unwrap_or(formulation == Formulation::Improved && column == CoulombColumn::Sign);
+    let ctrl = IlicController::new(ctc, &plant, trajectory, formulation, column, *alpha, set.sigma_max, dt, window, update_every, set.lowpass, keep, rest_mask)?;
     let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
     sim.run(|_, _| {})?;
     let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
