@@ -140,3 +140,25 @@ fn sticking_plant_improved_settles_within_1e3_and_the_paper_reading_is_biased() 
         assert!(b > 0.005 && b > 10.0 * g, "{}: paper {b:.2e} vs improved {g:.2e}", paper.names[i]);
     }
 }
+
+#[test]
+fn realistic_emps_settles_and_agrees_with_idim_ls() {
+    // Benchmark plant with offset and sticking, encoder step, 1 N force noise, saturation, gain.
+    let r = run_ilic(&Scenario::load(example("emps/ilic-twin.toml")).unwrap(), None).unwrap();
+    assert_eq!(r.names, ["M1R", "Fv1", "Fc1", "OFF1"]);
+    assert!(r.failures.is_empty(), "{:?}", r.failures);
+    let w = &r.windows;
+    assert!((w[0].truth[0] - 95.1089).abs() < 1e-9 && (w[16].truth[0] - 105.1089).abs() < 1e-9);
+    // Settled: from window 3 before the payload, and from the second complete window after it.
+    for k in (2..9).chain(11..17) {
+        for (i, bound) in [(0, 0.005), (1, 0.01), (2, 0.01)] {
+            assert!(rel(&w[k], i) < bound, "window {}: {} off by {:.2e}", k + 1, r.names[i], rel(&w[k], i));
+        }
+        // IDIM-LS from the measured (quantized) positions on the same window agrees within 1.5 %.
+        let ls = w[k].idim_ls.as_ref().expect("IDIM-LS solved the window");
+        for i in 0..4 {
+            let d = ((ls[i].0 - w[k].estimate[i]) / w[k].estimate[i]).abs();
+            assert!(d < 0.015, "window {}: {} ILIC {} vs IDIM-LS {}", k + 1, r.names[i], w[k].estimate[i], ls[i].0);
+        }
+    }
+}

@@ -85,6 +85,16 @@ pub struct Processing {
     /// Sampling period in s. Default: (t_last - t_first) / (N - 1).
     #[serde(default)]
     pub dt: Option<f64>,
+    /// Velocity dead band: rows of a joint whose decimated estimated velocity is below this
+    /// (joint units per s) are left out. Default none (every row is used).
+    #[serde(default)]
+    pub min_velocity: Option<f64>,
+    /// The logged torque is a zero-order-hold command held over `[t_k, t_k + T]` (a digital
+    /// controller's log): the positions are moved to the hold midpoints `t_k + T/2` before
+    /// differentiation. Without it, sampling the state at `t_k` biases M by about `Fv T / 2`.
+    /// Default false.
+    #[serde(default)]
+    pub hold_midpoint: bool,
 }
 
 fn d_derivatives() -> Derivatives {

@@ -16,7 +16,7 @@ pub use parameters::ParameterModel;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// Fit statistics of parameters on one data set.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -54,8 +54,8 @@ pub struct Identification {
 fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
     let est = &obs.w * DVector::from_column_slice(values);
     let e = &obs.y - &est;
-    let mean = e.mean();
-    let rows = obs.y.len();
+    let mean = e.sum() / obs.used.iter().filter(|u| **u).count() as f64;
+    let rows = obs.used.iter().filter(|u| **u).count();
     let per_joint = (0..n)
         .map(|j| {
             let idx = obs.joint_rows(j);
@@ -64,33 +64,51 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
             JointFit {
                 joint: j + 1,
                 relative_error_pct: if yn > 0.0 { 100.0 * (en / yn).sqrt() } else { 0.0 },
-                rms: (en / idx.len().max(1) as f64).sqrt(),
+                rms: (en / idx.filter(|r| obs.used[*r]).count().max(1) as f64).sqrt(),
             }
         })
         .collect();
     Fit {
         relative_error_pct: 100.0 * e.norm() / obs.y.norm(),
         error_norm: e.norm(),
-        residual_std: (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (rows - 1) as f64).sqrt(),
+        residual_std: (e.iter().zip(&obs.used).filter(|(_, u)| **u).map(|(v, _)| (v - mean).powi(2)).sum::<f64>() / (rows - 1) as f64).sqrt(),
         condition_number,
         rows,
         per_joint,
     }
 }
 
+/// LS on the rows in use only (rows outside a velocity dead band), the residual given back
+/// at every row (0 at the rows left out).
+fn solve_used(w: &DMatrix<f64>, y: &DVector<f64>, used: &[bool], sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    if used.iter().all(|u| *u) {
+        return solve(w, y, sigma, rank_tol);
+    }
+    let rows: Vec<usize> = (0..used.len()).filter(|r| used[*r]).collect();
+    let wu = w.select_rows(rows.iter());
+    let yu = DVector::from_iterator(rows.len(), rows.iter().map(|r| y[*r]));
+    let mut sol = solve(&wu, &yu, sigma, rank_tol)?;
+    let mut residual = vec![0.0; used.len()];
+    for (k, r) in rows.iter().enumerate() {
+        residual[*r] = sol.residual[k];
+    }
+    sol.residual = residual;
+    Ok(sol)
+}
+
 /// IDIM-LS (or IDIM-WLS) on a log.
 pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyConfig) -> Result<Identification> {
     let obs = build_observation(model, pm, log, &cfg.processing)?;
     let est = &cfg.estimation;
-    let mut solution = solve(&obs.w, &obs.y, est.sigma, est.rank_tol)?;
+    let mut solution = solve_used(&obs.w, &obs.y, &obs.used, est.sigma, est.rank_tol)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
         // sigma_j^2 = ||e_j||^2 / (r_j - b r_j / r): the degrees of freedom shared by rows.
-        let rows = obs.y.len();
+        let rows = obs.used.iter().filter(|u| **u).count();
         let b = solution.rank as f64;
         let mut weights = vec![1.0; model.dof()];
         for (j, w) in weights.iter_mut().enumerate() {
             let idx = obs.joint_rows(j);
-            let rj = idx.len() as f64;
+            let rj = idx.clone().filter(|r| obs.used[*r]).count() as f64;
             let ss: f64 = idx.map(|r| solution.residual[r].powi(2)).sum();
             let sj = (ss / (rj - b * rj / rows as f64).max(1.0)).sqrt();
             if sj > 0.0 {
@@ -104,7 +122,7 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyCon
             ww.row_mut(r).scale_mut(g);
             yw[r] *= g;
         }
-        solution = solve(&ww, &yw, est.sigma, est.rank_tol)?;
+        solution = solve_used(&ww, &yw, &obs.used, est.sigma, est.rank_tol)?;
     }
     let fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let estimate = (&obs.w * DVector::from_column_slice(&solution.values)).iter().copied().collect();

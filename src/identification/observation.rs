@@ -20,6 +20,9 @@ pub struct Observation {
     pub joint: Vec<usize>,
     /// Time of each decimated sample (same for every joint).
     pub t: Vec<f64>,
+    /// Whether each row enters the least squares (false: inside the velocity dead band
+    /// `processing.min_velocity`; such rows are zero in `w` and `y`).
+    pub used: Vec<bool>,
 }
 
 impl Observation {
@@ -53,7 +56,19 @@ pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec
             let mut qd = Vec::new();
             let mut qdd = Vec::new();
             for qj in &log.q {
-                let qf = filtfilt(&tf, qj, p.padding)?;
+                let mut qf = filtfilt(&tf, qj, p.padding)?;
+                if p.hold_midpoint {
+                    // The torque logged at t_k was held over [t_k, t_k + T]: pair it with the
+                    // state at t_k + T/2 (linear interpolation, a gain of cos(w T / 2) ~ 1).
+                    for k in 0..qf.len().saturating_sub(1) {
+                        qf[k] = 0.5 * (qf[k] + qf[k + 1]);
+                    }
+                    if let [.., a, b] = qf.as_mut_slice() {
+                        // The last midpoint extrapolated: q_N + (q_N - q_(N-1)) / 2, with *a
+                        // already the midpoint (q_(N-1) + q_N) / 2.
+                        *b = 2.0 * *b - *a;
+                    }
+                }
                 let v = central_difference(&qf, dt);
                 qdd.push(central_difference(&v, dt));
                 qd.push(v);
@@ -120,6 +135,9 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     }
     let mut inputs: Vec<&[f64]> = (0..n).map(|j| &log.tau[j][range.clone()]).collect();
     inputs.extend(series.iter().map(|s| s.as_slice()));
+    if p.min_velocity.is_some() {
+        inputs.extend((0..n).map(|j| &qd[j][range.clone()]));
+    }
     let outputs = dec(&inputs)?;
     let mut w = DMatrix::zeros(rows_total, np);
     let mut y = DVector::zeros(rows_total);
@@ -136,5 +154,25 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
             w[(j * nout + k, c)] = outputs[n + si][k];
         }
     }
-    Ok(Observation { w, y, joint, t: t_dec })
+    let mut used = vec![true; rows_total];
+    if let Some(v_min) = p.min_velocity {
+        // Velocity dead band: near rest the Coulomb column sign(qd) is decided by the noise of
+        // the estimated velocity, while the joint's friction is a static force anywhere in
+        // +-Fc; those rows are left out (zeroed, and not counted in the statistics).
+        let base = n + structure.len();
+        for j in 0..n {
+            for k in 0..nout {
+                if outputs[base + j][k].abs() < v_min {
+                    let r = j * nout + k;
+                    used[r] = false;
+                    y[r] = 0.0;
+                    w.row_mut(r).fill(0.0);
+                }
+            }
+        }
+        if used.iter().filter(|u| **u).count() <= np {
+            return Err(Error::data(&log.source, format!("fewer rows than parameters outside the velocity dead band |qd| < {v_min}")));
+        }
+    }
+    Ok(Observation { w, y, joint, t: t_dec, used })
 }

@@ -70,6 +70,10 @@ pub struct IlicSettings {
     /// Default: true for `improved` with the `sign` column (a sticking plant), else false.
     #[serde(default)]
     pub rest_mask: Option<bool>,
+    /// Velocity dead band of the IDIM-LS run on the same windows (`processing.min_velocity`).
+    /// Default: a tenth of the largest reference speed of the run.
+    #[serde(default)]
+    pub ls_min_velocity: Option<f64>,
 }
 
 fn d_formulation() -> Formulation {

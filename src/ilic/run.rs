@@ -67,8 +67,10 @@ fn tracking_error(log: &SimLog, range: std::ops::Range<usize>) -> f64 {
 }
 
 /// IDIM-LS on a window of the closed-loop log: positions low-passed (Butterworth 4, 100 Hz,
-/// zero-phase), central differences, parallel decimation by 10, OLS.
-fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::ops::Range<usize>, dt: f64) -> Option<Vec<(f64, Option<f64>)>> {
+/// zero-phase) and moved to the hold midpoints (the torque is a zero-order hold), central
+/// differences, parallel decimation by 10, rows inside the velocity dead band `v_min` left
+/// out (there the sign column follows the noise of the estimated velocity), OLS.
+fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::ops::Range<usize>, dt: f64, v_min: f64) -> Option<Vec<(f64, Option<f64>)>> {
     let n = log.dof();
     let w = Log {
         source: "closed-loop window".into(),
@@ -80,7 +82,7 @@ fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::
         tau: (0..n).map(|j| log.tau[j][range.clone()].to_vec()).collect(),
     };
     let mut cfg: IdentifyConfig = toml::from_str("model = \"-\"").ok()?;
-    cfg.processing = Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: 25, drop_end: 25, decimate: 10, ..Processing::default() };
+    cfg.processing = Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: 25, drop_end: 25, decimate: 10, min_velocity: Some(v_min), hold_midpoint: true, ..Processing::default() };
     cfg.estimation.sigma = SigmaEstimate::Unbiased;
     let id = identify(plant, pm, &w, &cfg).ok()?;
     Some((0..pm.len()).map(|i| (id.solution.values[i], id.solution.std_pct(i))).collect())
@@ -121,6 +123,7 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
     let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
     sim.run(|_, _| {})?;
     let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
+    let v_min = set.ls_min_velocity.unwrap_or_else(|| 0.1 * sim.log.qdr.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs())));
     let windows = ctrl
         .windows
         .iter()
@@ -133,7 +136,7 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
             updated: w.updated.clone(),
             tracking_error_rel: tracking_error(&sim.log, w.start..w.end),
             torque_error_rel: w.torque_error_rel,
-            idim_ls: idim_ls_window(&plant, &pm, &sim.log, w.start..w.end, dt),
+            idim_ls: idim_ls_window(&plant, &pm, &sim.log, w.start..w.end, dt, v_min),
             truth: pm.values_of(&plant_at(&plant, s, w.end as f64 * dt)),
         })
         .collect();
