@@ -162,3 +162,36 @@ fn realistic_emps_settles_and_agrees_with_idim_ls() {
         }
     }
 }
+
+#[test]
+fn controller_rate_sweep_bias_falls_with_the_rate() {
+    // Paper section V-B: the settled bias against f_e, both formulations (smooth plant).
+    let s = Scenario::load(example("emps/ilic.toml")).unwrap();
+    let sweep: Sweep = "rate=250,500,1000,2000".parse().unwrap();
+    let r = run_sweep(&s, &sweep, &[Formulation::Improved, Formulation::Paper], 1e-3).unwrap();
+    assert_eq!(r.rows.len(), 8);
+    let row = |rate: f64, f: Formulation| r.rows.iter().find(|x| x.value == rate && x.formulation == f).unwrap();
+    let m_bias = |x: &SweepRow| x.settled_bias[0].unwrap().abs();
+    for rate in [500.0, 1000.0, 2000.0] {
+        assert!(m_bias(row(rate, Formulation::Improved)) < 1e-4, "M at {rate} Hz: {:?}", row(rate, Formulation::Improved));
+    }
+    // At 2000 Hz every parameter within 1e-4; at 250 Hz not (its holds contain the switches).
+    assert!(row(2000.0, Formulation::Improved).max_bias < 1e-4);
+    assert!(row(250.0, Formulation::Improved).max_bias > 2.0 * row(2000.0, Formulation::Improved).max_bias);
+    for rate in [250.0, 500.0, 1000.0, 2000.0] {
+        let (p, i) = (row(rate, Formulation::Paper), row(rate, Formulation::Improved));
+        assert!(p.max_bias > 3.0 * i.max_bias, "{rate} Hz: paper {} vs improved {}", p.max_bias, i.max_bias);
+        assert!(p.converged_at.is_none(), "the paper reading is not within 1e-3 at {rate} Hz");
+    }
+    assert_eq!(row(1000.0, Formulation::Improved).converged_at, Some(3));
+    assert!(r.table().contains("| 2000 | Improved | 9 | 3 |"));
+}
+
+#[test]
+fn sweep_requests_are_checked() {
+    for bad in ["t_obs", "window=1,2", "t_obs=1,x", "t_obs=-1", "rate="] {
+        assert!(bad.parse::<Sweep>().is_err(), "{bad}");
+    }
+    let ok: Sweep = "f_i=0.5, 1".parse().unwrap();
+    assert_eq!((ok.key, ok.values), (SweepKey::UpdateRate, vec![0.5, 1.0]));
+}

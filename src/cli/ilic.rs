@@ -2,7 +2,7 @@
 //! table per window, IDIM-LS on the same windows, JSON and a report folder.
 
 use crate::error::{Error, Result};
-use crate::ilic::{run_ilic, Formulation, IlicRun};
+use crate::ilic::{run_ilic, run_sweep, Formulation, IlicRun, Sweep};
 use crate::report::{plot_panels, Panel};
 use crate::simulation::Scenario;
 use plotters::style::{BLACK, BLUE, RED};
@@ -26,6 +26,14 @@ pub struct IlicArgs {
     /// Report folder (table.md, windows.json, position.png, mass.png). Default `report`.
     #[arg(long, default_value = "report")]
     pub report: PathBuf,
+    /// A study instead of one run: `KEY=V1,V2,...` with KEY one of t_obs, update_rate, rate
+    /// (the controller rate f_e), sigma_max, lowpass; repeatable. Both formulations unless
+    /// --formulation is given. Writes sweep.md and sweep.json into the report folder.
+    #[arg(long)]
+    pub sweep: Vec<String>,
+    /// Convergence tolerance of a sweep (relative, on every essential parameter).
+    #[arg(long, default_value_t = 1e-2)]
+    pub tolerance: f64,
 }
 
 fn run_json(r: &IlicRun) -> serde_json::Value {
@@ -86,6 +94,9 @@ pub fn run(args: IlicArgs) -> Result<()> {
         Some(p) => (Scenario::load(p)?, false),
         None => (Scenario::from_toml_str(&DEFAULT_SCENARIO.replace("\"paper-plant.toml\"", "\"emps-paper\""))?, true),
     };
+    if !args.sweep.is_empty() {
+        return sweeps(&args, &scenario, formulation);
+    }
     let main = run_ilic(&scenario, formulation)?;
     // The default study also shows the paper's literal formulation beside the improved one.
     let other = if default && formulation.is_none() { Some(run_ilic(&scenario, Some(Formulation::Paper))?) } else { None };
@@ -129,5 +140,34 @@ pub fn run(args: IlicArgs) -> Result<()> {
         900,
     )?;
     println!("report written to {}", dir.display());
+    Ok(())
+}
+
+/// `--sweep`: one table per swept setting.
+fn sweeps(args: &IlicArgs, scenario: &Scenario, formulation: Option<Formulation>) -> Result<()> {
+    if !(args.tolerance > 0.0 && args.tolerance.is_finite()) {
+        return Err(Error::setting("--tolerance", format!("{}: expected a positive number", args.tolerance)));
+    }
+    let formulations = formulation.map_or(vec![Formulation::Improved, Formulation::Paper], |f| vec![f]);
+    let requests: Vec<Sweep> = args.sweep.iter().map(|s| s.parse()).collect::<Result<_>>()?;
+    let mut text = String::new();
+    let mut results = Vec::new();
+    for req in &requests {
+        let r = run_sweep(scenario, req, &formulations, args.tolerance)?;
+        let t = r.table();
+        println!("{t}");
+        text.push_str(&t);
+        text.push('\n');
+        results.push(r);
+    }
+    let dir = &args.report;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    std::fs::write(dir.join("sweep.md"), &text).map_err(|e| Error::io(dir.join("sweep.md"), e))?;
+    let doc = json!({ "sweeps": results });
+    super::write_json(Some(&dir.join("sweep.json")), &doc)?;
+    if let Some(p) = &args.json {
+        super::write_json(Some(p), &doc)?;
+    }
+    println!("sweep written to {}", dir.display());
     Ok(())
 }

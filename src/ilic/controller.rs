@@ -120,26 +120,35 @@ impl IlicController {
                 }
             }
             Formulation::Improved => {
-                // Simpson average of the rows over the hold [t_k, t_k + T].
+                // Average of the rows over the hold [t_k, t_k + T]: Simpson on each piece
+                // between the trajectory's acceleration switches (one piece when switches fall
+                // on samples). A piece's end point is taken as a left limit (1e-5 of the piece
+                // before it): a switch at the end belongs to the next piece, and giving this
+                // hold 1/6 of the next segment's acceleration biased Fv and Fc by a few 1e-3.
                 let t = self.k as f64 * self.dt;
+                let t_end = t + self.dt;
                 self.acc.fill(0.0);
-                // The end point is taken as a left limit (1e-5 T before t_k + T): a segment
-                // boundary on the next sample belongs to the next hold, and giving this hold
-                // 1/6 of the next segment's acceleration biased Fv and Fc by a few 1e-3.
-                let end = self.dt * (1.0 - 1e-5);
                 self.at_rest.fill(true);
-                for (weight, dt) in [(1.0 / 6.0, 0.0), (4.0 / 6.0, 0.5 * self.dt), (1.0 / 6.0, end)] {
-                    let [q, qd, qdd] = &mut self.ref_buf;
-                    self.trajectory.eval(t + dt, q, qd, qdd);
-                    self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.rows);
-                    if dt == 0.0 {
-                        for (r, v) in self.at_rest.iter_mut().zip(qd.iter()) {
-                            *r = *v == 0.0;
+                let mut a = t;
+                while a < t_end {
+                    let b = self.trajectory.next_switch(a, t_end).unwrap_or(t_end);
+                    let h = b - a;
+                    let pieces = [(1.0 / 6.0, a), (4.0 / 6.0, a + 0.5 * h), (1.0 / 6.0, b - 1e-5 * h)];
+                    for (weight, ts) in pieces {
+                        let [q, qd, qdd] = &mut self.ref_buf;
+                        self.trajectory.eval(ts, q, qd, qdd);
+                        self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.rows);
+                        if ts == t {
+                            for (r, v) in self.at_rest.iter_mut().zip(qd.iter()) {
+                                *r = *v == 0.0;
+                            }
+                        }
+                        let w = weight * h / self.dt;
+                        for (acc, r) in self.acc.iter_mut().zip(&self.rows) {
+                            *acc += w * r;
                         }
                     }
-                    for (a, r) in self.acc.iter_mut().zip(&self.rows) {
-                        *a += weight * r;
-                    }
+                    a = b;
                 }
             }
         }

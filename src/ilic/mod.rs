@@ -6,10 +6,12 @@
 mod controller;
 mod identifier;
 mod run;
+mod sweep;
 
 pub use controller::{IlicController, WindowRecord};
 pub use identifier::{Identifier, WindowSolution};
 pub use run::{run_ilic, IlicRun, WindowReport};
+pub use sweep::{run_sweep, summarise, Sweep, SweepKey, SweepResult, SweepRow};
 
 use serde::{Deserialize, Serialize};
 

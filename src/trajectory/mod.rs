@@ -19,6 +19,11 @@ pub trait Trajectory {
     fn period(&self) -> Option<f64> {
         None
     }
+    /// The first time strictly inside `(t0, t1)` (by more than 1e-9 s) where the acceleration
+    /// jumps, if any: a hold that contains one is averaged piece by piece.
+    fn next_switch(&self, _t0: f64, _t1: f64) -> Option<f64> {
+        None
+    }
 }
 
 impl<T: Trajectory + ?Sized> Trajectory for Box<T> {
@@ -30,6 +35,9 @@ impl<T: Trajectory + ?Sized> Trajectory for Box<T> {
     }
     fn period(&self) -> Option<f64> {
         (**self).period()
+    }
+    fn next_switch(&self, t0: f64, t1: f64) -> Option<f64> {
+        (**self).next_switch(t0, t1)
     }
 }
 
@@ -51,5 +59,13 @@ impl<T: Trajectory> Trajectory for HoldAfter<T> {
             qd.fill(0.0);
             qdd.fill(0.0);
         }
+    }
+    fn next_switch(&self, t0: f64, t1: f64) -> Option<f64> {
+        let eps = 1e-9;
+        if t0 + eps >= self.t_stop {
+            return None;
+        }
+        let inner = self.inner.next_switch(t0, t1.min(self.t_stop)).filter(|s| *s < self.t_stop - eps);
+        inner.or((self.t_stop < t1 - eps).then_some(self.t_stop))
     }
 }

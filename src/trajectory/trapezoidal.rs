@@ -127,4 +127,25 @@ impl Trajectory for Trapezoidal {
     fn period(&self) -> Option<f64> {
         Some(self.cycle)
     }
+    fn next_switch(&self, t0: f64, t1: f64) -> Option<f64> {
+        let eps = 1e-9;
+        if !(t1 - t0 > 2.0 * eps) {
+            return None;
+        }
+        // Segment starts (and the cycle's end) in this cycle and the next one.
+        let base = (t0 / self.cycle).floor() * self.cycle;
+        for c in 0..2 {
+            let off = base + c as f64 * self.cycle;
+            for s in self.segments.iter().map(|s| s.t0).chain(std::iter::once(self.cycle)) {
+                let ts = off + s;
+                if ts > t0 + eps && ts < t1 - eps {
+                    return Some(ts);
+                }
+                if ts >= t1 - eps {
+                    return None;
+                }
+            }
+        }
+        None
+    }
 }
