@@ -26,7 +26,7 @@ fn improved_formulation_converges_in_two_windows_and_follows_the_payload() {
             assert!(rel(&w[k], i) < e[i], "window {}: {} off by {:.2e}", k + 1, r.names[i], rel(&w[k], i));
         }
     }
-    // Window 3: M within 1e-4, all within 1e-3 (measured 1.2e-5, 7.5e-5, 9.8e-5).
+    // Window 3: M within 1e-4, all within 1e-3 (measured 1.6e-5, 5.4e-5, 9.0e-5).
     assert!(rel(&w[2], 0) < 1e-4, "M at window 3: {:.2e}", rel(&w[2], 0));
     for i in 0..3 {
         assert!(rel(&w[2], i) < 1e-3, "window 3: {} off by {:.2e}", r.names[i], rel(&w[2], i));
@@ -171,13 +171,14 @@ fn controller_rate_sweep_bias_falls_with_the_rate() {
     let r = run_sweep(&s, &sweep, &[Formulation::Improved, Formulation::Paper], 1e-3).unwrap();
     assert_eq!(r.rows.len(), 8);
     let row = |rate: f64, f: Formulation| r.rows.iter().find(|x| x.value == rate && x.formulation == f).unwrap();
-    let m_bias = |x: &SweepRow| x.settled_bias[0].unwrap().abs();
-    for rate in [500.0, 1000.0, 2000.0] {
-        assert!(m_bias(row(rate, Formulation::Improved)) < 1e-4, "M at {rate} Hz: {:?}", row(rate, Formulation::Improved));
+    // Improved: every parameter within 1e-4 from 1 kHz up (measured 2e-5 at 1 kHz, 6e-6 at
+    // 2 kHz); at 250 and 500 Hz the EMPS cycle's acceleration switches (on whole
+    // milliseconds) fall inside holds, and the bias is larger.
+    for rate in [1000.0, 2000.0] {
+        assert!(row(rate, Formulation::Improved).max_bias < 1e-4, "{rate} Hz: {:?}", row(rate, Formulation::Improved));
     }
-    // At 2000 Hz every parameter within 1e-4; at 250 Hz not (its holds contain the switches).
-    assert!(row(2000.0, Formulation::Improved).max_bias < 1e-4);
-    assert!(row(250.0, Formulation::Improved).max_bias > 2.0 * row(2000.0, Formulation::Improved).max_bias);
+    assert!(row(250.0, Formulation::Improved).max_bias > 10.0 * row(1000.0, Formulation::Improved).max_bias);
+    assert!(row(500.0, Formulation::Improved).max_bias < 1e-3);
     for rate in [250.0, 500.0, 1000.0, 2000.0] {
         let (p, i) = (row(rate, Formulation::Paper), row(rate, Formulation::Improved));
         assert!(p.max_bias > 3.0 * i.max_bias, "{rate} Hz: paper {} vs improved {}", p.max_bias, i.max_bias);
@@ -194,4 +195,26 @@ fn sweep_requests_are_checked() {
     }
     let ok: Sweep = "f_i=0.5, 1".parse().unwrap();
     assert_eq!((ok.key, ok.values), (SweepKey::UpdateRate, vec![0.5, 1.0]));
+}
+
+#[test]
+fn tx40_converges_from_rotor_inertias_only_within_four_windows() {
+    // Six joints, Fourier excitation, chi^0 = the Ia only (eq. 28), noise-free, smooth friction.
+    let r = run_ilic(&Scenario::load(example("tx40/ilic.toml")).unwrap(), None).unwrap();
+    assert!(r.failures.is_empty(), "{:?}", r.failures);
+    assert_eq!(r.windows.len(), 6);
+    let sigma_max = 15.0;
+    for w in &r.windows[3..] {
+        let mut essential = 0;
+        for i in 0..r.names.len() {
+            if w.std_pct[i].is_some_and(|s| s < sigma_max) {
+                essential += 1;
+                assert!(w.truth[i] != 0.0, "window {}: {} is zero in the plant but has %sigma < 15", w.k, r.names[i]);
+                assert!(rel(w, i) < 0.01, "window {}: {} = {} against {} (%sigma {:?})", w.k, r.names[i], w.chi[i], w.truth[i], w.std_pct[i]);
+            }
+        }
+        assert!(essential >= 40, "window {}: {essential} essential parameters", w.k);
+    }
+    // The tracking error falls by more than 1e4 from chi^0 to chi^4.
+    assert!(r.windows[0].tracking_error_rel > 1e4 * r.windows[4].tracking_error_rel, "{:?}", r.windows.iter().map(|w| w.tracking_error_rel).collect::<Vec<_>>());
 }

@@ -78,10 +78,11 @@ impl Ctc {
     pub fn parameter_model(&self) -> &ParameterModel {
         &self.pm
     }
-}
 
-impl Controller for Ctc {
-    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+    /// The feedback acceleration `Kp e + Kv e_dot` at this sample (advances the `e_dot`
+    /// state, as [`command`](Controller::command) does): for a caller that forms the
+    /// feed-forward itself (the IDIM-ILIC improved formulation).
+    pub fn feedback(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], out: &mut [f64]) {
         let n = q.len();
         if !self.started {
             self.prev_q.copy_from_slice(q);
@@ -96,10 +97,22 @@ impl Controller for Ctc {
                 EdotMode::Backward => qdr[j] - (q[j] - self.prev_q[j]) / self.dt,
                 EdotMode::ErrorDifference => (e - self.prev_e[j]) / self.dt,
             };
-            self.w[j] = self.kp[j] * e + self.kv[j] * e_dot + qddr[j];
+            out[j] = self.kp[j] * e + self.kv[j] * e_dot;
             self.prev_q[j] = q[j];
             self.prev_e[j] = e;
         }
+    }
+}
+
+impl Controller for Ctc {
+    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+        let n = q.len();
+        let mut w = std::mem::take(&mut self.w);
+        self.feedback(q, qr, qdr, &mut w);
+        for j in 0..n {
+            w[j] += qddr[j];
+        }
+        self.w = w;
         self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, qr, qdr, &self.w, Coulomb::Smooth { alpha: self.alpha }, &mut self.rows);
         let p = self.pm.len();
         for i in 0..n {

@@ -50,6 +50,10 @@ pub struct IlicController {
     at_rest: Vec<bool>,
     rest_mask: bool,
     y_buf: Vec<f64>,
+    /// Rows at the hold's start `t_k`, the feedback acceleration, and `qdd_r + fb`.
+    start_rows: Vec<f64>,
+    fb: Vec<f64>,
+    w_buf: Vec<f64>,
     pub windows: Vec<WindowRecord>,
     /// Errors of window solves (kept, not fatal: the controller keeps its parameters).
     pub failures: Vec<String>,
@@ -87,6 +91,9 @@ impl IlicController {
             at_rest: vec![false; n],
             rest_mask,
             y_buf: vec![0.0; n],
+            start_rows: vec![0.0; n * pm.len()],
+            fb: vec![0.0; n],
+            w_buf: vec![0.0; n],
             ident,
             pm,
             ctc,
@@ -142,6 +149,7 @@ impl IlicController {
                             for (r, v) in self.at_rest.iter_mut().zip(qd.iter()) {
                                 *r = *v == 0.0;
                             }
+                            self.start_rows.copy_from_slice(&self.rows);
                         }
                         let w = weight * h / self.dt;
                         for (acc, r) in self.acc.iter_mut().zip(&self.rows) {
@@ -230,8 +238,33 @@ impl Controller for IlicController {
     /// One 1 kHz step: CTC command, then the identifier is fed with the applied torque and the
     /// reference regressor (no allocation); at the update instants the window is solved.
     fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
-        self.ctc.command(q, qr, qdr, qddr, tau);
-        self.identification_rows(qr, qdr, qddr);
+        match self.formulation {
+            Formulation::Paper => {
+                self.ctc.command(q, qr, qdr, qddr, tau);
+                self.identification_rows(qr, qdr, qddr);
+            }
+            Formulation::Improved => {
+                // The CTC with its feed-forward averaged over the hold: the torque is held over
+                // [t_k, t_k + T], and the average of IDM(q_r, qd_r, qdd_r) over that interval
+                // is the constant torque that moves the plant along the reference on average;
+                // sampling it at t_k leaves a tracking error of T/2 times its rate of change
+                // (1e-5 relative on the TX40), which the identification then sees. So
+                // tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot), the last term
+                // formed as W(q_r, qd_r, qdd_r + fb) - W(q_r, qd_r, qdd_r) at t_k.
+                self.ctc.feedback(q, qr, qdr, &mut self.fb);
+                self.identification_rows(qr, qdr, qddr);
+                for j in 0..qr.len() {
+                    self.w_buf[j] = qddr[j] + self.fb[j];
+                }
+                self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, qr, qdr, &self.w_buf, self.coulomb, &mut self.rows);
+                let chi = self.ctc.parameters();
+                let p = chi.len();
+                for (i, t) in tau.iter_mut().enumerate() {
+                    let r = i * p..(i + 1) * p;
+                    *t = self.acc[r.clone()].iter().zip(&self.rows[r.clone()]).zip(&self.start_rows[r]).zip(chi).map(|(((a, w), s), c)| (a + w - s) * c).sum();
+                }
+            }
+        }
         self.y_buf.copy_from_slice(tau);
         if self.rest_mask {
             // A joint whose reference velocity is zero at the start of the hold (at rest, or
