@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
         ctc.command(&qr, &qr, &qdr, &qddr, &mut tau);
     }));
     // A full 10 s window of samples, then the solve.
-    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50, true).unwrap();
+    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50).unwrap();
     let mut data = idim::dynamics::Data::new(&model);
     let mut scratch = vec![0.0; pm.scratch_len()];
     let mut rows = vec![0.0; n * pm.len()];

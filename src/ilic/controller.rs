@@ -53,7 +53,14 @@ pub struct IlicController {
     /// Rows at the hold's start `t_k`, the feedback acceleration, and `qdd_r + fb`.
     start_rows: Vec<f64>,
     fb: Vec<f64>,
-    w_buf: Vec<f64>,
+    /// Rows at the end of the previous hold, reused as this hold's start when the reference
+    /// has no acceleration switch there (`end_t` is NaN otherwise).
+    end_rows: Vec<f64>,
+    end_qd: Vec<f64>,
+    end_t: f64,
+    /// `chi_hat` as a standard-parameter model (rebuilt at each update, never in a step): its
+    /// mass matrix gives the CTC's feedback term `M_hat(q_r) (Kp e + Kv e_dot)`.
+    ctl_model: Model,
     pub windows: Vec<WindowRecord>,
     /// Errors of window solves (kept, not fatal: the controller keeps its parameters).
     pub failures: Vec<String>,
@@ -93,7 +100,10 @@ impl IlicController {
             y_buf: vec![0.0; n],
             start_rows: vec![0.0; n * pm.len()],
             fb: vec![0.0; n],
-            w_buf: vec![0.0; n],
+            end_rows: vec![0.0; n * pm.len()],
+            end_qd: vec![0.0; n],
+            end_t: f64::NAN,
+            ctl_model: pm.to_model(model, ctc.parameters())?,
             ident,
             pm,
             ctc,
@@ -129,36 +139,68 @@ impl IlicController {
             Formulation::Improved => {
                 // Average of the rows over the hold [t_k, t_k + T]: Simpson on each piece
                 // between the trajectory's acceleration switches (one piece when switches fall
-                // on samples). A piece's end point is taken as a left limit (1e-5 of the piece
-                // before it): a switch at the end belongs to the next piece, and giving this
-                // hold 1/6 of the next segment's acceleration biased Fv and Fc by a few 1e-3.
+                // on samples). A piece ending on a switch takes its end point as a left limit
+                // (1e-5 of the piece before it): giving this hold 1/6 of the next segment's
+                // acceleration biased Fv and Fc by a few 1e-3. Without a switch there, the end
+                // point is exact and is reused as the next hold's start (two evaluations of
+                // the regressor per step instead of three).
                 let t = self.k as f64 * self.dt;
-                let t_end = t + self.dt;
+                let t_end = (self.k + 1) as f64 * self.dt;
+                if self.end_t == t {
+                    std::mem::swap(&mut self.start_rows, &mut self.end_rows);
+                    for (r, v) in self.at_rest.iter_mut().zip(&self.end_qd) {
+                        *r = *v == 0.0;
+                    }
+                } else {
+                    let [q, qd, qdd] = &mut self.ref_buf;
+                    self.trajectory.eval(t, q, qd, qdd);
+                    self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.start_rows);
+                    for (r, v) in self.at_rest.iter_mut().zip(qd.iter()) {
+                        *r = *v == 0.0;
+                    }
+                }
+                let switch_at_end = self.trajectory.next_switch(t_end - 1e-7, t_end + 1e-7).is_some();
+                self.end_t = f64::NAN;
                 self.acc.fill(0.0);
-                self.at_rest.fill(true);
                 let mut a = t;
                 while a < t_end {
                     let b = self.trajectory.next_switch(a, t_end).unwrap_or(t_end);
                     let h = b - a;
-                    let pieces = [(1.0 / 6.0, a), (4.0 / 6.0, a + 0.5 * h), (1.0 / 6.0, b - 1e-5 * h)];
-                    for (weight, ts) in pieces {
+                    let scale = h / self.dt / 6.0;
+                    // Start of the piece.
+                    if a == t {
+                        for (acc, r) in self.acc.iter_mut().zip(&self.start_rows) {
+                            *acc += scale * r;
+                        }
+                    } else {
+                        self.add_rows_at(a, scale);
+                    }
+                    self.add_rows_at(a + 0.5 * h, 4.0 * scale);
+                    if b == t_end && !switch_at_end {
                         let [q, qd, qdd] = &mut self.ref_buf;
-                        self.trajectory.eval(ts, q, qd, qdd);
-                        self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.rows);
-                        if ts == t {
-                            for (r, v) in self.at_rest.iter_mut().zip(qd.iter()) {
-                                *r = *v == 0.0;
-                            }
-                            self.start_rows.copy_from_slice(&self.rows);
+                        self.trajectory.eval(t_end, q, qd, qdd);
+                        self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.end_rows);
+                        self.end_qd.copy_from_slice(qd);
+                        self.end_t = t_end;
+                        for (acc, r) in self.acc.iter_mut().zip(&self.end_rows) {
+                            *acc += scale * r;
                         }
-                        let w = weight * h / self.dt;
-                        for (acc, r) in self.acc.iter_mut().zip(&self.rows) {
-                            *acc += w * r;
-                        }
+                    } else {
+                        self.add_rows_at(b - 1e-5 * h, scale);
                     }
                     a = b;
                 }
             }
+        }
+    }
+
+    /// `acc += weight * rows(t)`.
+    fn add_rows_at(&mut self, t: f64, weight: f64) {
+        let [q, qd, qdd] = &mut self.ref_buf;
+        self.trajectory.eval(t, q, qd, qdd);
+        self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, q, qd, qdd, self.coulomb, &mut self.rows);
+        for (acc, r) in self.acc.iter_mut().zip(&self.rows) {
+            *acc += weight * r;
         }
     }
 
@@ -204,6 +246,9 @@ impl IlicController {
                     }
                 }
                 self.ctc.set_parameters(&chi);
+                if let Ok(m) = self.pm.to_model(&self.model, &chi) {
+                    self.ctl_model = m;
+                }
                 self.windows.push(WindowRecord {
                     k: self.windows.len() + 1,
                     start: self.k - self.window,
@@ -249,19 +294,17 @@ impl Controller for IlicController {
                 // is the constant torque that moves the plant along the reference on average;
                 // sampling it at t_k leaves a tracking error of T/2 times its rate of change
                 // (1e-5 relative on the TX40), which the identification then sees. So
-                // tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot), the last term
-                // formed as W(q_r, qd_r, qdd_r + fb) - W(q_r, qd_r, qdd_r) at t_k.
+                // tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot).
                 self.ctc.feedback(q, qr, qdr, &mut self.fb);
                 self.identification_rows(qr, qdr, qddr);
-                for j in 0..qr.len() {
-                    self.w_buf[j] = qddr[j] + self.fb[j];
-                }
-                self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, qr, qdr, &self.w_buf, self.coulomb, &mut self.rows);
                 let chi = self.ctc.parameters();
                 let p = chi.len();
                 for (i, t) in tau.iter_mut().enumerate() {
-                    let r = i * p..(i + 1) * p;
-                    *t = self.acc[r.clone()].iter().zip(&self.rows[r.clone()]).zip(&self.start_rows[r]).zip(chi).map(|(((a, w), s), c)| (a + w - s) * c).sum();
+                    *t = self.acc[i * p..(i + 1) * p].iter().zip(chi).map(|(a, c)| a * c).sum();
+                }
+                let mass = crate::dynamics::mass_matrix(&self.ctl_model, &mut self.data, qr);
+                for (i, t) in tau.iter_mut().enumerate() {
+                    *t += (0..self.fb.len()).map(|j| mass[(i, j)] * self.fb[j]).sum::<f64>();
                 }
             }
         }

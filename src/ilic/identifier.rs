@@ -1,10 +1,11 @@
 //! The online identifier: samples pushed at the control rate into a preallocated window;
-//! a window solve filters, down-samples and solves the LS (eq. 24) with standard deviations.
+//! a window solve reads the zero-phase low-passed rows at the kept samples and solves the LS
+//! (eq. 24) by QR with standard deviations.
 
 use crate::base::{rank_revealing_qr, Pivoting};
 use crate::error::{Error, Result};
 use crate::identification::{solve, ParameterModel, SigmaEstimate};
-use crate::signal::{butter, filtfilt_many, Padding, TransferFunction};
+use crate::signal::{butter_sos, StreamingFiltfilt};
 use nalgebra::{DMatrix, DVector};
 
 /// The LS solution of one window.
@@ -22,21 +23,20 @@ pub struct Identifier {
     p: usize,
     structure: Vec<usize>,
     window: usize,
-    /// Samples kept before the window (capacity = window + margin), filtered with it and then
-    /// discarded, so that the window's first rows carry no edge transient of the filter.
-    margin: usize,
     keep: usize,
-    tf: TransferFunction,
-    /// Ring buffers: `y[s * n + j]`, `w[s * n * p + e]`.
-    y: Vec<f64>,
-    w: Vec<f64>,
-    head: usize,
-    count: usize,
+    /// Y (n series) and every structurally non-zero entry of W, low-passed zero-phase: the
+    /// forward pass runs here, sample by sample; the backward pass only at the kept samples
+    /// when a window is solved.
+    filter: StreamingFiltfilt,
+    x: Vec<f64>,
+    /// Unfiltered rows at the kept samples (ring by kept index), for the excitation check.
+    raw: Vec<f64>,
+    raw_cap: usize,
 }
 
 impl Identifier {
-    /// A window of `window` samples at period `dt`, low-pass `lowpass` Hz, one sample kept
-    /// every `keep` samples.
+    /// A window of `window` samples at period `dt`, low-pass `lowpass` Hz (Butterworth 4,
+    /// zero-phase), one sample kept every `keep` samples.
     pub fn new(pm: &ParameterModel, n: usize, window: usize, dt: f64, lowpass: f64, keep: usize) -> Result<Identifier> {
         let p = pm.len();
         let wn = 2.0 * lowpass * dt;
@@ -46,83 +46,71 @@ impl Identifier {
         if keep == 0 || window < 4 * keep || window / keep <= p {
             return Err(Error::setting("ilic.t_obs", format!("a window of {window} samples keeps too few rows for {p} parameters")));
         }
-        // Five time constants of the low-pass (2.5 / f_c s): its edge transient has died out.
-        let margin = (2.5 / lowpass / dt).round() as usize;
-        let cap = window + margin;
+        let series = n + pm.structure.len();
+        let raw_cap = window / keep + 3;
         Ok(Identifier {
             n,
             p,
             structure: pm.structure.clone(),
             window,
-            margin,
             keep,
-            tf: butter(4, wn)?,
-            y: vec![0.0; cap * n],
-            w: vec![0.0; cap * n * p],
-            head: 0,
-            count: 0,
+            filter: StreamingFiltfilt::new(&butter_sos(4, wn)?, series, keep, keep / 2, window)?,
+            x: vec![0.0; series],
+            raw: vec![0.0; raw_cap * n * p],
+            raw_cap,
         })
     }
 
     /// Record one sample: applied torques `y` (n) and regressor rows (n x p, row-major).
-    /// Allocates nothing.
+    /// Allocates nothing; costs the forward pass of the low-pass on every series.
     pub fn push(&mut self, y: &[f64], rows: &[f64]) {
-        let (n, np) = (self.n, self.n * self.p);
-        self.y[self.head * n..(self.head + 1) * n].copy_from_slice(y);
-        self.w[self.head * np..(self.head + 1) * np].copy_from_slice(rows);
-        let cap = self.window + self.margin;
-        self.head = (self.head + 1) % cap;
-        self.count = (self.count + 1).min(cap);
+        let n = self.n;
+        self.x[..n].copy_from_slice(y);
+        for (x, &e) in self.x[n..].iter_mut().zip(&self.structure) {
+            *x = rows[e];
+        }
+        let t = self.filter.len();
+        if self.filter.is_kept(t) {
+            let slot = ((t - self.keep / 2) / self.keep) % self.raw_cap;
+            let np = n * self.p;
+            self.raw[slot * np..(slot + 1) * np].copy_from_slice(rows);
+        }
+        self.filter.push(&self.x);
     }
 
     /// A whole window has been recorded.
     pub fn is_full(&self) -> bool {
-        self.count >= self.window
+        self.filter.len() >= self.window
     }
 
     /// Solve on the current window. Cost: one zero-phase filter per structurally non-zero
     /// (joint, column) series and per joint torque over the window, then a QR of
     /// `n window / keep` rows: bounded by the window size, independent of the run length.
     pub fn solve(&self) -> Result<WindowSolution> {
-        let (n, p, m) = (self.n, self.p, self.count);
-        let cap = self.window + self.margin;
-        let order = |s: usize| (self.head + cap - m + s) % cap;
-        let mut series: Vec<Vec<f64>> = Vec::with_capacity(n + self.structure.len());
-        for j in 0..n {
-            series.push((0..m).map(|s| self.y[order(s) * n + j]).collect());
-        }
-        for &e in &self.structure {
-            series.push((0..m).map(|s| self.w[order(s) * n * p + e]).collect());
-        }
-        let refs: Vec<&[f64]> = series.iter().map(|v| v.as_slice()).collect();
-        let filtered = filtfilt_many(&self.tf, &refs, Padding::Matlab)?;
-        // Rows of the window only (the margin before it only settles the filter).
-        let first = m.saturating_sub(self.window);
-        let kept: Vec<usize> = (first + self.keep / 2..m).step_by(self.keep).collect();
-        let rows = kept.len();
+        let (n, p) = (self.n, self.p);
+        let (mut times, mut vals) = (Vec::new(), Vec::new());
+        self.filter.read(self.window, &mut times, &mut vals)?;
+        let rows = times.len();
+        let series = self.x.len();
         let mut w = DMatrix::zeros(n * rows, p);
         let mut y = DVector::zeros(n * rows);
-        for j in 0..n {
-            for (r, &s) in kept.iter().enumerate() {
-                y[j * rows + r] = filtered[j][s];
+        let mut raw = DMatrix::zeros(n * rows, p);
+        for (r, &t) in times.iter().enumerate() {
+            let v = &vals[r * series..(r + 1) * series];
+            for j in 0..n {
+                y[j * rows + r] = v[j];
             }
-        }
-        for (si, &e) in self.structure.iter().enumerate() {
-            let (j, c) = (e / p, e % p);
-            for (r, &s) in kept.iter().enumerate() {
-                w[(j * rows + r, c)] = filtered[n + si][s];
+            let slot = ((t - self.keep / 2) / self.keep) % self.raw_cap;
+            let src = &self.raw[slot * n * p..(slot + 1) * n * p];
+            for (si, &e) in self.structure.iter().enumerate() {
+                let (j, c) = (e / p, e % p);
+                w[(j * rows + r, c)] = v[n + si];
+                raw[(j * rows + r, c)] = src[e];
             }
         }
         // Excitation is judged on the window's own, unfiltered rows: the filter carries some of
-        // the margin's motion into the window, and on noise-free data %sigma alone would then
+        // the motion before the window into it, and on noise-free data %sigma alone would then
         // accept estimates from a window with no excitation (a hold).
-        let mut raw = DMatrix::zeros(n * rows, p);
-        for &e in &self.structure {
-            let (j, c) = (e / p, e % p);
-            for (r, &s) in kept.iter().enumerate() {
-                raw[(j * rows + r, c)] = self.w[order(s) * n * p + e];
-            }
-        }
         let raw_split = rank_revealing_qr(&raw, 1e-6, 1e-6, Pivoting::Priority);
         if raw_split.independent.is_empty() {
             return Err(Error::numerical("the window excites no parameter (the reference is at rest or constant)"));

@@ -70,6 +70,36 @@ fn lowpass_from_prototype(poles: Vec<Complex<f64>>, gain: f64, wn: f64) -> Trans
     TransferFunction { b, a }
 }
 
+/// A second-order section `[b0, b1, b2, 1, a1, a2]` (a first-order one has b2 = a2 = 0).
+pub type Biquad = [f64; 6];
+
+/// Butterworth low-pass as second-order sections, each of unit gain at DC (SciPy's
+/// `butter(..., output='sos')` up to the gain split): the same transfer function as
+/// [`butter`], better conditioned for low cut-offs.
+pub fn butter_sos(order: usize, wn: f64) -> Result<Vec<Biquad>> {
+    check(order, wn)?;
+    let n = order as f64;
+    let fs2 = 4.0;
+    let warped = fs2 * (PI * wn / 2.0).tan();
+    let mut sections = Vec::new();
+    // Prototype poles in conjugate pairs (k, order - 1 - k), then the real one (odd order).
+    for k in 0..order / 2 {
+        let m = -(order as f64) + 1.0 + 2.0 * k as f64;
+        let p = -Complex::from_polar(1.0, PI * m / (2.0 * n)) * warped;
+        let pd = (p + fs2) / (-p + fs2);
+        let (a1, a2) = (-2.0 * pd.re, pd.norm_sqr());
+        let g = (1.0 + a1 + a2) / 4.0;
+        sections.push([g, 2.0 * g, g, 1.0, a1, a2]);
+    }
+    if order % 2 == 1 {
+        let p = -warped;
+        let pd = (p + fs2) / (-p + fs2);
+        let g = (1.0 - pd) / 2.0;
+        sections.push([g, g, 0.0, 1.0, -pd, 0.0]);
+    }
+    Ok(sections)
+}
+
 /// Butterworth low-pass of `order`, cut-off `wn` normalised to the Nyquist frequency.
 pub fn butter(order: usize, wn: f64) -> Result<TransferFunction> {
     check(order, wn)?;

@@ -9,8 +9,10 @@ mod decimate;
 mod design;
 mod diff;
 mod filtfilt;
+mod streaming;
 
 pub use decimate::{decimate, decimate_len, decimate_many, DecimateOffset};
-pub use design::{butter, cheby1, TransferFunction};
+pub use design::{butter, butter_sos, cheby1, Biquad, TransferFunction};
 pub use diff::central_difference;
 pub use filtfilt::{filtfilt, filtfilt_many, lfilter, lfilter_zi, Padding};
+pub use streaming::StreamingFiltfilt;

@@ -77,9 +77,15 @@ impl Fourier {
 
     fn joint(&self, j: usize, t: f64) -> (f64, f64, f64) {
         let (mut q, mut v, mut acc) = (self.q0[j], 0.0, 0.0);
+        // Harmonics by angle addition from the fundamental: one sin_cos per joint instead of
+        // one per harmonic (the rounding grows with the harmonic number, about 1e-15 here).
+        let (s1, c1) = (self.wf * t).sin_cos();
+        let (mut s, mut c) = (s1, c1);
         for (k, (a, b)) in self.a[j].iter().zip(&self.b[j]).enumerate() {
             let w = self.wf * (k + 1) as f64;
-            let (s, c) = (w * t).sin_cos();
+            if k > 0 {
+                (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+            }
             q += a / w * s - b / w * c;
             v += a * c + b * s;
             acc += -a * w * s + b * w * c;

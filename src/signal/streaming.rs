@@ -1,0 +1,356 @@
+//! Zero-phase filtering of sample streams, read at every `L`-th sample: the forward pass runs
+//! online, one sample at a time, and the backward pass is evaluated only at the kept samples
+//! when asked (the IDIM-ILIC identifier's parallel low-pass and down-sampling).
+//!
+//! Written by hand because no crate offers it: the backward pass of a filter is linear in its
+//! state `g` and input `u`, `g <- A g + B u`, output `C g + D u`. Over a block of `L` samples, `g(k) = A^L g(k + L) + sum_i A^(i-1) B u_(k+i)`;
+//! the sum is accumulated online as the forward outputs `u` arrive, so a read of `R` kept
+//! samples costs `R` small matrix-vector products per series instead of filtering the whole
+//! window twice. The end of the stream is handled as `filtfilt` (MATLAB padding) does: odd
+//! reflection of the last `3 (nfilt - 1)` inputs, backward state `zi` times the last output.
+//! The filter is given as second-order sections: the forward pass runs them in direct form II
+//! transposed, the backward pass uses the state space of their cascade. (The companion form of
+//! a 4th-order 5 Hz filter at 1 kHz, whose poles cluster near z = 1, made the powers A^50
+//! cancel to 7e-8; the cascade keeps the read within 1e-9 of `filtfilt`.)
+//! The start differs from `filtfilt` only in that the forward pass is not padded there (it
+//! starts at the steady state of the first input); that effect dies out with the filter's
+//! memory, long before a window that is read.
+
+use super::Biquad;
+use crate::error::{Error, Result};
+
+pub struct StreamingFiltfilt {
+    /// Number of series, state size `m` (2 per section), block length `L`, first kept sample.
+    s: usize,
+    m: usize,
+    keep: usize,
+    offset: usize,
+    sections: Vec<Biquad>,
+    /// Forward steady state per unit input, per section `[z0, z1]`, and the section gains.
+    fwd_zi: Vec<[f64; 2]>,
+    /// Backward cascade state space: `A` (m x m), `B`, `C`, `D`, steady state per unit input.
+    c_vec: Vec<f64>,
+    d: f64,
+    g_ss: Vec<f64>,
+    a_mat: Vec<f64>,
+    b_vec: Vec<f64>,
+    /// `A^(i-1) B` for i = 1..=L, `[i-1][row]`.
+    p: Vec<f64>,
+    /// `A^i` for i = 0..=L, row-major m x m each.
+    a_pow: Vec<f64>,
+    /// Forward state, `z[(2 section + i) * s + series]`.
+    z: Vec<f64>,
+    u: Vec<f64>,
+    /// The last `pad + 1` inputs, ring `[slot * s + series]`.
+    tail: Vec<f64>,
+    pad: usize,
+    /// Blocks: per kept sample, its forward output `u[series]` and the block sum
+    /// `c[row * s + series]` of the samples after it.
+    cap: usize,
+    block_u: Vec<f64>,
+    block_c: Vec<f64>,
+    /// Samples pushed.
+    t: usize,
+}
+
+fn matmul(a: &[f64], b: &[f64], m: usize) -> Vec<f64> {
+    let mut c = vec![0.0; m * m];
+    for r in 0..m {
+        for k in 0..m {
+            let ark = a[r * m + k];
+            if ark != 0.0 {
+                for col in 0..m {
+                    c[r * m + col] += ark * b[k * m + col];
+                }
+            }
+        }
+    }
+    c
+}
+
+impl StreamingFiltfilt {
+    /// `series` streams through `sections` forward and backward, read at samples
+    /// `offset + r keep`; reads cover at most `span` samples.
+    pub fn new(sections: &[Biquad], series: usize, keep: usize, offset: usize, span: usize) -> Result<StreamingFiltfilt> {
+        if sections.is_empty() || keep == 0 || offset >= keep {
+            return Err(Error::setting("filter", "at least one section, keep >= 1 and offset < keep"));
+        }
+        let sec: Vec<Biquad> = sections.iter().map(|q| [q[0] / q[3], q[1] / q[3], q[2] / q[3], 1.0, q[4] / q[3], q[5] / q[3]]).collect();
+        // Cascade state space, section by section: [[A, 0], [B_s C, A_s]], [B; B_s D],
+        // [D_s C, C_s], D_s D.
+        let (mut a_mat, mut b_vec, mut c_vec, mut d) = (Vec::<f64>::new(), Vec::<f64>::new(), Vec::<f64>::new(), 1.0);
+        let mut fwd_zi = Vec::new();
+        for q in &sec {
+            let [b0, b1, b2, _, a1, a2] = *q;
+            let (as_, bs, cs, ds) = ([-a1, 1.0, -a2, 0.0], [b1 - a1 * b0, b2 - a2 * b0], [1.0, 0.0], b0);
+            let m0 = b_vec.len();
+            let m1 = m0 + 2;
+            let mut a_new = vec![0.0; m1 * m1];
+            for r in 0..m0 {
+                for c in 0..m0 {
+                    a_new[r * m1 + c] = a_mat[r * m0 + c];
+                }
+            }
+            for r in 0..2 {
+                for c in 0..m0 {
+                    a_new[(m0 + r) * m1 + c] = bs[r] * c_vec[c];
+                }
+                for c in 0..2 {
+                    a_new[(m0 + r) * m1 + m0 + c] = as_[r * 2 + c];
+                }
+            }
+            let mut b_new = b_vec.clone();
+            b_new.extend(bs.iter().map(|v| v * d));
+            let mut c_new: Vec<f64> = c_vec.iter().map(|v| ds * v).collect();
+            c_new.extend_from_slice(&cs);
+            a_mat = a_new;
+            b_vec = b_new;
+            c_vec = c_new;
+            d *= ds;
+            let gain = (b0 + b1 + b2) / (1.0 + a1 + a2);
+            fwd_zi.push([b1 + b2 - gain * (a1 + a2), b2 - gain * a2]);
+        }
+        let m = b_vec.len();
+        let i_minus_a = nalgebra::DMatrix::from_fn(m, m, |r, c| if r == c { 1.0 } else { 0.0 } - a_mat[r * m + c]);
+        let g_ss = i_minus_a
+            .lu()
+            .solve(&nalgebra::DVector::from_column_slice(&b_vec))
+            .ok_or_else(|| Error::setting("filter", "a pole at z = 1"))?
+            .iter()
+            .copied()
+            .collect();
+        let mut a_pow = vec![0.0; (keep + 1) * m * m];
+        for i in 0..m {
+            a_pow[i * m + i] = 1.0;
+        }
+        for k in 1..=keep {
+            let next = matmul(&a_mat, &a_pow[(k - 1) * m * m..k * m * m], m);
+            a_pow[k * m * m..(k + 1) * m * m].copy_from_slice(&next);
+        }
+        let mut p = vec![0.0; keep * m];
+        for i in 1..=keep {
+            let ap = &a_pow[(i - 1) * m * m..i * m * m];
+            for r in 0..m {
+                p[(i - 1) * m + r] = (0..m).map(|x| ap[r * m + x] * b_vec[x]).sum();
+            }
+        }
+        // MATLAB's edge: 3 (nfilt - 1) with nfilt = 2 sections + 1.
+        let pad = 3 * (2 * sec.len());
+        let cap = span.div_ceil(keep) + 3;
+        Ok(StreamingFiltfilt {
+            s: series,
+            m,
+            keep,
+            offset,
+            sections: sec,
+            fwd_zi,
+            c_vec,
+            d,
+            g_ss,
+            a_mat,
+            b_vec,
+            p,
+            a_pow,
+            z: vec![0.0; m * series],
+            u: vec![0.0; series],
+            tail: vec![0.0; (pad + 1) * series],
+            pad,
+            cap,
+            block_u: vec![0.0; cap * series],
+            block_c: vec![0.0; cap * m * series],
+            t: 0,
+        })
+    }
+
+    /// Samples pushed so far.
+    pub fn len(&self) -> usize {
+        self.t
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t == 0
+    }
+    /// Whether sample `t` is a kept one.
+    pub fn is_kept(&self, t: usize) -> bool {
+        t >= self.offset && (t - self.offset) % self.keep == 0
+    }
+
+    /// The forward pass of one sample through the sections (DF2T, SciPy's operation order),
+    /// output into `out`.
+    fn forward(sections: &[Biquad], s: usize, z: &mut [f64], x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(x);
+        for (j, q) in sections.iter().enumerate() {
+            let [b0, b1, b2, _, a1, a2] = *q;
+            let (z0, rest) = z[2 * j * s..(2 * j + 2) * s].split_at_mut(s);
+            for ((v, z0), z1) in out.iter_mut().zip(z0.iter_mut()).zip(rest.iter_mut()) {
+                let xi = *v;
+                let y = *z0 + b0 * xi;
+                *z0 = *z1 + xi * b1 - y * a1;
+                *z1 = xi * b2 - y * a2;
+                *v = y;
+            }
+        }
+    }
+
+    /// Feed one sample of every series. Allocates nothing.
+    pub fn push(&mut self, x: &[f64]) {
+        let (s, m) = (self.s, self.m);
+        debug_assert_eq!(x.len(), s);
+        if self.t == 0 {
+            // Steady state for the first input, section by section (unit-DC sections pass
+            // the level on unchanged; the gain is applied for general sections).
+            for (j, (zi, q)) in self.fwd_zi.iter().zip(&self.sections).enumerate() {
+                let g: f64 = self.sections[..j].iter().map(|q| (q[0] + q[1] + q[2]) / (1.0 + q[4] + q[5])).product();
+                let _ = q;
+                for k in 0..s {
+                    self.z[2 * j * s + k] = zi[0] * g * x[k];
+                    self.z[(2 * j + 1) * s + k] = zi[1] * g * x[k];
+                }
+            }
+        }
+        Self::forward(&self.sections, s, &mut self.z, x, &mut self.u);
+        let slot = self.t % (self.pad + 1);
+        self.tail[slot * s..(slot + 1) * s].copy_from_slice(x);
+        // Block sums of the backward pass.
+        let t = self.t;
+        if t >= self.offset {
+            let rel = (t - self.offset) % self.keep;
+            let r = (t - self.offset) / self.keep;
+            if rel == 0 {
+                if r > 0 {
+                    self.accumulate((r - 1) % self.cap, self.keep);
+                }
+                let bi = r % self.cap;
+                self.block_u[bi * s..(bi + 1) * s].copy_from_slice(&self.u);
+                self.block_c[bi * m * s..(bi + 1) * m * s].fill(0.0);
+            } else {
+                self.accumulate(r % self.cap, rel);
+            }
+        }
+        self.t += 1;
+    }
+
+    /// `c_block += A^(i-1) B u`.
+    fn accumulate(&mut self, block: usize, i: usize) {
+        let (s, m) = (self.s, self.m);
+        let p = &self.p[(i - 1) * m..i * m];
+        let c = &mut self.block_c[block * m * s..(block + 1) * m * s];
+        for (row, pr) in p.iter().enumerate() {
+            for (cv, u) in c[row * s..(row + 1) * s].iter_mut().zip(&self.u) {
+                *cv += pr * u;
+            }
+        }
+    }
+
+    /// The zero-phase filtered values at the kept samples of the last `span` samples, as if
+    /// the stream ended now: sample indices in increasing time into `times`, and
+    /// `values[row * series + k]` into `out` (both cleared first).
+    pub fn read(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
+        let (s, m, n) = (self.s, self.m, self.t);
+        times.clear();
+        out.clear();
+        if n <= self.pad || n <= self.offset {
+            return Err(Error::numerical("too few samples to filter"));
+        }
+        if span > (self.cap - 3) * self.keep {
+            return Err(Error::numerical("the span read is longer than the filter keeps"));
+        }
+        // End padding: odd reflection of the last inputs, forward from the current state.
+        let slot = |t: usize| (t % (self.pad + 1)) * s;
+        let last = slot(n - 1);
+        let mut z = self.z.clone();
+        let mut u_ext = vec![0.0; self.pad * s];
+        let mut x_ext = vec![0.0; s];
+        for i in 1..=self.pad {
+            let past = slot(n - 1 - i);
+            for k in 0..s {
+                x_ext[k] = 2.0 * self.tail[last + k] - self.tail[past + k];
+            }
+            Self::forward(&self.sections, s, &mut z, &x_ext, &mut u_ext[(i - 1) * s..i * s]);
+        }
+        // Backward over the padding from the steady state of its last output: g = G(n - 1).
+        let mut g = vec![0.0; m * s];
+        for r in 0..m {
+            for k in 0..s {
+                g[r * s + k] = self.g_ss[r] * u_ext[(self.pad - 1) * s + k];
+            }
+        }
+        let mut next = vec![0.0; m * s];
+        for i in (1..=self.pad).rev() {
+            let u = &u_ext[(i - 1) * s..i * s];
+            for r in 0..m {
+                for k in 0..s {
+                    next[r * s + k] = self.b_vec[r] * u[k] + (0..m).map(|x| self.a_mat[r * m + x] * g[x * s + k]).sum::<f64>();
+                }
+            }
+            std::mem::swap(&mut g, &mut next);
+        }
+        // Kept samples from the last one back to the first one inside the span.
+        let first = n.saturating_sub(span);
+        let mut r = (n - 1 - self.offset) / self.keep;
+        let mut steps = n - 1 - (self.offset + r * self.keep);
+        let mut rows: Vec<(usize, Vec<f64>)> = Vec::new();
+        loop {
+            let k_r = self.offset + r * self.keep;
+            if k_r < first {
+                break;
+            }
+            let bi = r % self.cap;
+            let ap = &self.a_pow[steps * m * m..(steps + 1) * m * m];
+            let c = &self.block_c[bi * m * s..(bi + 1) * m * s];
+            for row in 0..m {
+                for k in 0..s {
+                    next[row * s + k] = c[row * s + k] + (0..m).map(|x| ap[row * m + x] * g[x * s + k]).sum::<f64>();
+                }
+            }
+            std::mem::swap(&mut g, &mut next);
+            let u = &self.block_u[bi * s..(bi + 1) * s];
+            rows.push((k_r, (0..s).map(|k| self.d * u[k] + (0..m).map(|x| self.c_vec[x] * g[x * s + k]).sum::<f64>()).collect()));
+            if r == 0 {
+                break;
+            }
+            r -= 1;
+            steps = self.keep;
+        }
+        for (t, v) in rows.into_iter().rev() {
+            times.push(t);
+            out.extend_from_slice(&v);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signal::{butter, butter_sos, filtfilt, Padding};
+
+    /// Against filtfilt of the whole stream (MATLAB padding): equal up to round-off away from
+    /// the stream's start, at every kept sample of the span, for ends on and between kept
+    /// samples.
+    #[test]
+    fn matches_filtfilt_at_the_kept_samples() {
+        let tf = butter(4, 2.0 * 5.0 * 1e-3).unwrap();
+        let x: Vec<Vec<f64>> = (0..3)
+            .map(|k| (0..6000).map(|i| { let t = i as f64 * 1e-3; (1.3 * t + k as f64).sin() + 0.3 * (17.0 * t).cos() + 0.1 * k as f64 * t }).collect())
+            .collect();
+        for (keep, offset, n) in [(50, 25, 6000), (50, 25, 5987), (7, 0, 4001), (1, 0, 4500)] {
+            let mut f = StreamingFiltfilt::new(&butter_sos(4, 2.0 * 5.0 * 1e-3).unwrap(), 3, keep, offset, 2000).unwrap();
+            for i in 0..n {
+                f.push(&[x[0][i], x[1][i], x[2][i]]);
+            }
+            let (mut times, mut out) = (Vec::new(), Vec::new());
+            f.read(2000, &mut times, &mut out).unwrap();
+            assert!(times.iter().all(|t| *t >= n - 2000 && f.is_kept(*t)) && times.windows(2).all(|w| w[1] - w[0] == keep));
+            assert_eq!(times.len(), (n - 1 - offset) / keep - (n - 2000 + keep - 1 - offset) / keep + 1);
+            for k in 0..3 {
+                let reference = filtfilt(&tf, &x[k][..n], Padding::Matlab).unwrap();
+                for (r, t) in times.iter().enumerate() {
+                    let d = (out[r * 3 + k] - reference[*t]).abs();
+                    // The b/a filtfilt itself carries about 4e-10 of round-off at this cut-off
+                    // (SciPy's sosfiltfilt and filtfilt differ by that much).
+                    assert!(d < 2e-9, "keep {keep}, n {n}, series {k}, sample {t}: {d:e}");
+                }
+            }
+        }
+    }
+}
