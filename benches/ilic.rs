@@ -23,14 +23,14 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("ilic_tx40");
     let mut k = 0usize;
     g.bench_function("control_step_ctc_plus_identifier", |b| b.iter_custom(|iters| {
-        let steps = iters.min(15_000);
+        let steps = iters.clamp(1, 15_000);
         let mut ilic = mk_ilic();
         let start = std::time::Instant::now();
         for s in 0..steps {
             traj.eval(s as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
             ilic.command(&qr, &qr, &qdr, &qddr, &mut tau);
         }
-        start.elapsed().mul_f64(iters as f64 / steps as f64)
+        std::time::Duration::from_secs_f64(start.elapsed().as_secs_f64() * iters as f64 / steps as f64)
     }));
     g.bench_function("control_step_ctc_baseline", |b| b.iter(|| {
         k += 1;

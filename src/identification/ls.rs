@@ -33,15 +33,45 @@ impl LsSolution {
 
 /// Solve by Householder QR on the excited columns.
 pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
-    let (r, p) = w.shape();
+    check_finite(w, y)?;
+    let mut aug = DMatrix::zeros(w.nrows(), w.ncols() + 1);
+    aug.columns_mut(0, w.ncols()).copy_from(w);
+    aug.set_column(w.ncols(), y);
+    solve_reduced(&triangular_factor(aug), w, y, sigma, rank_tol)
+}
+
+fn check_finite(w: &DMatrix<f64>, y: &DVector<f64>) -> Result<()> {
     if let Some(i) = w.iter().chain(y.iter()).position(|v| !v.is_finite()) {
         return Err(Error::numerical(format!("the observation system holds a non-finite value (entry {i})")));
     }
-    // Identifiability on R of W = QR: the orthogonal factor keeps column norms and linear
-    // relations, so the (small) R decides the rank as W would. A column whose norm is below
-    // `rank_tol` of the largest is round-off, not excitation.
-    let full = w.clone().qr();
-    let split = rank_revealing_qr(&full.r(), rank_tol, rank_tol, Pivoting::Priority);
+    Ok(())
+}
+
+/// The triangular factor `R` of `m = Q R` (at most `ncols` rows).
+pub fn triangular_factor(m: DMatrix<f64>) -> DMatrix<f64> {
+    let c = m.ncols();
+    let r = m.qr().r();
+    if r.nrows() < c {
+        let mut full = DMatrix::zeros(c, c);
+        full.rows_mut(0, r.nrows()).copy_from(&r);
+        full
+    } else {
+        r
+    }
+}
+
+/// LS from the triangular factor `r_aug` of `[W | y]` (any factor with `r_aug' r_aug =
+/// [W | y]' [W | y]`, e.g. from stacked row blocks), with `W` and `y` for the residual.
+///
+/// Identifiability is decided on R: the orthogonal factor keeps column norms and linear
+/// relations, so the (small) R decides the rank as W would. A column whose norm is below
+/// `rank_tol` of the largest is round-off, not excitation. Only the small system is solved
+/// again when columns are dropped: `||y - W_c chi|| = ||r_y - R_c chi||`.
+pub fn solve_reduced(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    let (r, p) = w.shape();
+    check_finite(w, y)?;
+    let rw = r_aug.view((0, 0), (p + 1, p)).into_owned();
+    let split = rank_revealing_qr(&rw, rank_tol, rank_tol, Pivoting::Priority);
     let mut cols = split.independent.clone();
     cols.sort_unstable();
     if cols.is_empty() {
@@ -51,16 +81,19 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
     if r <= b {
         return Err(Error::numerical(format!("{r} rows for {b} parameters: need more rows than parameters")));
     }
-    let we = w.select_columns(&cols);
-    let qr = if b == p { full } else { we.clone().qr() };
+    let small = rw.select_columns(&cols);
+    let qr = small.qr();
     let rmat = qr.r();
-    let mut qty = y.clone();
+    let mut qty = r_aug.column(p).into_owned();
     qr.q_tr_mul(&mut qty);
     let rhs = qty.rows(0, b).into_owned();
     let chi = rmat
         .solve_upper_triangular(&rhs)
         .ok_or_else(|| Error::numerical("R is singular: the base columns are dependent on this data"))?;
-    let resid = y - &we * &chi;
+    let mut resid = y.clone();
+    for (k, &c) in cols.iter().enumerate() {
+        resid.axpy(-chi[k], &w.column(c), 1.0);
+    }
     let sigma_rho = match sigma {
         SigmaEstimate::Unbiased => (resid.norm_squared() / (r - b) as f64).sqrt(),
         SigmaEstimate::MatlabStd => {

@@ -10,7 +10,7 @@ mod parameters;
 
 pub use config::{Derivatives, Estimation, FrictionModel, IdentifyConfig, Processing, SigmaEstimate, Weighting};
 pub use log::{check_time, Log};
-pub use ls::{condition_number, solve, LsSolution};
+pub use ls::{condition_number, solve, solve_reduced, triangular_factor, LsSolution};
 pub use observation::{build_observation, joint_states, Observation};
 pub use parameters::ParameterModel;
 

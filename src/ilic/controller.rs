@@ -236,13 +236,25 @@ impl IlicController {
                     .collect();
                 order.sort_by(|&a, &b| sol.std_pct[a].unwrap().total_cmp(&sol.std_pct[b].unwrap()));
                 let mut updated = vec![false; p];
-                for i in order {
-                    let previous = chi[i];
-                    chi[i] = sol.values[i];
-                    if self.inertia_is_positive(&chi) {
+                // All at once when that is physical (one check), else one by one.
+                let mut all = chi.clone();
+                for &i in &order {
+                    all[i] = sol.values[i];
+                }
+                if self.inertia_is_positive(&all) {
+                    for &i in &order {
                         updated[i] = true;
-                    } else {
-                        chi[i] = previous;
+                    }
+                    chi = all;
+                } else {
+                    for i in order {
+                        let previous = chi[i];
+                        chi[i] = sol.values[i];
+                        if self.inertia_is_positive(&chi) {
+                            updated[i] = true;
+                        } else {
+                            chi[i] = previous;
+                        }
                     }
                 }
                 self.ctc.set_parameters(&chi);

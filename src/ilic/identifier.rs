@@ -4,7 +4,7 @@
 
 use crate::base::{rank_revealing_qr, Pivoting};
 use crate::error::{Error, Result};
-use crate::identification::{solve, ParameterModel, SigmaEstimate};
+use crate::identification::{solve_reduced, triangular_factor, ParameterModel, SigmaEstimate};
 use crate::signal::{butter_sos, StreamingFiltfilt};
 use nalgebra::{DMatrix, DVector};
 
@@ -94,33 +94,74 @@ impl Identifier {
         let series = self.x.len();
         let mut w = DMatrix::zeros(n * rows, p);
         let mut y = DVector::zeros(n * rows);
-        let mut raw = DMatrix::zeros(n * rows, p);
-        for (r, &t) in times.iter().enumerate() {
-            let v = &vals[r * series..(r + 1) * series];
-            for j in 0..n {
-                y[j * rows + r] = v[j];
+        // Unfiltered rows, every other kept sample: enough to decide what the window excites.
+        let raw_rows: Vec<usize> = (0..rows).step_by(2).collect();
+        let mut raw = DMatrix::zeros(n * raw_rows.len(), p);
+        for (si, &e) in self.structure.iter().enumerate() {
+            let (j, c) = (e / p, e % p);
+            let mut col = w.column_mut(c);
+            for r in 0..rows {
+                col[j * rows + r] = vals[r * series + n + si];
             }
-            let slot = ((t - self.keep / 2) / self.keep) % self.raw_cap;
-            let src = &self.raw[slot * n * p..(slot + 1) * n * p];
-            for (si, &e) in self.structure.iter().enumerate() {
-                let (j, c) = (e / p, e % p);
-                w[(j * rows + r, c)] = v[n + si];
-                raw[(j * rows + r, c)] = src[e];
+            let mut col = raw.column_mut(c);
+            for (q, &r) in raw_rows.iter().enumerate() {
+                let slot = ((times[r] - self.keep / 2) / self.keep) % self.raw_cap;
+                col[j * raw_rows.len() + q] = self.raw[slot * n * p + e];
+            }
+        }
+        for j in 0..n {
+            for r in 0..rows {
+                y[j * rows + r] = vals[r * series + j];
             }
         }
         // Excitation is judged on the window's own, unfiltered rows: the filter carries some of
         // the motion before the window into it, and on noise-free data %sigma alone would then
         // accept estimates from a window with no excitation (a hold).
-        let raw_split = rank_revealing_qr(&raw, 1e-6, 1e-6, Pivoting::Priority);
+        let raw_r = self.stacked_factor(&raw, None, raw_rows.len());
+        let raw_split = rank_revealing_qr(&raw_r.columns(0, p).into_owned(), 1e-6, 1e-6, Pivoting::Priority);
         if raw_split.independent.is_empty() {
             return Err(Error::numerical("the window excites no parameter (the reference is at rest or constant)"));
         }
-        let mut sol = solve(&w, &y, SigmaEstimate::Unbiased, 1e-6)?;
+        let r_aug = self.stacked_factor(&w, Some(&y), rows);
+        let mut sol = solve_reduced(&r_aug, &w, &y, SigmaEstimate::Unbiased, 1e-6)?;
         for c in raw_split.dependent {
             sol.excited[c] = false;
         }
         let std_pct = (0..p).map(|i| sol.std_pct(i)).collect();
         let res: f64 = sol.residual.iter().map(|e| e * e).sum::<f64>().sqrt();
         Ok(WindowSolution { values: sol.values, std_pct, excited: sol.excited, torque_error_rel: res / y.norm() })
+    }
+
+    /// The triangular factor of `[W | y]` (or of `W`) from the QR of each joint's block of
+    /// rows on its structurally non-zero columns, stacked and factored again: the same
+    /// `R' R = W' W` as one QR of the whole, at about 40 % of its cost for six joints.
+    fn stacked_factor(&self, w: &DMatrix<f64>, y: Option<&DVector<f64>>, rows: usize) -> DMatrix<f64> {
+        let (n, p) = (self.n, self.p);
+        let extra = usize::from(y.is_some());
+        let mut stacked = DMatrix::zeros(0, p + extra);
+        for j in 0..n {
+            let cols: Vec<usize> = self.structure.iter().filter(|e| *e / p == j).map(|e| e % p).collect();
+            if cols.is_empty() {
+                continue;
+            }
+            let k = cols.len() + extra;
+            let mut block = DMatrix::zeros(rows, k);
+            for (q, &c) in cols.iter().enumerate() {
+                block.set_column(q, &w.column(c).rows(j * rows, rows));
+            }
+            if let Some(y) = y {
+                block.set_column(cols.len(), &y.rows(j * rows, rows));
+            }
+            let rj = triangular_factor(block);
+            let base = stacked.nrows();
+            stacked = stacked.resize_vertically(base + k, 0.0);
+            for (q, &c) in cols.iter().enumerate() {
+                stacked.view_mut((base, c), (k, 1)).copy_from(&rj.column(q));
+            }
+            if y.is_some() {
+                stacked.view_mut((base, p), (k, 1)).copy_from(&rj.column(cols.len()));
+            }
+        }
+        triangular_factor(stacked)
     }
 }

@@ -278,43 +278,63 @@ impl StreamingFiltfilt {
         for i in (1..=self.pad).rev() {
             let u = &u_ext[(i - 1) * s..i * s];
             for r in 0..m {
-                for k in 0..s {
-                    next[r * s + k] = self.b_vec[r] * u[k] + (0..m).map(|x| self.a_mat[r * m + x] * g[x * s + k]).sum::<f64>();
+                let dst = &mut next[r * s..(r + 1) * s];
+                for (d, uv) in dst.iter_mut().zip(u) {
+                    *d = self.b_vec[r] * uv;
+                }
+                for x in 0..m {
+                    let a = self.a_mat[r * m + x];
+                    if a != 0.0 {
+                        for (d, gv) in dst.iter_mut().zip(&g[x * s..(x + 1) * s]) {
+                            *d += a * gv;
+                        }
+                    }
                 }
             }
             std::mem::swap(&mut g, &mut next);
         }
         // Kept samples from the last one back to the first one inside the span.
         let first = n.saturating_sub(span);
-        let mut r = (n - 1 - self.offset) / self.keep;
-        let mut steps = n - 1 - (self.offset + r * self.keep);
-        let mut rows: Vec<(usize, Vec<f64>)> = Vec::new();
-        loop {
-            let k_r = self.offset + r * self.keep;
-            if k_r < first {
-                break;
-            }
+        let r_last = (n - 1 - self.offset) / self.keep;
+        let k_first = if first <= self.offset { 0 } else { (first - self.offset).div_ceil(self.keep) };
+        if k_first > r_last {
+            return Ok(());
+        }
+        let count = r_last - k_first + 1;
+        out.resize(count * s, 0.0);
+        let mut steps = n - 1 - (self.offset + r_last * self.keep);
+        for r in (k_first..=r_last).rev() {
             let bi = r % self.cap;
             let ap = &self.a_pow[steps * m * m..(steps + 1) * m * m];
-            let c = &self.block_c[bi * m * s..(bi + 1) * m * s];
+            next.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
             for row in 0..m {
-                for k in 0..s {
-                    next[row * s + k] = c[row * s + k] + (0..m).map(|x| ap[row * m + x] * g[x * s + k]).sum::<f64>();
+                let dst = &mut next[row * s..(row + 1) * s];
+                for x in 0..m {
+                    let a = ap[row * m + x];
+                    if a != 0.0 {
+                        for (d, gv) in dst.iter_mut().zip(&g[x * s..(x + 1) * s]) {
+                            *d += a * gv;
+                        }
+                    }
                 }
             }
             std::mem::swap(&mut g, &mut next);
             let u = &self.block_u[bi * s..(bi + 1) * s];
-            rows.push((k_r, (0..s).map(|k| self.d * u[k] + (0..m).map(|x| self.c_vec[x] * g[x * s + k]).sum::<f64>()).collect()));
-            if r == 0 {
-                break;
+            let o = &mut out[(r - k_first) * s..(r - k_first + 1) * s];
+            for (ov, uv) in o.iter_mut().zip(u) {
+                *ov = self.d * uv;
             }
-            r -= 1;
+            for x in 0..m {
+                let cx = self.c_vec[x];
+                if cx != 0.0 {
+                    for (ov, gv) in o.iter_mut().zip(&g[x * s..(x + 1) * s]) {
+                        *ov += cx * gv;
+                    }
+                }
+            }
             steps = self.keep;
         }
-        for (t, v) in rows.into_iter().rev() {
-            times.push(t);
-            out.extend_from_slice(&v);
-        }
+        times.extend((k_first..=r_last).map(|r| self.offset + r * self.keep));
         Ok(())
     }
 }
