@@ -65,24 +65,46 @@ fn dynamics_kernels_do_not_allocate() {
 
 
 #[test]
-fn an_ilic_control_step_does_not_allocate() {
-    use idim::control::{Controller, Ctc, EdotMode};
+fn ilic_steps_do_not_allocate_even_at_a_window_end() {
+    use idim::control::{Ctc, EdotMode};
     use idim::identification::{FrictionModel, ParameterModel};
     use idim::ilic::{CoulombColumn, Formulation, IlicController};
-    use idim::trajectory::{Fourier, Trajectory};
+    use idim::trajectory::Fourier;
     let model = example_model("tx40").unwrap().unwrap();
     let n = model.dof();
     let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
     let chi = pm.values_of(&model);
-    let ctc = Ctc::new(&model, pm, chi, 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
     let traj = Fourier::exciting(&model, 0.6, 5, 3, 0.5).unwrap();
-    let mut ctrl = IlicController::new(ctc, &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 10_000, 10_000, 5.0, 50, true).unwrap();
-    let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let before = ALLOCS.load(Ordering::SeqCst);
-    for k in 0..200 {
-        traj.eval(k as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
-        ctrl.command(&qr, &qr, &qdr, &qddr, &mut tau);
+    // Two controllers on the same (open-loop, q = q_r) data: one updates at the window end,
+    // the other 20 steps later, as a lower-priority task would.
+    let mk = || {
+        let ctc = Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
+        IlicController::new(ctc, &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 4_000, 4_000, 5.0, 50, true).unwrap()
+    };
+    let (mut now, mut late) = (mk(), mk());
+    let (mut q, mut qd, mut qdd, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    use idim::trajectory::Trajectory;
+    let mut allocs = 0;
+    let mut due_at = None;
+    for k in 0..4_100 {
+        let t = k as f64 * 1e-3;
+        traj.eval(t, &mut q, &mut qd, &mut qdd);
+        let before = ALLOCS.load(Ordering::SeqCst);
+        let due = now.step(t, &q, &mut tau);
+        late.step(t, &q, &mut tau);
+        allocs += ALLOCS.load(Ordering::SeqCst) - before;
+        if due {
+            due_at = Some(k);
+            now.update();
+        }
+        if due_at.is_some_and(|d| k == d + 20) {
+            assert!(late.update_pending());
+            late.update();
+        }
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "{} allocations in 200 ILIC control steps", after - before);
+    assert_eq!(allocs, 0, "{allocs} allocations in 2 x 4100 ILIC steps across a window end");
+    assert_eq!(due_at, Some(3_999));
+    assert_eq!(now.windows.len(), 1);
+    assert_eq!(now.windows[0].estimate, late.windows[0].estimate, "the deferred update solves the same window");
+    assert!(now.std_pct().is_some());
 }

@@ -61,6 +61,10 @@ pub struct IlicController {
     /// `chi_hat` as a standard-parameter model (rebuilt at each update, never in a step): its
     /// mass matrix gives the CTC's feedback term `M_hat(q_r) (Kp e + Kv e_dot)`.
     ctl_model: Model,
+    /// A window has ended and awaits [`update`](IlicController::update).
+    pending: bool,
+    window_end: usize,
+    cmd_ref: [Vec<f64>; 3],
     pub windows: Vec<WindowRecord>,
     /// Errors of window solves (kept, not fatal: the controller keeps its parameters).
     pub failures: Vec<String>,
@@ -104,6 +108,9 @@ impl IlicController {
             end_qd: vec![0.0; n],
             end_t: f64::NAN,
             ctl_model: pm.to_model(model, ctc.parameters())?,
+            pending: false,
+            window_end: 0,
+            cmd_ref: std::array::from_fn(|_| vec![0.0; n]),
             ident,
             pm,
             ctc,
@@ -211,7 +218,7 @@ impl IlicController {
         let mut data = Data::new(&m);
         let n = m.dof();
         for s in 0..16 {
-            let t = (self.k - self.window) as f64 * self.dt + self.window as f64 * self.dt * (s as f64 + 0.5) / 16.0;
+            let t = (self.window_end - self.window) as f64 * self.dt + self.window as f64 * self.dt * (s as f64 + 0.5) / 16.0;
             let [q, qd, qdd] = &mut self.ref_buf;
             self.trajectory.eval(t, q, qd, qdd);
             let mass = crate::dynamics::mass_matrix(&m, &mut data, q);
@@ -222,7 +229,41 @@ impl IlicController {
         true
     }
 
-    fn update(&mut self) {
+    /// Whether a window has ended and its solve is due.
+    pub fn update_pending(&self) -> bool {
+        self.pending
+    }
+
+    /// `%sigma` of the last solved window (`None` before the first one, or per parameter
+    /// when it could not be given).
+    pub fn std_pct(&self) -> Option<&[Option<f64>]> {
+        self.windows.last().map(|w| w.std_pct.as_slice())
+    }
+
+    /// One period of a real robot's loop: the reference at `t` (which should be `k T`), the
+    /// CTC command for the measured positions `q` into `tau`, and the identifier fed. Never
+    /// solves and allocates nothing; returns true when a window has just ended, after which
+    /// [`update`](Self::update) should run within a few kept samples (a lower-priority task
+    /// may do it; the window is frozen, and the loop goes on with the current parameters).
+    pub fn step(&mut self, t: f64, q: &[f64], tau: &mut [f64]) -> bool {
+        let mut r = std::mem::take(&mut self.cmd_ref);
+        {
+            let [qr, qdr, qddr] = &mut r;
+            self.trajectory.eval(t, qr, qdr, qddr);
+            self.control(q, qr, qdr, qddr, tau);
+        }
+        self.cmd_ref = r;
+        self.pending
+    }
+
+    /// Solve the window that has ended and put the essential parameters into the controller
+    /// (section V-E); nothing when no window is pending. Its cost is the
+    /// [`Identifier::solve`] and a positive-definiteness check of the inertia matrix.
+    pub fn update(&mut self) {
+        if !self.pending {
+            return;
+        }
+        self.pending = false;
         match self.ident.solve() {
             Ok(sol) => {
                 // Essential parameters (%sigma < sigma_max), applied in order of increasing
@@ -263,8 +304,8 @@ impl IlicController {
                 }
                 self.windows.push(WindowRecord {
                     k: self.windows.len() + 1,
-                    start: self.k - self.window,
-                    end: self.k,
+                    start: self.window_end - self.window,
+                    end: self.window_end,
                     estimate: sol.values,
                     std_pct: sol.std_pct,
                     updated,
@@ -273,13 +314,13 @@ impl IlicController {
                 });
             }
             Err(e) => {
-                self.failures.push(format!("window ending at t = {:.3} s: {e}", self.k as f64 * self.dt));
+                self.failures.push(format!("window ending at t = {:.3} s: {e}", self.window_end as f64 * self.dt));
                 let chi = self.ctc.parameters().to_vec();
                 let p = chi.len();
                 self.windows.push(WindowRecord {
                     k: self.windows.len() + 1,
-                    start: self.k - self.window,
-                    end: self.k,
+                    start: self.window_end - self.window,
+                    end: self.window_end,
                     estimate: chi.clone(),
                     std_pct: vec![None; p],
                     updated: vec![false; p],
@@ -291,10 +332,11 @@ impl IlicController {
     }
 }
 
-impl Controller for IlicController {
-    /// One 1 kHz step: CTC command, then the identifier is fed with the applied torque and the
-    /// reference regressor (no allocation); at the update instants the window is solved.
-    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+impl IlicController {
+    /// One step given the reference samples: CTC command, then the identifier is fed with the
+    /// applied torque and the reference regressor (no allocation); at the end of a window the
+    /// window is frozen and an update marked pending.
+    fn control(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
         match self.formulation {
             Formulation::Paper => {
                 self.ctc.command(q, qr, qdr, qddr, tau);
@@ -340,8 +382,19 @@ impl Controller for IlicController {
         self.ident.push(&self.y_buf, &self.acc);
         self.k += 1;
         if self.ident.is_full() && (self.k - self.window) % self.update_every == 0 {
-            self.update();
+            self.ident.end_window();
+            self.window_end = self.k;
+            self.pending = true;
         }
+    }
+}
+
+impl Controller for IlicController {
+    /// One step and, at the end of a window, its update at once (the simulation's timing:
+    /// the new parameters act from the next period).
+    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+        self.control(q, qr, qdr, qddr, tau);
+        self.update();
     }
     fn as_any(&self) -> &dyn std::any::Any {
         self

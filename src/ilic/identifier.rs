@@ -47,7 +47,7 @@ impl Identifier {
             return Err(Error::setting("ilic.t_obs", format!("a window of {window} samples keeps too few rows for {p} parameters")));
         }
         let series = n + pm.structure.len();
-        let raw_cap = window / keep + 3;
+        let raw_cap = window / keep + 8;
         Ok(Identifier {
             n,
             p,
@@ -83,13 +83,25 @@ impl Identifier {
         self.filter.len() >= self.window
     }
 
-    /// Solve on the current window. Cost: one zero-phase filter per structurally non-zero
-    /// (joint, column) series and per joint torque over the window, then a QR of
-    /// `n window / keep` rows: bounded by the window size, independent of the run length.
+    /// The window ends here: freeze it for [`solve`](Self::solve), which may then run a few
+    /// kept samples later (e.g. outside the real-time loop) while samples keep arriving.
+    /// Allocates nothing.
+    pub fn end_window(&mut self) {
+        self.filter.snapshot();
+    }
+
+    /// Solve on the window frozen by the last [`end_window`](Self::end_window).
+    ///
+    /// Cost, bounded by the window size and independent of the run length: the backward pass
+    /// at the `R = window / keep` kept samples (`R` products of a 4 x 4 matrix per series),
+    /// then a QR of each joint's `R` rows on its non-zero columns and one of the stacked
+    /// triangles, plus an excitation check on `R / 2` unfiltered rows. It allocates (about
+    /// `3 n R p` numbers). Measured for the TX40 (52 parameters, 10 s at 1 kHz, `R` = 200):
+    /// 1.5 ms (`cargo bench --bench ilic`).
     pub fn solve(&self) -> Result<WindowSolution> {
         let (n, p) = (self.n, self.p);
         let (mut times, mut vals) = (Vec::new(), Vec::new());
-        self.filter.read(self.window, &mut times, &mut vals)?;
+        self.filter.read_snapshot(self.window, &mut times, &mut vals)?;
         let rows = times.len();
         let series = self.x.len();
         let mut w = DMatrix::zeros(n * rows, p);

@@ -51,7 +51,16 @@ pub struct StreamingFiltfilt {
     block_c: Vec<f64>,
     /// Samples pushed.
     t: usize,
+    /// The end of a stream frozen by [`snapshot`](Self::snapshot): sample count, forward
+    /// state, last inputs (ring as `tail`) and the partial block sum after the last kept sample.
+    snap_t: usize,
+    snap_z: Vec<f64>,
+    snap_tail: Vec<f64>,
+    snap_c: Vec<f64>,
 }
+
+/// Kept blocks beyond the span, so that a snapshot can still be read a few blocks later.
+const SPARE_BLOCKS: usize = 6;
 
 fn matmul(a: &[f64], b: &[f64], m: usize) -> Vec<f64> {
     let mut c = vec![0.0; m * m];
@@ -136,7 +145,7 @@ impl StreamingFiltfilt {
         }
         // MATLAB's edge: 3 (nfilt - 1) with nfilt = 2 sections + 1.
         let pad = 3 * (2 * sec.len());
-        let cap = span.div_ceil(keep) + 3;
+        let cap = span.div_ceil(keep) + SPARE_BLOCKS;
         Ok(StreamingFiltfilt {
             s: series,
             m,
@@ -159,6 +168,10 @@ impl StreamingFiltfilt {
             block_u: vec![0.0; cap * series],
             block_c: vec![0.0; cap * m * series],
             t: 0,
+            snap_t: 0,
+            snap_z: vec![0.0; m * series],
+            snap_tail: vec![0.0; (pad + 1) * series],
+            snap_c: vec![0.0; m * series],
         })
     }
 
@@ -241,29 +254,65 @@ impl StreamingFiltfilt {
         }
     }
 
+    /// Freeze the end of the stream as it is now, to be read later with
+    /// [`read_snapshot`](Self::read_snapshot) while pushing goes on. Allocates nothing.
+    pub fn snapshot(&mut self) {
+        let (s, m) = (self.s, self.m);
+        self.snap_t = self.t;
+        self.snap_z.copy_from_slice(&self.z);
+        self.snap_tail.copy_from_slice(&self.tail);
+        if self.t > self.offset {
+            let bi = ((self.t - 1 - self.offset) / self.keep) % self.cap;
+            self.snap_c.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
+        }
+    }
+
+    /// [`read`](Self::read) as of the last snapshot; an error once the samples pushed since
+    /// have overwritten blocks of its span (more than a few blocks later).
+    pub fn read_snapshot(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
+        let n = self.snap_t;
+        let span_blocks = span.div_ceil(self.keep) + 1;
+        let since = (self.t - n).div_ceil(self.keep);
+        if span_blocks + since >= self.cap {
+            return Err(Error::numerical(format!("the window was read {} samples after it ended: too late", self.t - n)));
+        }
+        let bi = if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.cap } else { 0 };
+        self.read_from(n, &self.snap_z, &self.snap_tail, bi, &self.snap_c, span, times, out)
+    }
+
     /// The zero-phase filtered values at the kept samples of the last `span` samples, as if
     /// the stream ended now: sample indices in increasing time into `times`, and
     /// `values[row * series + k]` into `out` (both cleared first).
     pub fn read(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
-        let (s, m, n) = (self.s, self.m, self.t);
+        let n = self.t;
+        let bi = if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.cap } else { 0 };
+        let (s, m) = (self.s, self.m);
+        self.read_from(n, &self.z, &self.tail, bi, &self.block_c[bi * m * s..(bi + 1) * m * s], span, times, out)
+    }
+
+    /// The read at stream end `n`: forward state `z_end`, inputs ring `tail`, and the partial
+    /// block sum `c_last` of block `last_block`.
+    #[allow(clippy::too_many_arguments)]
+    fn read_from(&self, n: usize, z_end: &[f64], tail: &[f64], last_block: usize, c_last: &[f64], span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
+        let (s, m) = (self.s, self.m);
         times.clear();
         out.clear();
         if n <= self.pad || n <= self.offset {
             return Err(Error::numerical("too few samples to filter"));
         }
-        if span > (self.cap - 3) * self.keep {
+        if span.div_ceil(self.keep) + 1 >= self.cap {
             return Err(Error::numerical("the span read is longer than the filter keeps"));
         }
         // End padding: odd reflection of the last inputs, forward from the current state.
         let slot = |t: usize| (t % (self.pad + 1)) * s;
         let last = slot(n - 1);
-        let mut z = self.z.clone();
+        let mut z = z_end.to_vec();
         let mut u_ext = vec![0.0; self.pad * s];
         let mut x_ext = vec![0.0; s];
         for i in 1..=self.pad {
             let past = slot(n - 1 - i);
             for k in 0..s {
-                x_ext[k] = 2.0 * self.tail[last + k] - self.tail[past + k];
+                x_ext[k] = 2.0 * tail[last + k] - tail[past + k];
             }
             Self::forward(&self.sections, s, &mut z, &x_ext, &mut u_ext[(i - 1) * s..i * s]);
         }
@@ -306,7 +355,12 @@ impl StreamingFiltfilt {
         for r in (k_first..=r_last).rev() {
             let bi = r % self.cap;
             let ap = &self.a_pow[steps * m * m..(steps + 1) * m * m];
-            next.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
+            if r == r_last {
+                debug_assert_eq!(bi, last_block);
+                next.copy_from_slice(c_last);
+            } else {
+                next.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
+            }
             for row in 0..m {
                 let dst = &mut next[row * s..(row + 1) * s];
                 for x in 0..m {
@@ -360,6 +414,18 @@ mod tests {
             }
             let (mut times, mut out) = (Vec::new(), Vec::new());
             f.read(2000, &mut times, &mut out).unwrap();
+            // A snapshot read a few blocks later gives the same values; much later, an error.
+            f.snapshot();
+            for i in 0..2 * keep {
+                f.push(&[x[0][i], x[1][i], x[2][i]]);
+            }
+            let (mut t2, mut o2) = (Vec::new(), Vec::new());
+            f.read_snapshot(2000, &mut t2, &mut o2).unwrap();
+            assert_eq!((&t2, &o2), (&times, &out));
+            for i in 0..8 * keep {
+                f.push(&[x[0][i], x[1][i], x[2][i]]);
+            }
+            assert!(f.read_snapshot(2000, &mut t2, &mut o2).is_err());
             assert!(times.iter().all(|t| *t >= n - 2000 && f.is_kept(*t)) && times.windows(2).all(|w| w[1] - w[0] == keep));
             assert_eq!(times.len(), (n - 1 - offset) / keep - (n - 2000 + keep - 1 - offset) / keep + 1);
             for k in 0..3 {
