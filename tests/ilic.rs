@@ -77,6 +77,27 @@ fn ilic_cli_default_writes_the_report() {
 }
 
 #[test]
+fn ilic_cli_sweep_writes_its_table_and_refuses_bad_requests() {
+    let dir = std::env::temp_dir().join(format!("idim-sweep-{}", std::process::id()));
+    let d = dir.display().to_string();
+    let (code, out, err) = idim_cli(&["ilic", "--sweep", "t_obs=3.1,6.2", "--formulation", "improved", "--tolerance", "1e-3", "--report", &d]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Sweep of `t_obs`") && out.contains("| 3.1 | Improved |") && out.contains("| 6.2 | Improved |"), "{out}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    let rows = v["sweeps"][0]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        // Every window size converges, to within 1e-3 of the truth on every parameter.
+        assert!(r["converged_at"].as_u64().is_some() && r["max_bias"].as_f64().unwrap() < 1e-3, "{r}");
+    }
+    assert!(dir.join("sweep.md").exists());
+    for (args, word) in [(vec!["ilic", "--sweep", "window=1"], "window"), (vec!["ilic", "--sweep", "t_obs=0"], "positive"), (vec!["ilic", "--sweep", "t_obs=6.2", "--tolerance", "0"], "tolerance")] {
+        let (code, _, err) = idim_cli(&args);
+        assert!(code == 1 && err.contains(word), "{args:?}: {err}");
+    }
+}
+
+#[test]
 fn loss_of_excitation_updates_nothing_and_keeps_tracking() {
     // The reference stops at 18.6 s (end of window 3) and holds: windows 4 and 5 excite
     // nothing; on noise-free data %sigma alone would accept their (meaningless) estimates.
