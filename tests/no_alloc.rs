@@ -68,7 +68,7 @@ fn dynamics_kernels_do_not_allocate() {
 fn ilic_steps_do_not_allocate_even_at_a_window_end() {
     use idim::control::{Ctc, EdotMode};
     use idim::identification::{FrictionModel, ParameterModel};
-    use idim::ilic::{CoulombColumn, Formulation, IlicController};
+    use idim::ilic::{CoulombColumn, Formulation, IlicController, IlicOptions};
     use idim::trajectory::Fourier;
     let model = example_model("tx40").unwrap().unwrap();
     let n = model.dof();
@@ -79,7 +79,7 @@ fn ilic_steps_do_not_allocate_even_at_a_window_end() {
     // the other 20 steps later, as a lower-priority task would.
     let mk = || {
         let ctc = Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
-        IlicController::new(ctc, &model, Box::new(traj.clone()), Formulation::Improved, CoulombColumn::Atan, 1000.0, 15.0, 1e-3, 4_000, 4_000, 5.0, 50, true).unwrap()
+        IlicController::new(ctc, &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 4_000, update_every: 4_000, lowpass: 5.0, keep: 50, rest_mask: true }).unwrap()
     };
     let (mut now, mut late) = (mk(), mk());
     let (mut q, mut qd, mut qdd, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);

@@ -28,6 +28,27 @@ pub struct WindowRecord {
     pub torque_error_rel: Option<f64>,
 }
 
+/// How an [`IlicController`] identifies (a scenario's `[ilic]` table, in samples).
+#[derive(Debug, Clone, Copy)]
+pub struct IlicOptions {
+    pub formulation: Formulation,
+    /// Coulomb column of the identification regressor.
+    pub column: CoulombColumn,
+    /// `alpha` of the `atan` column.
+    pub alpha: f64,
+    pub sigma_max: f64,
+    /// Control period [s].
+    pub dt: f64,
+    /// Window length and update interval, in samples.
+    pub window: usize,
+    pub update_every: usize,
+    /// Low-pass cut-off [Hz] and one row kept every `keep` samples.
+    pub lowpass: f64,
+    pub keep: usize,
+    /// Zero a joint's samples while its reference velocity is zero at the hold start.
+    pub rest_mask: bool,
+}
+
 pub struct IlicController {
     ctc: Ctc,
     ident: Identifier,
@@ -71,22 +92,10 @@ pub struct IlicController {
 }
 
 impl IlicController {
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        ctc: Ctc,
-        model: &Model,
-        trajectory: Box<dyn Trajectory>,
-        formulation: Formulation,
-        column: CoulombColumn,
-        alpha: f64,
-        sigma_max: f64,
-        dt: f64,
-        window: usize,
-        update_every: usize,
-        lowpass: f64,
-        keep: usize,
-        rest_mask: bool,
-    ) -> Result<IlicController> {
+    /// The CTC `ctc` (its parameter model and `chi_hat^0`) on `model`'s structure, following
+    /// `trajectory`, identified per `options`.
+    pub fn new(ctc: Ctc, model: &Model, trajectory: Box<dyn Trajectory>, options: &IlicOptions) -> Result<IlicController> {
+        let IlicOptions { formulation, column, alpha, sigma_max, dt, window, update_every, lowpass, keep, rest_mask } = *options;
         let pm = ctc.parameter_model().clone();
         let n = model.dof();
         let ident = Identifier::new(&pm, n, window, dt, lowpass, keep)?;

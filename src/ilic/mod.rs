@@ -8,7 +8,7 @@ mod identifier;
 mod run;
 mod sweep;
 
-pub use controller::{IlicController, WindowRecord};
+pub use controller::{IlicController, IlicOptions, WindowRecord};
 pub use identifier::{Identifier, WindowSolution};
 pub use run::{run_ilic, IlicRun, WindowReport};
 pub use sweep::{run_sweep, summarise, Sweep, SweepKey, SweepResult, SweepRow};

@@ -1,7 +1,7 @@
 //! Running a scenario under IDIM-ILIC and reporting every window, with IDIM-LS on the same
 //! closed-loop data and windows beside it (paper Table II, Fig. 4).
 
-use super::{CoulombColumn, Formulation, IlicController, IlicSettings};
+use super::{CoulombColumn, Formulation, IlicController, IlicOptions, IlicSettings};
 use crate::control::{Ctc, EdotMode};
 use crate::error::{Error, Result};
 use crate::identification::{identify, Derivatives, FrictionModel, IdentifyConfig, Log, ParameterModel, Processing, SigmaEstimate};
@@ -119,7 +119,8 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
         _ => CoulombColumn::Atan,
     });
     let rest_mask = set.rest_mask.unwrap_or(formulation == Formulation::Improved && column == CoulombColumn::Sign);
-    let ctrl = IlicController::new(ctc, &plant, trajectory, formulation, column, *alpha, set.sigma_max, dt, window, update_every, set.lowpass, keep, rest_mask)?;
+    let options = IlicOptions { formulation, column, alpha: *alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask };
+    let ctrl = IlicController::new(ctc, &plant, trajectory, &options)?;
     let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
     sim.run(|_, _| {})?;
     let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
