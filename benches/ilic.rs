@@ -51,6 +51,7 @@ fn bench(c: &mut Criterion) {
         }
         ident.push(&y, &rows);
     }
+    ident.end_window();
     g.sample_size(20);
     g.bench_function("window_solve_10s", |b| b.iter(|| ident.solve().unwrap().values.len()));
     g.finish();

@@ -32,6 +32,7 @@ pub struct Identifier {
     /// Unfiltered rows at the kept samples (ring by kept index), for the excitation check.
     raw: Vec<f64>,
     raw_cap: usize,
+    ended: bool,
 }
 
 impl Identifier {
@@ -58,6 +59,7 @@ impl Identifier {
             x: vec![0.0; series],
             raw: vec![0.0; raw_cap * n * p],
             raw_cap,
+            ended: false,
         })
     }
 
@@ -87,6 +89,7 @@ impl Identifier {
     /// kept samples later (e.g. outside the real-time loop) while samples keep arriving.
     /// Allocates nothing.
     pub fn end_window(&mut self) {
+        self.ended = true;
         self.filter.snapshot();
     }
 
@@ -101,6 +104,9 @@ impl Identifier {
     pub fn solve(&self) -> Result<WindowSolution> {
         let (n, p) = (self.n, self.p);
         let (mut times, mut vals) = (Vec::new(), Vec::new());
+        if !self.ended {
+            return Err(Error::numerical("no window has ended yet (end_window comes before solve)"));
+        }
         self.filter.read_snapshot(self.window, &mut times, &mut vals)?;
         let rows = times.len();
         let series = self.x.len();
