@@ -179,3 +179,65 @@ fn too_few_rows_and_unexcited_parameters_are_reported() {
         }
     }
 }
+
+#[test]
+fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
+    let cfg0 = emps_cfg();
+    let model = load_model(&cfg0.model).unwrap();
+    let pm = ParameterModel::new(&model, cfg0.estimation.friction, cfg0.estimation.offset).unwrap();
+    let log = Log::read(cfg0.data.as_ref().unwrap(), &cfg0.columns, &cfg0.gains, 1, false).unwrap();
+    let all = identify(&model, &pm, &log, &cfg0).unwrap();
+    let mut cfg = emps_cfg();
+    cfg.processing.min_velocity = Some(0.01);
+    let band = identify(&model, &pm, &log, &cfg).unwrap();
+    let obs = &band.observation;
+    let used = obs.used.iter().filter(|u| **u).count();
+    assert!(used < obs.used.len() && used > obs.used.len() / 2, "{used} of {}", obs.used.len());
+    assert_eq!(band.fit.rows, used);
+    // Rows left out are zero, and are not counted in the degrees of freedom.
+    for (r, u) in obs.used.iter().enumerate() {
+        if !u {
+            assert!(obs.y[r] == 0.0 && obs.w.row(r).iter().all(|v| *v == 0.0));
+        }
+    }
+    // The mass hardly moves (its information is in the motion); the friction pair changes,
+    // as the rest rows carried sign(qd) of a velocity that is only noise.
+    assert!(within_pct(band.solution.values[0], all.solution.values[0], 1.0), "{} vs {}", band.solution.values[0], all.solution.values[0]);
+    for (v, word) in [(-1.0, "min_velocity"), (f64::NAN, "min_velocity"), (10.0, "dead band")] {
+        cfg.processing.min_velocity = Some(v);
+        let e = identify(&model, &pm, &log, &cfg).unwrap_err().to_string();
+        assert!(e.contains(word), "{v}: {e}");
+    }
+}
+
+#[test]
+fn hold_midpoint_removes_the_half_period_bias_of_a_digital_controllers_log() {
+    // A closed-loop EMPS log (CTC with the true parameters, sticking plant, no noise): the
+    // logged torque is held over each period, and pairing it with the state at t_k biases M
+    // by about Fv T / 2 = 0.1 kg.
+    use idim::simulation::{simulate, Scenario};
+    let text = std::fs::read_to_string(example("emps/ilic.toml")).unwrap()
+        .replace("\"paper-plant.toml\"", &format!("\"{}\"", example("emps/paper-plant.toml").display()))
+        .replace("initial = { M1R = 100.0 }", "initial = \"true\"\nedot = \"error-difference\"")
+        .replace("duration = 105.4", "duration = 24.8")
+        .replace("plant_friction = { kind = \"smooth\", alpha = 1000.0 }", "plant_friction = { kind = \"sign\" }")
+        .replace("substeps = 2", "substeps = 20");
+    let text = text.split("[ilic]").next().unwrap().to_string();
+    let s = Scenario::from_toml_str(&text).unwrap();
+    let log = simulate(&s).unwrap();
+    let model = load_model(example("emps/paper-plant.toml")).unwrap();
+    let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
+    let w = Log { source: "closed loop".into(), t: log.t.clone(), dt: 1e-3, q: log.q.clone(), qd: None, qdd: None, tau: log.tau.clone() };
+    let mut cfg = emps_cfg();
+    cfg.estimation.offset = false;
+    cfg.processing.min_velocity = Some(0.02);
+    let m_err = |cfg: &IdentifyConfig| (identify(&model, &pm, &w, cfg).unwrap().solution.values[0] - 95.0) / 95.0;
+    let plain = m_err(&cfg);
+    cfg.processing.hold_midpoint = true;
+    let mid = m_err(&cfg);
+    // Measured: 1.53e-3 at t_k, 8.6e-4 at t_k + T/2 (the rest is the derivative estimation at
+    // the acceleration steps, and does not depend on the position cut-off between 100 and
+    // 300 Hz). The shift removes at least half of the predicted Fv T / (2 M) = 1.05e-3.
+    let predicted = 200.0 * 1e-3 / (2.0 * 95.0);
+    assert!(plain > predicted && plain - mid > 0.5 * predicted && mid > 0.0, "M bias: {plain:.2e} at t_k, {mid:.2e} at t_k + T/2");
+}

@@ -124,6 +124,11 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
     let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
     sim.run(|_, _| {})?;
     let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
+    if let Some(v) = set.ls_min_velocity {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(Error::setting("ilic.ls_min_velocity", format!("{v}: expected a finite speed >= 0")));
+        }
+    }
     let v_min = set.ls_min_velocity.unwrap_or_else(|| 0.1 * sim.log.qdr.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs())));
     let windows = ctrl
         .windows
