@@ -97,6 +97,14 @@ pub struct Processing {
     pub hold_midpoint: bool,
 }
 
+/// A velocity dead band must be a finite speed >= 0 (`key` names the setting).
+pub(crate) fn check_min_velocity(key: &str, v: Option<f64>) -> Result<()> {
+    match v {
+        Some(v) if !(v >= 0.0 && v.is_finite()) => Err(Error::setting(key, format!("{v}: expected a finite speed >= 0"))),
+        _ => Ok(()),
+    }
+}
+
 fn d_derivatives() -> Derivatives {
     Derivatives::Filtered
 }

@@ -37,7 +37,7 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
     let mut aug = DMatrix::zeros(w.nrows(), w.ncols() + 1);
     aug.columns_mut(0, w.ncols()).copy_from(w);
     aug.set_column(w.ncols(), y);
-    solve_reduced(&triangular_factor(aug), w, y, sigma, rank_tol)
+    solve_factored(&triangular_factor(aug), w, y, sigma, rank_tol)
 }
 
 fn check_finite(w: &DMatrix<f64>, y: &DVector<f64>) -> Result<()> {
@@ -68,8 +68,13 @@ pub fn triangular_factor(m: DMatrix<f64>) -> DMatrix<f64> {
 /// `rank_tol` of the largest is round-off, not excitation. Only the small system is solved
 /// again when columns are dropped: `||y - W_c chi|| = ||r_y - R_c chi||`.
 pub fn solve_reduced(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
-    let (r, p) = w.shape();
     check_finite(w, y)?;
+    solve_factored(r_aug, w, y, sigma, rank_tol)
+}
+
+/// [`solve_reduced`] on data already checked to be finite.
+fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    let (r, p) = w.shape();
     let rw = r_aug.view((0, 0), (p + 1, p)).into_owned();
     let split = rank_revealing_qr(&rw, rank_tol, rank_tol, Pivoting::Priority);
     let mut cols = split.independent.clone();

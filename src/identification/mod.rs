@@ -8,6 +8,7 @@ mod ls;
 mod observation;
 mod parameters;
 
+pub(crate) use config::check_min_velocity;
 pub use config::{Derivatives, Estimation, FrictionModel, IdentifyConfig, Processing, SigmaEstimate, Weighting};
 pub use log::{check_time, Log};
 pub use ls::{condition_number, solve, solve_reduced, triangular_factor, LsSolution};
@@ -54,8 +55,8 @@ pub struct Identification {
 fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
     let est = &obs.w * DVector::from_column_slice(values);
     let e = &obs.y - &est;
-    let mean = e.sum() / obs.used.iter().filter(|u| **u).count() as f64;
-    let rows = obs.used.iter().filter(|u| **u).count();
+    let rows = obs.used_rows();
+    let mean = e.sum() / rows as f64;
     let per_joint = (0..n)
         .map(|j| {
             let idx = obs.joint_rows(j);
@@ -103,7 +104,7 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyCon
     let mut solution = solve_used(&obs.w, &obs.y, &obs.used, est.sigma, est.rank_tol)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
         // sigma_j^2 = ||e_j||^2 / (r_j - b r_j / r): the degrees of freedom shared by rows.
-        let rows = obs.used.iter().filter(|u| **u).count();
+        let rows = obs.used_rows();
         let b = solution.rank as f64;
         let mut weights = vec![1.0; model.dof()];
         for (j, w) in weights.iter_mut().enumerate() {

@@ -31,6 +31,10 @@ impl Observation {
         let m = self.t.len();
         j * m..(j + 1) * m
     }
+    /// Rows that enter the least squares.
+    pub fn used_rows(&self) -> usize {
+        self.used.iter().filter(|u| **u).count()
+    }
 }
 
 /// Positions, velocities and accelerations per the processing settings (full length).
@@ -83,11 +87,7 @@ pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec
 pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing) -> Result<Observation> {
     let n = model.dof();
     let np = pm.len();
-    if let Some(v) = p.min_velocity {
-        if !(v >= 0.0 && v.is_finite()) {
-            return Err(Error::setting("processing.min_velocity", format!("{v}: expected a finite speed >= 0")));
-        }
-    }
+    super::config::check_min_velocity("processing.min_velocity", p.min_velocity)?;
     let (q, qd, qdd) = joint_states(log, p)?;
     let total = log.len();
     if p.drop_start + p.drop_end + 2 >= total {

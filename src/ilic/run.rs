@@ -124,11 +124,8 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
     let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
     sim.run(|_, _| {})?;
     let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
-    if let Some(v) = set.ls_min_velocity {
-        if !(v >= 0.0 && v.is_finite()) {
-            return Err(Error::setting("ilic.ls_min_velocity", format!("{v}: expected a finite speed >= 0")));
-        }
-    }
+    // Checked here: the IDIM-LS windows report a failed solve as "not solved", not an error.
+    crate::identification::check_min_velocity("ilic.ls_min_velocity", set.ls_min_velocity)?;
     let v_min = set.ls_min_velocity.unwrap_or_else(|| 0.1 * sim.log.qdr.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs())));
     let windows = ctrl
         .windows

@@ -77,6 +77,21 @@ fn matmul(a: &[f64], b: &[f64], m: usize) -> Vec<f64> {
     c
 }
 
+/// `next += A g` for the state of every series (`A` is m x m row-major, states `[row * s + k]`).
+fn add_product(a: &[f64], g: &[f64], next: &mut [f64], m: usize, s: usize) {
+    for r in 0..m {
+        let dst = &mut next[r * s..(r + 1) * s];
+        for x in 0..m {
+            let arx = a[r * m + x];
+            if arx != 0.0 {
+                for (d, gv) in dst.iter_mut().zip(&g[x * s..(x + 1) * s]) {
+                    *d += arx * gv;
+                }
+            }
+        }
+    }
+}
+
 impl StreamingFiltfilt {
     /// `series` streams through `sections` forward and backward, read at samples
     /// `offset + r keep`; reads cover at most `span` samples.
@@ -211,9 +226,8 @@ impl StreamingFiltfilt {
         if self.t == 0 {
             // Steady state for the first input, section by section (unit-DC sections pass
             // the level on unchanged; the gain is applied for general sections).
-            for (j, (zi, q)) in self.fwd_zi.iter().zip(&self.sections).enumerate() {
+            for (j, zi) in self.fwd_zi.iter().enumerate() {
                 let g: f64 = self.sections[..j].iter().map(|q| (q[0] + q[1] + q[2]) / (1.0 + q[4] + q[5])).product();
-                let _ = q;
                 for k in 0..s {
                     self.z[2 * j * s + k] = zi[0] * g * x[k];
                     self.z[(2 * j + 1) * s + k] = zi[1] * g * x[k];
@@ -327,19 +341,11 @@ impl StreamingFiltfilt {
         for i in (1..=self.pad).rev() {
             let u = &u_ext[(i - 1) * s..i * s];
             for r in 0..m {
-                let dst = &mut next[r * s..(r + 1) * s];
-                for (d, uv) in dst.iter_mut().zip(u) {
+                for (d, uv) in next[r * s..(r + 1) * s].iter_mut().zip(u) {
                     *d = self.b_vec[r] * uv;
                 }
-                for x in 0..m {
-                    let a = self.a_mat[r * m + x];
-                    if a != 0.0 {
-                        for (d, gv) in dst.iter_mut().zip(&g[x * s..(x + 1) * s]) {
-                            *d += a * gv;
-                        }
-                    }
-                }
             }
+            add_product(&self.a_mat, &g, &mut next, m, s);
             std::mem::swap(&mut g, &mut next);
         }
         // Kept samples from the last one back to the first one inside the span.
@@ -361,17 +367,7 @@ impl StreamingFiltfilt {
             } else {
                 next.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
             }
-            for row in 0..m {
-                let dst = &mut next[row * s..(row + 1) * s];
-                for x in 0..m {
-                    let a = ap[row * m + x];
-                    if a != 0.0 {
-                        for (d, gv) in dst.iter_mut().zip(&g[x * s..(x + 1) * s]) {
-                            *d += a * gv;
-                        }
-                    }
-                }
-            }
+            add_product(ap, &g, &mut next, m, s);
             std::mem::swap(&mut g, &mut next);
             let u = &self.block_u[bi * s..(bi + 1) * s];
             let o = &mut out[(r - k_first) * s..(r - k_first + 1) * s];
