@@ -5,6 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use idim::identification::*;
+use idim::parameters::ParameterModel;
 use idim::model::load_model;
 use std::path::PathBuf;
 
@@ -13,12 +14,12 @@ fn root() -> PathBuf {
 }
 
 fn emps_once(cfg: &IdentifyConfig) -> f64 {
-    let model = load_model(&cfg.model).unwrap();
-    let pm = ParameterModel::new(&model, cfg.estimation.friction, cfg.estimation.offset).unwrap();
+    let model = cfg.model.load().unwrap();
+    let pm = ParameterModel::new(&model, cfg.parameters.friction, cfg.parameters.offset).unwrap();
     let log = Log::read(cfg.data.as_ref().unwrap(), &cfg.columns, &cfg.gains, 1, false).unwrap();
-    let id = identify(&model, &pm, &log, cfg).unwrap();
+    let id = identify(&model, &pm, &log, &cfg.options).unwrap();
     let vlog = Log::read(cfg.validate.as_ref().unwrap(), &cfg.columns, &cfg.gains, 1, false).unwrap();
-    cross_validate(&model, &pm, &id.solution.values, &vlog, cfg).unwrap().relative_error_pct
+    cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg.options.processing).unwrap().relative_error_pct
 }
 
 /// A 60 s, 1 kHz log of the seed3 arm: its 10 s trajectory repeated six times.
@@ -50,13 +51,13 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("emps_end_to_end", |b| b.iter(|| emps_once(&cfg)));
     let mut nodec = cfg.clone();
-    nodec.processing.decimate = 1;
+    nodec.options.processing.decimate = 1;
     g.bench_function("emps_baseline_without_decimation", |b| b.iter(|| emps_once(&nodec)));
     let (model, log) = six_joint_log();
     let cfg6 = IdentifyConfig::load(root().join("examples/seed3_dof6/identify.toml")).unwrap();
-    let pm = ParameterModel::new(&model, cfg6.estimation.friction, cfg6.estimation.offset).unwrap();
+    let pm = ParameterModel::new(&model, cfg6.parameters.friction, cfg6.parameters.offset).unwrap();
     g.sample_size(10);
-    g.bench_function("six_joint_60s", |b| b.iter(|| identify(&model, &pm, &log, &cfg6).unwrap().fit.relative_error_pct));
+    g.bench_function("six_joint_60s", |b| b.iter(|| identify(&model, &pm, &log, &cfg6.options).unwrap().fit.relative_error_pct));
     g.finish();
 }
 

@@ -4,10 +4,16 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use idim::control::{Controller, Ctc, EdotMode};
-use idim::identification::{FrictionModel, ParameterModel};
+use idim::identification::Estimation;
+use idim::parameters::{FrictionModel, ParameterModel};
 use idim::ilic::{CoulombColumn, Formulation, Identifier, IlicController, IlicOptions};
 use idim::model::example_model;
 use idim::trajectory::{Fourier, Trajectory};
+
+/// The window solve's defaults (`[ilic]`): unbiased sigma, rank tolerance 1e-6.
+fn ilic_estimation() -> Estimation {
+    idim::ilic::IlicSettings::default().estimation()
+}
 
 fn bench(c: &mut Criterion) {
     let model = example_model("tx40").unwrap().unwrap();
@@ -17,7 +23,7 @@ fn bench(c: &mut Criterion) {
     let traj = Fourier::exciting(&model, 0.628, 5, 3, 0.5).unwrap();
     let mk_ctc = || Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
     // A 20 s window; at most 15000 steps are timed per sample, so no solve runs inside.
-    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 20_000, update_every: 20_000, lowpass: 5.0, keep: 50, rest_mask: true }).unwrap();
+    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 20_000, update_every: 20_000, lowpass: 5.0, keep: 50, rest_mask: true, estimation: ilic_estimation() }).unwrap();
     let mut ctc = mk_ctc();
     let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut g = c.benchmark_group("ilic_tx40");
@@ -38,14 +44,13 @@ fn bench(c: &mut Criterion) {
         ctc.command(&qr, &qr, &qdr, &qddr, &mut tau);
     }));
     // A full 10 s window of samples, then the solve.
-    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50).unwrap();
-    let mut data = idim::dynamics::Data::new(&model);
-    let mut scratch = vec![0.0; pm.scratch_len()];
+    let mut ident = Identifier::new(&pm, n, 10_000, 1e-3, 5.0, 50, ilic_estimation()).unwrap();
+    let mut ws = pm.workspace(&model);
     let mut rows = vec![0.0; n * pm.len()];
     let mut y = vec![0.0; n];
     for s in 0..10_500 {
         traj.eval(s as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
-        pm.rows_into(&model, &mut data, &mut scratch, &qr, &qdr, &qddr, idim::dynamics::Coulomb::Smooth { alpha: 1000.0 }, &mut rows);
+        pm.rows_into(&model, &mut ws, &qr, &qdr, &qddr, idim::dynamics::Coulomb::Smooth { alpha: 1000.0 }, &mut rows);
         for i in 0..n {
             y[i] = (0..pm.len()).map(|c| rows[i * pm.len() + c] * chi[c]).sum();
         }

@@ -75,6 +75,15 @@ impl Error {
             source,
         }
     }
+    /// Name the config (or scenario) file an error was found in: its parse errors and
+    /// invalid settings then say which file they are about.
+    pub fn in_config(self, file: &std::path::Path) -> Self {
+        match self {
+            Error::File { path, message } if path.as_os_str().to_string_lossy().starts_with('<') => Error::File { path: file.to_path_buf(), message },
+            Error::Setting { key, message } => Error::File { path: file.to_path_buf(), message: format!("invalid setting `{key}`: {message}") },
+            other => other.in_file(file),
+        }
+    }
     /// Attach a file path to a model error that has none.
     pub fn in_file(self, file: impl Into<PathBuf>) -> Self {
         match self {

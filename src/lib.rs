@@ -1,25 +1,54 @@
 //! # idim
 //!
-//! Dynamic identification and computed-torque control of serial robots, after Gautier,
-//! Jubien and Janot, *Iterative Learning Identification and Computed Torque Control of
-//! Robots* (IDIM-ILIC), with the classic offline IDIM-LS beside it.
+//! Dynamic identification and computed-torque control of robots: IDIM-ILIC [GJJ] and the
+//! offline IDIM-LS beside it.
 //!
-//! The modules follow the method: [`model`] (robots in Khalil's MDH frames), [`dynamics`]
-//! (Newton-Euler inverse dynamic model, regressor, inertia matrix, direct dynamics),
-//! [`base`] (base parameters by numerical QR), [`io`] (data files).
+//! ## Module map (the method, in order)
+//! - [`spatial`]: placements, twists, wrenches, the 10 inertial parameters of a body.
+//! - [`model`]: robots as trees of joints (Khalil's MDH frames, [KD] ch. 3), their standard
+//!   parameters ([GJJ] eq. 3), files and built-in examples ([`model::ModelSource`]).
+//! - [`dynamics`]: the inverse dynamic model and its regressor ([GJJ] eq. 1-2), the inertia
+//!   matrix, the direct dynamic model, by Newton-Euler ([KD] ch. 9); one algorithm per file.
+//! - [`linalg`]: the rank-revealing QR, least squares from triangular factors, Cholesky.
+//! - [`base`]: base parameters and their regrouping ([GJJ] eq. 6).
+//! - [`parameters`]: the identified vector `chi`: rigid base parameters, friction, offsets.
+//! - [`signal`]: filtering, differentiation, decimation ([GJJ] section III).
+//! - [`io`]: CSV and MAT-files.
+//! - [`identification`]: IDIM-LS ([GJJ] eq. 4-10).
+//! - [`trajectory`], [`control`] (CTC, [GJJ] eq. 11-16), [`simulation`]: the closed loop.
+//! - [`ilic`]: IDIM-ILIC ([GJJ] section V, eq. 17-28).
+//! - [`report`]: plots.
+//!
+//! The command line is the binary's (`src/main.rs`, `src/cli/`); the library never parses a
+//! flag.
+//!
+//! ## References
+//! - **[GJJ]** M. Gautier, A. Jubien, A. Janot, "Iterative Learning Identification and
+//!   Computed Torque Control of Robots", IEEE/RSJ International Conference on Intelligent
+//!   Robots and Systems (IROS), 2013. Equation numbers in this crate's documentation are the
+//!   paper's.
+//! - **[KD]** W. Khalil, E. Dombre, *Modeling, Identification and Control of Robots*,
+//!   Hermes Penton, 2002.
+//! - **[WKS]** P. M. Wensing, S. Kim, J.-J. E. Slotine, "Linear Matrix Inequalities for
+//!   Physically Consistent Inertial Parameter Identification: A Statistical Perspective on the
+//!   Mass Distribution", IEEE Robotics and Automation Letters 3(1), 2018.
+//! - **[JGB]** A. Janot, M. Gautier, M. Brunot, "Data Set and Reference Models of EMPS",
+//!   Nonlinear System Identification Benchmarks, 2019 (the EMPS data and MATLAB results).
 
 pub mod base;
-pub mod cli;
 pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod identification;
 pub mod ilic;
 pub mod io;
+pub mod linalg;
 pub mod model;
+pub mod parameters;
 pub mod report;
 pub mod signal;
 pub mod simulation;
+pub mod spatial;
 pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -1,5 +1,8 @@
-//! `idim`: a thin binary over the library's `cli` module.
+//! `idim`: the command line (argument parsing and one module per subcommand in `cli`) over
+//! the library, which never sees a flag.
 use clap::Parser;
+
+mod cli;
 
 fn main() {
     // Like other Unix tools, end quietly when the reader of our output goes away
@@ -8,8 +11,8 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = idim::cli::Cli::parse();
-    if let Err(e) = idim::cli::run(cli) {
+    let cli = cli::Cli::parse();
+    if let Err(e) = cli::run(cli) {
         eprintln!("error: {e}");
         std::process::exit(1);
     }

@@ -3,20 +3,21 @@
 
 mod common;
 use common::*;
-use idim::dynamics::{Coulomb, Data};
+use idim::dynamics::Coulomb;
 use idim::identification::*;
+use idim::parameters::{FrictionModel, ParameterModel};
 use idim::model::load_model;
 
 fn run(config: &str) -> (Identification, Option<Fit>, ParameterModel, idim::model::Model) {
     let cfg = IdentifyConfig::load(example(config)).unwrap();
-    let model = load_model(&cfg.model).unwrap();
-    let logged = cfg.processing.derivatives == Derivatives::Logged;
-    let pm = ParameterModel::new(&model, cfg.estimation.friction, cfg.estimation.offset).unwrap();
+    let model = cfg.model.load().unwrap();
+    let logged = cfg.options.processing.derivatives == Derivatives::Logged;
+    let pm = ParameterModel::new(&model, cfg.parameters.friction, cfg.parameters.offset).unwrap();
     let log = Log::read(cfg.data.as_ref().unwrap(), &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
-    let id = identify(&model, &pm, &log, &cfg).unwrap();
+    let id = identify(&model, &pm, &log, &cfg.options).unwrap();
     let val = cfg.validate.as_ref().map(|v| {
         let vlog = Log::read(v, &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
-        cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg).unwrap()
+        cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg.options.processing).unwrap()
     });
     (id, val, pm, model)
 }
@@ -60,14 +61,13 @@ fn predicted_torque_error(pm: &ParameterModel, model: &idim::model::Model, value
     let traj = idim::io::JointTrajectory::from_table(&table, model.dof()).unwrap();
     let n = model.dof();
     let tau = traj.tau.as_ref().unwrap();
-    let mut d = Data::new(model);
-    let mut scratch = vec![0.0; pm.scratch_len()];
+    let mut ws = pm.workspace(model);
     let mut rows = vec![0.0; n * pm.len()];
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..traj.len() {
         traj.state(k, &mut q, &mut qd, &mut qdd);
-        pm.rows_into(model, &mut d, &mut scratch, &q, &qd, &qdd, Coulomb::Sign, &mut rows);
+        pm.rows_into(model, &mut ws, &q, &qd, &qdd, Coulomb::Sign, &mut rows);
         for i in 0..n {
             let p: f64 = (0..pm.len()).map(|c| rows[i * pm.len() + c] * values[c]).sum();
             num += (p - tau[i][k]).powi(2);
@@ -158,7 +158,7 @@ fn too_few_rows_and_unexcited_parameters_are_reported() {
     let tau: Vec<f64> = t.iter().map(|t| (30.0 * t).cos()).collect();
     let log = csv_log(&write_csv("short.csv", &t, &q, &tau)).unwrap();
     let mut cfg = emps_cfg();
-    let e = identify(&model, &pm, &log, &cfg).unwrap_err().to_string();
+    let e = identify(&model, &pm, &log, &cfg.options).unwrap_err().to_string();
     assert!(e.contains("rows after decimation") && e.contains("4 parameters"), "{e}");
     // Constant velocity in one direction: M (no acceleration) is not excited, nor is the
     // Coulomb column distinguishable from the offset.
@@ -166,8 +166,8 @@ fn too_few_rows_and_unexcited_parameters_are_reported() {
     let q: Vec<f64> = t.iter().map(|t| 0.05 * t).collect();
     let tau: Vec<f64> = t.iter().map(|_| 30.0).collect();
     let log = csv_log(&write_csv("ramp.csv", &t, &q, &tau)).unwrap();
-    cfg.processing.drop_end = 49;
-    let id = identify(&model, &pm, &log, &cfg).unwrap();
+    cfg.options.processing.drop_end = 49;
+    let id = identify(&model, &pm, &log, &cfg.options).unwrap();
     let s = &id.solution;
     assert!(s.rank < 4, "rank {}", s.rank);
     let unexcited: Vec<&str> = (0..4).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
@@ -183,13 +183,13 @@ fn too_few_rows_and_unexcited_parameters_are_reported() {
 #[test]
 fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
     let cfg0 = emps_cfg();
-    let model = load_model(&cfg0.model).unwrap();
-    let pm = ParameterModel::new(&model, cfg0.estimation.friction, cfg0.estimation.offset).unwrap();
+    let model = cfg0.model.load().unwrap();
+    let pm = ParameterModel::new(&model, cfg0.parameters.friction, cfg0.parameters.offset).unwrap();
     let log = Log::read(cfg0.data.as_ref().unwrap(), &cfg0.columns, &cfg0.gains, 1, false).unwrap();
-    let all = identify(&model, &pm, &log, &cfg0).unwrap();
+    let all = identify(&model, &pm, &log, &cfg0.options).unwrap();
     let mut cfg = emps_cfg();
-    cfg.processing.min_velocity = Some(0.01);
-    let band = identify(&model, &pm, &log, &cfg).unwrap();
+    cfg.options.processing.min_velocity = Some(0.01);
+    let band = identify(&model, &pm, &log, &cfg.options).unwrap();
     let obs = &band.observation;
     let used = obs.used.iter().filter(|u| **u).count();
     assert!(used < obs.used.len() && used > obs.used.len() / 2, "{used} of {}", obs.used.len());
@@ -204,8 +204,8 @@ fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
     // as the rest rows carried sign(qd) of a velocity that is only noise.
     assert!(within_pct(band.solution.values[0], all.solution.values[0], 1.0), "{} vs {}", band.solution.values[0], all.solution.values[0]);
     for (v, word) in [(-1.0, "min_velocity"), (f64::NAN, "min_velocity"), (10.0, "dead band")] {
-        cfg.processing.min_velocity = Some(v);
-        let e = identify(&model, &pm, &log, &cfg).unwrap_err().to_string();
+        cfg.options.processing.min_velocity = Some(v);
+        let e = identify(&model, &pm, &log, &cfg.options).unwrap_err().to_string();
         assert!(e.contains(word), "{v}: {e}");
     }
 }
@@ -229,11 +229,11 @@ fn hold_midpoint_removes_the_half_period_bias_of_a_digital_controllers_log() {
     let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
     let w = Log { source: "closed loop".into(), t: log.t.clone(), dt: 1e-3, q: log.q.clone(), qd: None, qdd: None, tau: log.tau.clone() };
     let mut cfg = emps_cfg();
-    cfg.estimation.offset = false;
-    cfg.processing.min_velocity = Some(0.02);
-    let m_err = |cfg: &IdentifyConfig| (identify(&model, &pm, &w, cfg).unwrap().solution.values[0] - 95.0) / 95.0;
+    cfg.parameters.offset = false;
+    cfg.options.processing.min_velocity = Some(0.02);
+    let m_err = |cfg: &IdentifyConfig| (identify(&model, &pm, &w, &cfg.options).unwrap().solution.values[0] - 95.0) / 95.0;
     let plain = m_err(&cfg);
-    cfg.processing.hold_midpoint = true;
+    cfg.options.processing.hold_midpoint = true;
     let mid = m_err(&cfg);
     // Measured: 1.53e-3 at t_k, 8.6e-4 at t_k + T/2 (the rest is the derivative estimation at
     // the acceleration steps, and does not depend on the position cut-off between 100 and

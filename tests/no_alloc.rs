@@ -67,7 +67,7 @@ fn dynamics_kernels_do_not_allocate() {
 #[test]
 fn ilic_steps_do_not_allocate_even_at_a_window_end() {
     use idim::control::{Ctc, EdotMode};
-    use idim::identification::{FrictionModel, ParameterModel};
+    use idim::parameters::{FrictionModel, ParameterModel};
     use idim::ilic::{CoulombColumn, Formulation, IlicController, IlicOptions};
     use idim::trajectory::Fourier;
     let model = example_model("tx40").unwrap().unwrap();
@@ -79,13 +79,14 @@ fn ilic_steps_do_not_allocate_even_at_a_window_end() {
     // the other 20 steps later, as a lower-priority task would.
     let mk = || {
         let ctc = Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
-        IlicController::new(ctc, &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 4_000, update_every: 4_000, lowpass: 5.0, keep: 50, rest_mask: true }).unwrap()
+        IlicController::new(ctc, &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 4_000, update_every: 4_000, lowpass: 5.0, keep: 50, rest_mask: true, estimation: idim::ilic::IlicSettings::default().estimation() }).unwrap()
     };
     let (mut now, mut late) = (mk(), mk());
     let (mut q, mut qd, mut qdd, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     use idim::trajectory::Trajectory;
     let mut allocs = 0;
     let mut due_at = None;
+    let (mut now_windows, mut late_windows) = (Vec::new(), Vec::new());
     for k in 0..4_100 {
         let t = k as f64 * 1e-3;
         traj.eval(t, &mut q, &mut qd, &mut qdd);
@@ -95,16 +96,16 @@ fn ilic_steps_do_not_allocate_even_at_a_window_end() {
         allocs += ALLOCS.load(Ordering::SeqCst) - before;
         if due {
             due_at = Some(k);
-            now.update();
+            now_windows.extend(now.update());
         }
         if due_at.is_some_and(|d| k == d + 20) {
             assert!(late.update_pending());
-            late.update();
+            late_windows.extend(late.update());
         }
     }
     assert_eq!(allocs, 0, "{allocs} allocations in 2 x 4100 ILIC steps across a window end");
     assert_eq!(due_at, Some(3_999));
-    assert_eq!(now.windows.len(), 1);
-    assert_eq!(now.windows[0].estimate, late.windows[0].estimate, "the deferred update solves the same window");
+    assert_eq!(now_windows.len(), 1);
+    assert_eq!(now_windows[0].estimate, late_windows[0].estimate, "the deferred update solves the same window");
     assert!(now.std_pct().is_some());
 }

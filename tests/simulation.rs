@@ -126,7 +126,8 @@ fn the_log_is_readable_by_identify_and_payload_events_change_the_plant() {
         ("duration = 62.0", "duration = 12.4"),
         ("initial = { M1R = 100.0 }", "initial = \"true\"\n\n[[event]]\nt = 6.2\njoint = 1\nmass = 10.0"),
     ]);
-    let mut sim = Simulation::new(&s, None).unwrap();
+    let plant = s.plant.load().unwrap();
+    let mut sim = Simulation::new(&s, &plant, s.controller.build(&plant, 1.0 / s.rate).unwrap()).unwrap();
     sim.run(|_, _| {}).unwrap();
     assert!((sim.plant_model.joint(0).params.0[9] - 105.0).abs() < 1e-12);
     let dir = std::env::temp_dir().join(format!("idim-sim-{}", std::process::id()));

@@ -2,12 +2,11 @@
 //! the regrouping relations `chi_b = chi_1 + beta chi_2`, found numerically by QR on the
 //! regressor stacked over random states.
 
-mod qr;
-
-pub use qr::{rank_revealing_qr, ColumnSplit, Pivoting};
+pub use crate::linalg::Pivoting;
 
 use crate::dynamics::{regressor_into, Coulomb, Data};
 use crate::error::{Error, Result};
+use crate::linalg::{lstsq, rank_revealing_qr};
 use crate::model::{params, JointType, Model, N_INERTIAL, N_STD};
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
@@ -149,51 +148,9 @@ impl BaseParameters {
         dependent.sort_unstable();
         let w1 = w.select_columns(&independent);
         let w2 = w.select_columns(&dependent);
-        let qr = w1.clone().qr();
-        let rhs = qr.q().transpose() * &w2;
-        let mut beta = qr
-            .r()
-            .solve_upper_triangular(&rhs)
-            .ok_or_else(|| Error::numerical("base columns are singular"))?;
-        // Clean round-off: drop negligible couplings, snap near-integers (1, -1, 2 ...).
-        let n1: Vec<f64> = (0..w1.ncols()).map(|c| w1.column(c).norm()).collect();
-        let n2: Vec<f64> = (0..w2.ncols()).map(|c| w2.column(c).norm()).collect();
-        let max_norm = n1.iter().chain(&n2).cloned().fold(0.0, f64::max);
-        let mut unidentifiable = Vec::new();
-        for k in 0..beta.ncols() {
-            if n2[k] <= 1e-10 * max_norm {
-                unidentifiable.push(dependent[k]);
-                beta.column_mut(k).fill(0.0);
-                continue;
-            }
-            for i in 0..beta.nrows() {
-                let b = beta[(i, k)];
-                if (b * n1[i]).abs() < 1e-12 * n2[k] {
-                    beta[(i, k)] = 0.0;
-                } else if (b - b.round()).abs() < 1e-10 * b.abs().max(1.0) {
-                    beta[(i, k)] = b.round();
-                }
-            }
-        }
-        let mut out_names = Vec::with_capacity(independent.len());
-        let mut expressions = Vec::with_capacity(independent.len());
-        for (i, &c) in independent.iter().enumerate() {
-            let regrouped: Vec<(f64, &str)> = (0..dependent.len())
-                .filter(|&k| beta[(i, k)] != 0.0)
-                .map(|k| (beta[(i, k)], names[dependent[k]].as_str()))
-                .collect();
-            let name = if regrouped.is_empty() {
-                names[c].clone()
-            } else {
-                format!("{}R", names[c])
-            };
-            let mut expr = format!("{} = {}", name, names[c]);
-            for (b, dn) in regrouped {
-                expr.push_str(&format_term(b, dn));
-            }
-            out_names.push(name);
-            expressions.push(expr);
-        }
+        let mut beta = lstsq(&w1, &w2).map_err(|e| Error::numerical(format!("base columns: {e}")))?;
+        let unidentifiable = clean_round_off(&mut beta, &w1, &w2, &dependent);
+        let (out_names, expressions) = regrouping(&beta, &independent, &dependent, names);
         Ok(BaseParameters {
             n_std: w.ncols(),
             independent,
@@ -255,6 +212,49 @@ impl BaseParameters {
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
     }
+}
+
+/// Clean round-off from `beta`: drop negligible couplings, snap near-integers (1, -1, 2 ...).
+/// Dependent columns that are zero on the states (`w2`) are unidentifiable; returned.
+fn clean_round_off(beta: &mut DMatrix<f64>, w1: &DMatrix<f64>, w2: &DMatrix<f64>, dependent: &[usize]) -> Vec<usize> {
+    let n1: Vec<f64> = (0..w1.ncols()).map(|c| w1.column(c).norm()).collect();
+    let n2: Vec<f64> = (0..w2.ncols()).map(|c| w2.column(c).norm()).collect();
+    let max_norm = n1.iter().chain(&n2).cloned().fold(0.0, f64::max);
+    let mut unidentifiable = Vec::new();
+    for k in 0..beta.ncols() {
+        if n2[k] <= 1e-10 * max_norm {
+            unidentifiable.push(dependent[k]);
+            beta.column_mut(k).fill(0.0);
+            continue;
+        }
+        for i in 0..beta.nrows() {
+            let b = beta[(i, k)];
+            if (b * n1[i]).abs() < 1e-12 * n2[k] {
+                beta[(i, k)] = 0.0;
+            } else if (b - b.round()).abs() < 1e-10 * b.abs().max(1.0) {
+                beta[(i, k)] = b.round();
+            }
+        }
+    }
+    unidentifiable
+}
+
+/// Base parameter names (`R` when something is regrouped into them) and their regrouping
+/// expressions (`ZZ1R = ZZ1 + Ia1 + YY2`).
+fn regrouping(beta: &DMatrix<f64>, independent: &[usize], dependent: &[usize], names: &[String]) -> (Vec<String>, Vec<String>) {
+    let mut out_names = Vec::with_capacity(independent.len());
+    let mut expressions = Vec::with_capacity(independent.len());
+    for (i, &c) in independent.iter().enumerate() {
+        let regrouped: Vec<(f64, &str)> = (0..dependent.len()).filter(|&k| beta[(i, k)] != 0.0).map(|k| (beta[(i, k)], names[dependent[k]].as_str())).collect();
+        let name = if regrouped.is_empty() { names[c].clone() } else { format!("{}R", names[c]) };
+        let mut expr = format!("{} = {}", name, names[c]);
+        for (b, dn) in regrouped {
+            expr.push_str(&format_term(b, dn));
+        }
+        out_names.push(name);
+        expressions.push(expr);
+    }
+    (out_names, expressions)
 }
 
 /// ` + 0.225 M3`, ` - YY3`, ...

@@ -1,9 +1,9 @@
 //! `idim bench`: median time per call of the dynamics kernels on random states, so that a
 //! user can see whether a 1 kHz loop fits.
 
-use crate::dynamics::{forward_dynamics, mass_matrix, regressor_into, rnea, Coulomb, Data};
-use crate::error::Result;
-use crate::model::Model;
+use idim::dynamics::{forward_dynamics, mass_matrix, regressor_into, rnea, Coulomb, Data};
+use idim::error::Result;
+use idim::model::Model;
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 use std::hint::black_box;

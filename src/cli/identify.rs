@@ -1,9 +1,9 @@
 //! `idim identify`: IDIM-LS on a log, with a parameter table, cross-validation, JSON, a
 //! plot and the identified model.
 
-use crate::base::format_sig;
-use crate::error::{Error, Result};
-use crate::identification::{cross_validate, identify, Derivatives, Fit, IdentifyConfig, Log, ParameterModel};
+use idim::base::format_sig;
+use idim::error::{Error, Result};
+use idim::identification::{Fit, IdentifyConfig};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -43,23 +43,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     if args.validate.is_some() {
         cfg.validate = args.validate.clone();
     }
-    let model = super::model_arg(Some(&cfg.model), "emps")?;
-    let data = cfg
-        .data
-        .clone()
-        .ok_or_else(|| Error::setting("data", "no estimation data: set `data` in the config or pass --data"))?;
+    let run = idim::identification::run(&cfg)?;
+    let (model, pm, id, validation, data) = (&run.model, &run.parameters, &run.identification, &run.validation, &run.data);
     let n = model.dof();
-    let logged = cfg.processing.derivatives == Derivatives::Logged;
-    let pm = ParameterModel::new(&model, cfg.estimation.friction, cfg.estimation.offset)?;
-    let log = Log::read(&data, &cfg.columns, &cfg.gains, n, logged)?;
-    let id = identify(&model, &pm, &log, &cfg)?;
-    let validation = match &cfg.validate {
-        Some(v) => {
-            let vlog = Log::read(v, &cfg.columns, &cfg.gains, n, logged)?;
-            Some(cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg)?)
-        }
-        None => None,
-    };
     let s = &id.solution;
     let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
     let params: Vec<_> = (0..pm.len())
@@ -113,7 +99,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             println!("  joint {}: relative error {:.4} %, rms {:.4}", j.joint, j.relative_error_pct, j.rms);
         }
     }
-    if let (Some(v), Some(f)) = (&cfg.validate, &validation) {
+    if let (Some(v), Some(f)) = (&cfg.validate, validation) {
         println!(
             "cross-validation on {}: relative error {:.4} %, condition number {:.4}, error norm {:.4}",
             v.display(),
@@ -123,14 +109,14 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         );
     }
     if let Some(p) = &args.write_model {
-        let m = pm.to_model(&model, &s.values)?;
-        let text = crate::model::model_to_toml_string(&m)?;
+        let m = pm.to_model(model, &s.values)?;
+        let text = idim::model::model_to_toml_string(&m)?;
         let header = format!("# {} with parameters identified by IDIM-LS from {}\n", model.name, data.display());
         std::fs::write(p, header + &text).map_err(|e| Error::io(p, e))?;
         println!("identified model written to {}", p.display());
     }
     if let Some(p) = &args.plot {
-        crate::report::plot_identification(p, &id, n)?;
+        idim::report::plot_identification(p, &id, n)?;
         println!("plot written to {}", p.display());
     }
     Ok(())

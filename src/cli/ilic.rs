@@ -1,10 +1,11 @@
 //! `idim ilic`: IDIM-ILIC on a scenario (default: the paper's study), with a Table I-like
 //! table per window, IDIM-LS on the same windows, JSON and a report folder.
 
-use crate::error::{Error, Result};
-use crate::ilic::{run_ilic, run_sweep, Formulation, IlicRun, Sweep};
-use crate::report::{plot_panels, Panel};
-use crate::simulation::Scenario;
+use idim::error::{Error, Result};
+use idim::ilic::{run_ilic, run_sweep, Formulation, IlicRun, Sweep};
+use idim::report::{plot_panels, Panel};
+use idim::model::ModelSource;
+use idim::simulation::Scenario;
 use plotters::style::{BLACK, BLUE, RED};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -92,7 +93,12 @@ pub fn run(args: IlicArgs) -> Result<()> {
     };
     let (scenario, default) = match &args.scenario {
         Some(p) => (Scenario::load(p)?, false),
-        None => (Scenario::from_toml_str(&DEFAULT_SCENARIO.replace("\"paper-plant.toml\"", "\"emps-paper\""))?, true),
+        None => {
+            // The embedded study's plant file is the built-in `emps-paper` example.
+            let mut s = Scenario::from_toml_str(DEFAULT_SCENARIO)?;
+            s.plant = ModelSource::Example("emps-paper".into());
+            (s, true)
+        }
     };
     if !args.sweep.is_empty() {
         return sweeps(&args, &scenario, formulation);

@@ -1,5 +1,5 @@
-//! The `idim` command line: argument parsing and one module per subcommand. The binary
-//! (`src/main.rs`) only calls [`run`].
+//! The `idim` command line: argument parsing and one module per subcommand, part of the
+//! binary only (`src/main.rs` calls [`run`]).
 
 mod bench;
 mod identify;
@@ -8,8 +8,8 @@ mod model_show;
 mod predict;
 mod simulate;
 
-use crate::error::{Error, Result};
-use crate::model::{example_model, load_model, Model};
+use idim::error::{Error, Result};
+use idim::model::{Model, ModelSource};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
@@ -55,19 +55,12 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// A model from a file, or a built-in example when `path` is `None` or names one
-/// (`tx40`, `planar2`, `emps`).
+/// A model named on the command line (a file, or a built-in example: `tx40`, `planar2`,
+/// `emps`), or `default_example` when none is given.
 pub(crate) fn model_arg(path: Option<&Path>, default_example: &str) -> Result<Model> {
     match path {
-        None => example_model(default_example).expect("built-in example exists"),
-        Some(p) if !p.exists() => match p.to_str().and_then(example_model) {
-            Some(m) => m,
-            None => Err(Error::File {
-                path: p.to_path_buf(),
-                message: "no such file (and not a built-in example: tx40, planar2, emps)".into(),
-            }),
-        },
-        Some(p) => load_model(p),
+        None => ModelSource::Example(default_example.into()).load(),
+        Some(p) => ModelSource::parse(&p.display().to_string(), Path::new(".")).load(),
     }
 }
 

@@ -1,8 +1,8 @@
 //! `idim model show`: the model, its standard parameters and its base parameters.
 
-use crate::base::{format_sig, BaseOptions, BaseParameters};
-use crate::error::Result;
-use crate::model::{JointType, N_STD, STD_NAMES};
+use idim::base::{format_sig, BaseOptions, BaseParameters};
+use idim::error::Result;
+use idim::model::{JointType, N_STD, STD_NAMES};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -38,7 +38,7 @@ pub fn run(args: ShowArgs) -> Result<()> {
         let b: Vec<_> = (0..base.rank())
             .map(|i| json!({"name": base.names[i], "expression": base.expressions[i], "value": values[i]}))
             .collect();
-        let unid: Vec<String> = base.unidentifiable.iter().map(|&c| crate::model::params::std_column_name(c)).collect();
+        let unid: Vec<String> = base.unidentifiable.iter().map(|&c| idim::model::params::std_column_name(c)).collect();
         return super::write_json(
             None,
             &json!({
@@ -57,7 +57,7 @@ pub fn run(args: ShowArgs) -> Result<()> {
             JointType::Revolute => "revolute",
             JointType::Prismatic => "prismatic",
         };
-        let m = joint.mdh.unwrap_or(crate::model::Mdh { alpha: f64::NAN, d: f64::NAN, theta: f64::NAN, r: f64::NAN });
+        let m = joint.mdh.unwrap_or(idim::model::Mdh { alpha: f64::NAN, d: f64::NAN, theta: f64::NAN, r: f64::NAN });
         println!(
             "{:>3}  {:<12} {:<10} {:>6} {:>10.5} {:>10.5} {:>10.5} {:>10.5}",
             j + 1,

@@ -1,8 +1,8 @@
 //! `idim predict`: torques of a model along a logged trajectory.
 
-use crate::dynamics::{rnea, Coulomb, Data};
-use crate::error::Result;
-use crate::io::{JointTrajectory, Table};
+use idim::dynamics::{rnea, Coulomb, Data};
+use idim::error::Result;
+use idim::io::{JointTrajectory, Table};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -30,8 +30,8 @@ pub(crate) fn coulomb_arg(kind: &str, alpha: f64) -> Result<Coulomb> {
     match kind {
         "sign" => Ok(Coulomb::Sign),
         "smooth" if alpha.is_finite() && alpha > 0.0 => Ok(Coulomb::Smooth { alpha }),
-        "smooth" => Err(crate::Error::setting("alpha", "must be positive and finite")),
-        other => Err(crate::Error::setting("coulomb", format!("`{other}`: expected `sign` or `smooth`"))),
+        "smooth" => Err(idim::Error::setting("alpha", "must be positive and finite")),
+        other => Err(idim::Error::setting("coulomb", format!("`{other}`: expected `sign` or `smooth`"))),
     }
 }
 

@@ -1,8 +1,8 @@
 //! `idim simulate`: run a closed-loop scenario, write the log and a plot.
 
-use crate::error::Result;
-use crate::report::{plot_panels, Panel};
-use crate::simulation::{Scenario, Simulation};
+use idim::error::Result;
+use idim::report::{plot_panels, Panel};
+use idim::simulation::{Scenario, Simulation};
 use plotters::style::{BLACK, BLUE, RED};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -21,7 +21,8 @@ pub struct SimulateArgs {
 
 pub fn run(args: SimulateArgs) -> Result<()> {
     let s = Scenario::load(&args.scenario)?;
-    let mut sim = Simulation::new(&s, None)?;
+    let plant = s.plant.load()?;
+    let mut sim = Simulation::new(&s, &plant, s.controller.build(&plant, 1.0 / s.rate)?)?;
     let tty = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let start = std::time::Instant::now();
     sim.run(|k, total| {

@@ -33,7 +33,4 @@ impl Controller for Cascade {
         self.prev_qf = qf;
         tau[0] = self.gain * (self.kp * self.kv * (qr[0] - q[0]) - self.kv * qd_m);
     }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
 }

@@ -3,9 +3,9 @@
 //! `Kp = omega^2`, `Kv = 2 xi omega`, Coulomb column `(2/pi) atan(alpha qd_r)`.
 
 use super::Controller;
-use crate::dynamics::{Coulomb, Data};
+use crate::dynamics::Coulomb;
 use crate::error::{Error, Result};
-use crate::identification::ParameterModel;
+use crate::parameters::{ParameterModel, RowsWorkspace};
 use crate::model::Model;
 
 /// How the velocity error `e_dot` is formed from sampled positions.
@@ -29,8 +29,7 @@ pub struct Ctc {
     pub alpha: f64,
     pub edot: EdotMode,
     dt: f64,
-    data: Data,
-    scratch: Vec<f64>,
+    ws: RowsWorkspace,
     rows: Vec<f64>,
     w: Vec<f64>,
     prev_q: Vec<f64>,
@@ -51,7 +50,7 @@ impl Ctc {
         }
         Ok(Ctc {
             model: model.clone(),
-            scratch: vec![0.0; pm.scratch_len()],
+            ws: pm.workspace(model),
             rows: vec![0.0; n * pm.len()],
             pm,
             chi,
@@ -60,7 +59,6 @@ impl Ctc {
             alpha,
             edot,
             dt,
-            data: Data::new(model),
             w: vec![0.0; n],
             prev_q: vec![0.0; n],
             prev_e: vec![0.0; n],
@@ -113,13 +111,10 @@ impl Controller for Ctc {
             w[j] += qddr[j];
         }
         self.w = w;
-        self.pm.rows_into(&self.model, &mut self.data, &mut self.scratch, qr, qdr, &self.w, Coulomb::Smooth { alpha: self.alpha }, &mut self.rows);
+        self.pm.rows_into(&self.model, &mut self.ws, qr, qdr, &self.w, Coulomb::Smooth { alpha: self.alpha }, &mut self.rows);
         let p = self.pm.len();
         for i in 0..n {
             tau[i] = (0..p).map(|c| self.rows[i * p + c] * self.chi[c]).sum();
         }
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
     }
 }

@@ -12,6 +12,10 @@ pub use ctc::{Ctc, EdotMode};
 pub trait Controller {
     /// Torque command for measured positions `q` and the reference at the current sample.
     fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]);
-    /// For reading a concrete controller's state back after a run.
-    fn as_any(&self) -> &dyn std::any::Any;
+}
+
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+        (**self).command(q, qr, qdr, qddr, tau)
+    }
 }

@@ -1,17 +1,31 @@
-//! The joint-space inertia matrix `M(q)` (paper eq. 1) by the composite rigid body
-//! algorithm, with composite parameters kept in Khalil's 10-parameter form.
+//! The joint-space inertia matrix `M(q)` ([GJJ] eq. 1) by the composite rigid body
+//! algorithm ([KD] ch. 9), with composite bodies kept in Khalil's 10-parameter form.
 
 use super::{kinematics, Data};
 use crate::model::{params::idx, JointType, Model};
+use crate::spatial::{BodyInertia, Wrench};
 use nalgebra::Vector3;
 
 /// Fill `data.mass` with `M(q)` (rotor inertias `Ia` on the diagonal) and return it.
 /// Allocates nothing.
+///
+/// # Panics
+/// When `q` is not of the model's joint count.
 pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d nalgebra::DMatrix<f64> {
     assert_eq!(q.len(), model.dof());
+    data.check(model);
     kinematics::placements(model, data, q);
     mass_matrix_at_placements(model, data);
     &data.mass
+}
+
+/// The torque on a joint of a wrench at its origin: the moment or force along its `z`.
+#[inline(always)]
+fn along_axis(kind: JointType, w: &Wrench) -> f64 {
+    match kind {
+        JointType::Revolute => w.moment.z,
+        JointType::Prismatic => w.force.z,
+    }
 }
 
 /// CRBA on the placements already in `data` (shared with forward dynamics).
@@ -22,65 +36,31 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
         data.mass.fill(0.0);
     }
     for (j, joint) in model.joints().iter().enumerate() {
-        let p = &joint.params.0;
-        data.comp_j[j] = super::rnea::inertia_tensor(p);
-        data.comp_ms[j] = Vector3::new(p[idx::MX], p[idx::MY], p[idx::MZ]);
-        data.comp_m[j] = p[idx::M];
+        data.composite[j] = BodyInertia::from_khalil(&joint.params.0[..10]);
     }
     let z = Vector3::z();
     let mass = data.mass.as_mut_slice();
     for j in (0..n).rev() {
         let joint = model.joint(j);
+        let body = &data.composite[j];
         // Column j: the wrench needed at origin j for a unit acceleration of joint j.
-        let (mut f, mut m) = match joint.kind {
-            JointType::Revolute => (z.cross(&data.comp_ms[j]), data.comp_j[j].column(2).into_owned()),
-            JointType::Prismatic => (z * data.comp_m[j], data.comp_ms[j].cross(&z)),
+        let mut w = match joint.kind {
+            JointType::Revolute => Wrench { force: z.cross(&body.first_moment), moment: body.inertia.column(2).into_owned() },
+            JointType::Prismatic => Wrench { force: z * body.mass, moment: body.first_moment.cross(&z) },
         };
-        let diag = match joint.kind {
-            JointType::Revolute => m.z,
-            JointType::Prismatic => f.z,
-        };
-        mass[j * n + j] = diag + joint.params.0[idx::IA];
+        mass[j * n + j] = along_axis(joint.kind, &w) + joint.params.0[idx::IA];
         let mut child = j;
         while let Some(a) = model.joint(child).parent {
-            let rf = data.rot[child] * f;
-            m = data.rot[child] * m + data.pos[child].cross(&rf);
-            f = rf;
-            let v = match model.joint(a).kind {
-                JointType::Revolute => m.z,
-                JointType::Prismatic => f.z,
-            };
+            w = data.placement[child].act_wrench(&w);
+            let v = along_axis(model.joint(a).kind, &w);
             mass[j * n + a] = v;
             mass[a * n + j] = v;
             child = a;
         }
-        // Fold the composite body of j into its antecedent (parallel-axis theorem with first
-        // moments): J' = R J R' + (2 P.ms + M |P|^2) I - (ms P' + P ms' + M P P'), ms = R MS.
+        // Fold the composite body of j into its antecedent.
         if let Some(a) = joint.parent {
-            let r = &data.rot[j];
-            let pj = data.pos[j];
-            let ms = r * data.comp_ms[j];
-            let mj = data.comp_m[j];
-            let rj = r * data.comp_j[j];
-            let s = 2.0 * pj.dot(&ms) + mj * pj.norm_squared();
-            let h = ms + pj * (0.5 * mj);
-            // Symmetric: compute the upper triangle of R J R' - (h P' + P h') + s I once.
-            let comp = &mut data.comp_j[a];
-            for c in 0..3 {
-                for rr in 0..=c {
-                    let mut v = rj[(rr, 0)] * r[(c, 0)] + rj[(rr, 1)] * r[(c, 1)] + rj[(rr, 2)] * r[(c, 2)]
-                        - (h[rr] * pj[c] + pj[rr] * h[c]);
-                    if rr == c {
-                        v += s;
-                        comp[(c, c)] += v;
-                    } else {
-                        comp[(rr, c)] += v;
-                        comp[(c, rr)] += v;
-                    }
-                }
-            }
-            data.comp_ms[a] += ms + pj * mj;
-            data.comp_m[a] += mj;
+            let moved = data.placement[j].act_body(&data.composite[j]);
+            data.composite[a] += moved;
         }
     }
 }

@@ -1,32 +1,32 @@
 //! The mutable workspace beside an immutable model (Pinocchio's Model/Data split).
 
 use crate::model::Model;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use crate::spatial::{BodyInertia, Placement, Twist, Wrench};
+use nalgebra::{DMatrix, Vector3};
 
 /// Preallocated storage for every dynamics algorithm of one model. Create it once with
-/// [`Data::new`]; the algorithms then never allocate.
+/// [`Data::new`]; the algorithms then never allocate. Every kernel checks (in debug builds)
+/// that the `Data` was built for the model it is given, as Pinocchio's `model.check(data)`.
+///
+/// Outputs: the kernels write into caller slices (`tau`, regressor rows, `qdd`); the inertia
+/// matrix, which is a matrix, is left in [`Data::mass`].
 #[derive(Debug, Clone)]
 pub struct Data {
-    pub(crate) n: usize,
-    /// Rotation of frame j in its antecedent's frame, at the current `q`.
-    pub(crate) rot: Vec<Matrix3<f64>>,
-    /// Origin of frame j in its antecedent's frame, at the current `q`.
-    pub(crate) pos: Vec<Vector3<f64>>,
+    /// The antecedent of every joint of the model this was built for.
+    parents: Vec<Option<usize>>,
+    /// Frame j in its antecedent's frame, at the current `q`.
+    pub(crate) placement: Vec<Placement>,
     /// Angular velocity, angular acceleration, linear acceleration of the origin (gravity
     /// included as a base acceleration `-g`), all of link j in frame j.
     pub(crate) w: Vec<Vector3<f64>>,
     pub(crate) wd: Vec<Vector3<f64>>,
     pub(crate) a: Vec<Vector3<f64>>,
-    /// Force and moment transmitted through joint j, at origin j, in frame j.
-    pub(crate) f: Vec<Vector3<f64>>,
-    pub(crate) m: Vec<Vector3<f64>>,
+    /// Wrench transmitted through joint j, at origin j, in frame j.
+    pub(crate) wrench: Vec<Wrench>,
     /// Unit twist of the current joint expressed at each descendant's origin (regressor).
-    pub(crate) tw_u: Vec<Vector3<f64>>,
-    pub(crate) tw_v: Vec<Vector3<f64>>,
-    /// Composite rigid body parameters at origin j, in frame j (CRBA).
-    pub(crate) comp_j: Vec<Matrix3<f64>>,
-    pub(crate) comp_ms: Vec<Vector3<f64>>,
-    pub(crate) comp_m: Vec<f64>,
+    pub(crate) twist: Vec<Twist>,
+    /// Composite rigid bodies at origin j, in frame j (CRBA).
+    pub(crate) composite: Vec<BodyInertia>,
     /// Joint-space inertia matrix `M(q)` of the last [`mass_matrix`](super::mass_matrix) call.
     pub mass: DMatrix<f64>,
     /// Cholesky factor of `M(q)` (lower triangle) used by forward dynamics.
@@ -39,25 +39,32 @@ impl Data {
         let n = model.dof();
         let z3 = Vector3::zeros();
         Data {
-            n,
-            rot: vec![Matrix3::identity(); n],
-            pos: vec![z3; n],
+            parents: model.joints().iter().map(|j| j.parent).collect(),
+            placement: vec![Placement::identity(); n],
             w: vec![z3; n],
             wd: vec![z3; n],
             a: vec![z3; n],
-            f: vec![z3; n],
-            m: vec![z3; n],
-            tw_u: vec![z3; n],
-            tw_v: vec![z3; n],
-            comp_j: vec![Matrix3::zeros(); n],
-            comp_ms: vec![z3; n],
-            comp_m: vec![0.0; n],
+            wrench: vec![Wrench { force: z3, moment: z3 }; n],
+            twist: vec![Twist { ang: z3, lin: z3 }; n],
+            composite: vec![BodyInertia::zero(); n],
             mass: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
             zeros: vec![0.0; n],
         }
     }
     pub fn dof(&self) -> usize {
-        self.n
+        self.parents.len()
+    }
+
+    /// Whether this workspace was built for `model` (same joint count and tree).
+    pub fn fits(&self, model: &Model) -> bool {
+        self.parents.len() == model.dof() && self.parents.iter().zip(model.joints()).all(|(p, j)| *p == j.parent)
+    }
+
+    /// Panics (in debug builds) when this workspace was built for another model.
+    #[track_caller]
+    #[inline]
+    pub(crate) fn check(&self, model: &Model) {
+        debug_assert!(self.fits(model), "a Data built for a model of {} joints used with `{}` ({} joints)", self.dof(), model.name, model.dof());
     }
 }

@@ -1,30 +1,30 @@
 //! Forward recursion of the Newton-Euler algorithm: placements, velocities and
-//! accelerations of every link in its own frame (Khalil & Dombre, ch. 9).
+//! accelerations of every link in its own frame ([KD] ch. 9).
 
 use super::Data;
 use crate::model::{JointType, Model};
 use nalgebra::Vector3;
 
-/// Update `rot[j]`, `pos[j]` (frame j in its antecedent's frame) for positions `q`.
+/// Update `placement[j]` (frame j in its antecedent's frame) for positions `q`.
 #[inline]
 pub(crate) fn placements(model: &Model, data: &mut Data, q: &[f64]) {
     for (j, joint) in model.joints().iter().enumerate() {
+        let x0 = &joint.placement;
+        let x = &mut data.placement[j];
         match joint.kind {
             JointType::Revolute => {
                 // rot = R0 * Rz(q): only the first two columns change.
                 let (s, c) = q[j].sin_cos();
-                let r0 = &joint.rot;
-                let c0 = r0.column(0);
-                let c1 = r0.column(1);
-                let rot = &mut data.rot[j];
-                rot.set_column(0, &(c0 * c + c1 * s));
-                rot.set_column(1, &(c1 * c - c0 * s));
-                rot.set_column(2, &r0.column(2));
-                data.pos[j] = joint.pos;
+                let c0 = x0.rot.column(0);
+                let c1 = x0.rot.column(1);
+                x.rot.set_column(0, &(c0 * c + c1 * s));
+                x.rot.set_column(1, &(c1 * c - c0 * s));
+                x.rot.set_column(2, &x0.rot.column(2));
+                x.pos = x0.pos;
             }
             JointType::Prismatic => {
-                data.rot[j] = joint.rot;
-                data.pos[j] = joint.pos + joint.rot.column(2) * q[j];
+                x.rot = x0.rot;
+                x.pos = x0.pos + x0.rot.column(2) * q[j];
             }
         }
     }
@@ -33,24 +33,19 @@ pub(crate) fn placements(model: &Model, data: &mut Data, q: &[f64]) {
 /// Velocities and accelerations of all links; gravity enters as the base acceleration
 /// `-g`, so `a[j]` is the acceleration of origin j minus gravity, in frame j.
 #[inline]
-pub(crate) fn motion(
-    model: &Model,
-    data: &mut Data,
-    qd: &[f64],
-    qdd: &[f64],
-    gravity: &Vector3<f64>,
-) {
+pub(crate) fn motion(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], gravity: &Vector3<f64>) {
     let z = Vector3::z();
     for (j, joint) in model.joints().iter().enumerate() {
-        let rot = &data.rot[j];
+        let x = &data.placement[j];
         let (w_p, wd_p, a_p) = match joint.parent {
             Some(p) => {
-                let pj = data.pos[j];
+                let pj = x.pos;
                 let (w, wd) = (data.w[p], data.wd[p]);
                 (w, wd, data.a[p] + wd.cross(&pj) + w.cross(&w.cross(&pj)))
             }
             None => (Vector3::zeros(), Vector3::zeros(), -gravity),
         };
+        let rot = &x.rot;
         let w_in = rot.tr_mul(&w_p);
         let a_in = rot.tr_mul(&a_p);
         match joint.kind {
@@ -58,11 +53,7 @@ pub(crate) fn motion(
                 let wd_in = rot.tr_mul(&wd_p);
                 data.w[j] = Vector3::new(w_in.x, w_in.y, w_in.z + qd[j]);
                 // wd = R' wd_p + qdd z + (R' w_p) x (qd z)
-                data.wd[j] = Vector3::new(
-                    wd_in.x + w_in.y * qd[j],
-                    wd_in.y - w_in.x * qd[j],
-                    wd_in.z + qdd[j],
-                );
+                data.wd[j] = Vector3::new(wd_in.x + w_in.y * qd[j], wd_in.y - w_in.x * qd[j], wd_in.z + qdd[j]);
                 data.a[j] = a_in;
             }
             JointType::Prismatic => {

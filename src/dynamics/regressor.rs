@@ -13,6 +13,7 @@
 
 use super::{kinematics, Coulomb, Data};
 use crate::model::{params::idx, JointType, Model, N_STD};
+use crate::spatial::Twist;
 use nalgebra::{DMatrix, Vector3};
 
 /// Coefficients of `[XX XY XZ YY YZ ZZ]` in `x' J y` for the symmetric tensor `J`.
@@ -28,16 +29,10 @@ fn bilinear(x: &Vector3<f64>, y: &Vector3<f64>) -> [f64; 6] {
     ]
 }
 
-/// Write the 10 inertial coefficients of link `j` for the twist `(u, v)`.
+/// Write the 10 inertial coefficients of link `j` for the unit twist `t = (u, v)`.
 #[inline(always)]
-fn inertial_row(
-    out: &mut [f64],
-    u: &Vector3<f64>,
-    v: &Vector3<f64>,
-    w: &Vector3<f64>,
-    wd: &Vector3<f64>,
-    a: &Vector3<f64>,
-) {
+fn inertial_row(out: &mut [f64], t: &Twist, w: &Vector3<f64>, wd: &Vector3<f64>, a: &Vector3<f64>) {
+    let (u, v) = (&t.ang, &t.lin);
     let b1 = bilinear(u, wd);
     let b2 = bilinear(&u.cross(w), w);
     for k in 0..6 {
@@ -53,6 +48,9 @@ fn inertial_row(
 /// Standard regressor into `out`, row-major `n x 14n` (`out[i * 14n + 14 j + k]` is the
 /// coefficient of parameter `k` of joint `j` in the torque of joint `i`). The Coulomb
 /// column uses `coulomb`. Allocates nothing.
+///
+/// # Panics
+/// When a slice's length does not fit the model.
 pub fn regressor_into(
     model: &Model,
     data: &mut Data,
@@ -65,6 +63,7 @@ pub fn regressor_into(
     let n = model.dof();
     let ncol = N_STD * n;
     assert!(q.len() == n && qd.len() == n && qdd.len() == n && out.len() == n * ncol);
+    data.check(model);
     kinematics::placements(model, data, q);
     kinematics::motion(model, data, qd, qdd, &model.gravity);
     out.fill(0.0);
@@ -72,40 +71,21 @@ pub fn regressor_into(
     for i in 0..n {
         let row = &mut out[i * ncol..(i + 1) * ncol];
         // Twist of joint i at its own origin.
-        let (u, v) = match model.joint(i).kind {
-            JointType::Revolute => (z, Vector3::zeros()),
-            JointType::Prismatic => (Vector3::zeros(), z),
+        let t = match model.joint(i).kind {
+            JointType::Revolute => Twist { ang: z, lin: Vector3::zeros() },
+            JointType::Prismatic => Twist { ang: Vector3::zeros(), lin: z },
         };
-        data.tw_u[i] = u;
-        data.tw_v[i] = v;
-        inertial_row(
-            &mut row[N_STD * i..N_STD * i + 10],
-            &u,
-            &v,
-            &data.w[i],
-            &data.wd[i],
-            &data.a[i],
-        );
+        data.twist[i] = t;
+        inertial_row(&mut row[N_STD * i..N_STD * i + 10], &t, &data.w[i], &data.wd[i], &data.a[i]);
         row[N_STD * i + idx::IA] = qdd[i];
         row[N_STD * i + idx::FV] = qd[i];
         row[N_STD * i + idx::FC] = coulomb.eval(qd[i]);
         row[N_STD * i + idx::OFF] = 1.0;
         for &j in model.descendants(i) {
             let p = model.joint(j).parent.expect("a descendant has a parent");
-            let rot = &data.rot[j];
-            let (up, vp) = (data.tw_u[p], data.tw_v[p]);
-            let uj = rot.tr_mul(&up);
-            let vj = rot.tr_mul(&(vp + up.cross(&data.pos[j])));
-            data.tw_u[j] = uj;
-            data.tw_v[j] = vj;
-            inertial_row(
-                &mut row[N_STD * j..N_STD * j + 10],
-                &uj,
-                &vj,
-                &data.w[j],
-                &data.wd[j],
-                &data.a[j],
-            );
+            let tj = data.placement[j].inv_act_twist(&data.twist[p]);
+            data.twist[j] = tj;
+            inertial_row(&mut row[N_STD * j..N_STD * j + 10], &tj, &data.w[j], &data.wd[j], &data.a[j]);
         }
     }
 }

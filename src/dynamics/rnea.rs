@@ -1,7 +1,9 @@
-//! The inverse dynamic model `tau = IDM(q, qd, qdd)` (paper eq. 1) by Newton-Euler.
+//! The inverse dynamic model `tau = IDM(q, qd, qdd)` ([GJJ] eq. 1) by Newton-Euler
+//! ([KD] ch. 9).
 
 use super::{kinematics, Coulomb, Data};
 use crate::model::{params::idx, JointType, Model};
+use crate::spatial::Wrench;
 use nalgebra::{Matrix3, Vector3};
 
 /// Inertia tensor of a link at its frame origin.
@@ -17,30 +19,19 @@ pub(crate) fn inertia_tensor(p: &[f64; 14]) -> Matrix3<f64> {
 /// Joint torques (forces for prismatic joints) into `tau`:
 /// `tau = M(q) qdd + N(q, qd)`, including `Ia qdd + Fv qd + Fc c(qd) + OFF` per joint,
 /// with the Coulomb form `c` given by `coulomb`. Allocates nothing.
-pub fn rnea(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-    coulomb: Coulomb,
-    tau: &mut [f64],
-) {
+///
+/// # Panics
+/// When a slice's length is not the model's joint count.
+pub fn rnea(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], coulomb: Coulomb, tau: &mut [f64]) {
     let n = model.dof();
     assert!(q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n);
+    data.check(model);
     kinematics::placements(model, data, q);
     rnea_at_placements(model, data, qd, qdd, coulomb, tau);
 }
 
 /// RNEA on the placements already in `data` (shared with forward dynamics).
-pub(crate) fn rnea_at_placements(
-    model: &Model,
-    data: &mut Data,
-    qd: &[f64],
-    qdd: &[f64],
-    coulomb: Coulomb,
-    tau: &mut [f64],
-) {
+pub(crate) fn rnea_at_placements(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], coulomb: Coulomb, tau: &mut [f64]) {
     let n = model.dof();
     kinematics::motion(model, data, qd, qdd, &model.gravity);
     // Link wrenches at the origin of each frame (Khalil's F_j, N_j).
@@ -49,25 +40,26 @@ pub(crate) fn rnea_at_placements(
         let ms = Vector3::new(p[idx::MX], p[idx::MY], p[idx::MZ]);
         let (w, wd, a) = (data.w[j], data.wd[j], data.a[j]);
         let jt = inertia_tensor(p);
-        data.f[j] = a * p[idx::M] + wd.cross(&ms) + w.cross(&w.cross(&ms));
-        data.m[j] = jt * wd + w.cross(&(jt * w)) + ms.cross(&a);
+        data.wrench[j] = Wrench {
+            force: a * p[idx::M] + wd.cross(&ms) + w.cross(&w.cross(&ms)),
+            moment: jt * wd + w.cross(&(jt * w)) + ms.cross(&a),
+        };
     }
     // Backward recursion: accumulate each subtree's wrench into its antecedent.
     for j in (0..n).rev() {
         let joint = model.joint(j);
         let p = &joint.params.0;
+        let wr = data.wrench[j];
         tau[j] = match joint.kind {
-            JointType::Revolute => data.m[j].z,
-            JointType::Prismatic => data.f[j].z,
+            JointType::Revolute => wr.moment.z,
+            JointType::Prismatic => wr.force.z,
         } + p[idx::IA] * qdd[j]
             + p[idx::FV] * qd[j]
             + p[idx::FC] * coulomb.eval(qd[j])
             + p[idx::OFF];
         if let Some(a) = joint.parent {
-            let rf = data.rot[j] * data.f[j];
-            let rm = data.rot[j] * data.m[j] + data.pos[j].cross(&rf);
-            data.f[a] += rf;
-            data.m[a] += rm;
+            let moved = data.placement[j].act_wrench(&wr);
+            data.wrench[a] += moved;
         }
     }
 }

@@ -1,7 +1,12 @@
-//! The identification config (TOML): model, data, column mapping, gains and processing.
-//! Every setting has a default; the defaults reproduce MATLAB's processing.
+//! The identification config (TOML): what to run on (model, data, columns, gains) and how
+//! (processing, estimation, base-parameter options). The file's tables are read into typed
+//! settings, checked where they are read, and resolved once into [`IdentifyConfig`]. Every
+//! setting has a default; the defaults reproduce MATLAB's processing.
 
+use crate::base::{BaseOptions, Pivoting};
 use crate::error::{Error, Result};
+use crate::model::ModelSource;
+use crate::parameters::{FrictionModel, ParameterSpec};
 use crate::signal::{DecimateOffset, Padding};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -53,48 +58,79 @@ pub enum Derivatives {
     Logged,
 }
 
+/// How a log becomes the sampled and filtered system `Y = W chi` ([GJJ] section III).
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Processing {
     /// Default `filtered`.
-    #[serde(default = "d_derivatives")]
     pub derivatives: Derivatives,
     /// Butterworth order of the position low-pass. Default 4.
-    #[serde(default = "d_order")]
     pub lowpass_order: usize,
     /// Cut-off of the position low-pass in Hz. Default: a tenth of the sampling rate
     /// (100 Hz at 1 kHz, as in the EMPS benchmark).
-    #[serde(default)]
     pub lowpass_cutoff: Option<f64>,
     /// Samples dropped at the start after differentiation. Default 49 (MATLAB benchmark:
     /// rows 50..N are kept).
-    #[serde(default = "d_drop_start")]
     pub drop_start: usize,
     /// Samples dropped at the end. Default 0.
-    #[serde(default)]
     pub drop_end: usize,
     /// Parallel decimation factor applied to Y and every column of W. Default 10; 1 = none.
-    #[serde(default = "d_decimate")]
     pub decimate: usize,
     /// filtfilt edge padding: `matlab` (3 (nfilt - 1), default) or `scipy` (3 nfilt).
-    #[serde(default = "d_padding")]
     pub padding: Padding,
     /// Samples kept by decimate: `matlab` (default) or `scipy`.
-    #[serde(default = "d_offset")]
     pub decimate_offset: DecimateOffset,
     /// Sampling period in s. Default: (t_last - t_first) / (N - 1).
-    #[serde(default)]
     pub dt: Option<f64>,
     /// Velocity dead band: rows of a joint whose decimated estimated velocity is below this
     /// (joint units per s) are left out. Default none (every row is used).
-    #[serde(default)]
     pub min_velocity: Option<f64>,
     /// The logged torque is a zero-order-hold command held over `[t_k, t_k + T]` (a digital
     /// controller's log): the positions are moved to the hold midpoints `t_k + T/2` before
     /// differentiation. Without it, sampling the state at `t_k` biases M by about `Fv T / 2`.
     /// Default false.
-    #[serde(default)]
     pub hold_midpoint: bool,
+}
+
+impl Default for Processing {
+    fn default() -> Self {
+        Processing {
+            derivatives: Derivatives::Filtered,
+            lowpass_order: 4,
+            lowpass_cutoff: None,
+            drop_start: 49,
+            drop_end: 0,
+            decimate: 10,
+            padding: Padding::Matlab,
+            decimate_offset: DecimateOffset::Matlab,
+            dt: None,
+            min_velocity: None,
+            hold_midpoint: false,
+        }
+    }
+}
+
+impl Processing {
+    /// Check every setting (`processing.*` keys named in the errors).
+    pub fn check(&self) -> Result<()> {
+        if self.lowpass_order == 0 || self.lowpass_order > 12 {
+            return Err(Error::setting("processing.lowpass_order", "expected 1..=12"));
+        }
+        if let Some(fc) = self.lowpass_cutoff {
+            if !(fc > 0.0 && fc.is_finite()) {
+                return Err(Error::setting("processing.lowpass_cutoff", "must be a positive frequency in Hz"));
+            }
+        }
+        if self.decimate == 0 {
+            return Err(Error::setting("processing.decimate", "must be at least 1"));
+        }
+        if let Some(dt) = self.dt {
+            if !(dt > 0.0 && dt.is_finite()) {
+                return Err(Error::setting("processing.dt", "must be positive"));
+            }
+        }
+        check_min_velocity("processing.min_velocity", self.min_velocity)
+    }
 }
 
 /// A velocity dead band must be a finite speed >= 0 (`key` names the setting).
@@ -103,43 +139,6 @@ pub(crate) fn check_min_velocity(key: &str, v: Option<f64>) -> Result<()> {
         Some(v) if !(v >= 0.0 && v.is_finite()) => Err(Error::setting(key, format!("{v}: expected a finite speed >= 0"))),
         _ => Ok(()),
     }
-}
-
-fn d_derivatives() -> Derivatives {
-    Derivatives::Filtered
-}
-fn d_order() -> usize {
-    4
-}
-fn d_drop_start() -> usize {
-    49
-}
-fn d_decimate() -> usize {
-    10
-}
-fn d_padding() -> Padding {
-    Padding::Matlab
-}
-fn d_offset() -> DecimateOffset {
-    DecimateOffset::Matlab
-}
-
-impl Default for Processing {
-    fn default() -> Self {
-        toml::from_str("").expect("defaults parse")
-    }
-}
-
-/// Friction model of every joint.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum FrictionModel {
-    /// `Fv qd + Fc sign(qd)` (plus `OFF` when `offset = true`).
-    Symmetric,
-    /// `Fv+ qd O+ + Fc+ O+ + Fv- qd O- - Fc- O-`, `O± = (1 ± sign(qd)) / 2`.
-    Asymmetric,
-    /// No friction parameters.
-    None,
 }
 
 /// Estimate of the noise standard deviation `sigma_rho`.
@@ -163,112 +162,157 @@ pub enum Weighting {
     Wls,
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// How the least squares is solved and its uncertainty estimated ([GJJ] eq. 7-10), for
+/// IDIM-LS and for the IDIM-ILIC window solve alike.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimation {
-    /// Default `symmetric`.
-    #[serde(default = "d_friction")]
-    pub friction: FrictionModel,
-    /// Identify an offset per joint. Default true.
-    #[serde(default = "d_true")]
-    pub offset: bool,
-    /// Default `matlab-std`, as the EMPS benchmark; `unbiased` is eq. 8.
-    #[serde(default = "d_sigma")]
     pub sigma: SigmaEstimate,
-    /// Default `ols`; `wls` for several joints.
-    #[serde(default = "d_weighting")]
     pub weighting: Weighting,
-    /// A base parameter is "not excited" by the data when its unit-norm column of W keeps
-    /// less than this fraction outside the span of the others. Default 1e-6.
-    #[serde(default = "d_rank_tol")]
+    /// A parameter is "not excited" by the data when its unit-norm column of W keeps less
+    /// than this fraction outside the span of the others.
     pub rank_tol: f64,
 }
 
-fn d_friction() -> FrictionModel {
-    FrictionModel::Symmetric
-}
-fn d_true() -> bool {
-    true
-}
-fn d_sigma() -> SigmaEstimate {
-    SigmaEstimate::MatlabStd
-}
-fn d_weighting() -> Weighting {
-    Weighting::Ols
-}
-fn d_rank_tol() -> f64 {
-    1e-6
-}
-
 impl Default for Estimation {
+    /// IDIM-LS's defaults: MATLAB's `std(e)` (as the EMPS benchmark), OLS, 1e-6.
     fn default() -> Self {
-        toml::from_str("").expect("defaults parse")
+        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-6 }
     }
 }
 
-/// The whole identification config. Relative paths are relative to the config file.
+impl Estimation {
+    /// Check the settings (`prefix` names the table, e.g. `estimation` or `ilic`).
+    pub fn check(&self, prefix: &str) -> Result<()> {
+        if !(self.rank_tol > 0.0 && self.rank_tol < 1.0) {
+            return Err(Error::setting(format!("{prefix}.rank_tol"), "must be in (0, 1)"));
+        }
+        Ok(())
+    }
+}
+
+/// The options of one IDIM-LS run: how the data is processed and how the LS is solved.
+#[derive(Debug, Clone, Default)]
+pub struct IdentifyOptions {
+    pub processing: Processing,
+    pub estimation: Estimation,
+}
+
+/// The `[estimation]` table: the parameter set and the LS settings.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct EstimationTable {
+    /// Default `symmetric`.
+    friction: FrictionModel,
+    /// Identify an offset per joint. Default true.
+    offset: bool,
+    /// Default `matlab-std`, as the EMPS benchmark; `unbiased` is eq. 8.
+    sigma: SigmaEstimate,
+    /// Default `ols`; `wls` for several joints.
+    weighting: Weighting,
+    /// Default 1e-6.
+    rank_tol: f64,
+}
+
+impl Default for EstimationTable {
+    fn default() -> Self {
+        let e = Estimation::default();
+        EstimationTable { friction: FrictionModel::Symmetric, offset: true, sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol }
+    }
+}
+
+/// The `[base]` table: how the base parameters are found ([`BaseOptions`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct BaseTable {
+    states: usize,
+    seed: u64,
+    tol: f64,
+    pivoting: Pivoting,
+}
+
+impl Default for BaseTable {
+    fn default() -> Self {
+        let b = BaseOptions::default();
+        BaseTable { states: b.states, seed: b.seed, tol: b.tol, pivoting: b.pivoting }
+    }
+}
+
+impl BaseTable {
+    fn resolve(&self) -> Result<BaseOptions> {
+        if self.states == 0 || self.states > 100_000 {
+            return Err(Error::setting("base.states", format!("{}: expected 1..=100000", self.states)));
+        }
+        if !(self.tol > 0.0 && self.tol < 1.0) {
+            return Err(Error::setting("base.tol", format!("{}: must be in (0, 1)", self.tol)));
+        }
+        Ok(BaseOptions { states: self.states, seed: self.seed, tol: self.tol, pivoting: self.pivoting, ..BaseOptions::default() })
+    }
+}
+
+/// The config file as written.
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct ConfigFile {
+    model: ModelSource,
+    #[serde(default)]
+    data: Option<PathBuf>,
+    #[serde(default)]
+    validate: Option<PathBuf>,
+    #[serde(default)]
+    columns: Columns,
+    #[serde(default)]
+    gains: Gains,
+    #[serde(default)]
+    processing: Processing,
+    #[serde(default)]
+    estimation: EstimationTable,
+    #[serde(default)]
+    base: BaseTable,
+}
+
+/// A resolved identification config: paths relative to the config file made absolute,
+/// settings checked.
+#[derive(Debug, Clone)]
 pub struct IdentifyConfig {
-    /// Model file (TOML) or built-in example name.
-    pub model: PathBuf,
+    pub model: ModelSource,
     /// Estimation data (CSV or MAT).
     pub data: Option<PathBuf>,
     /// Optional cross-validation data, processed the same way.
-    #[serde(default)]
     pub validate: Option<PathBuf>,
-    #[serde(default)]
     pub columns: Columns,
-    #[serde(default)]
     pub gains: Gains,
-    #[serde(default)]
-    pub processing: Processing,
-    #[serde(default)]
-    pub estimation: Estimation,
+    /// The parameter vector: friction model, offsets.
+    pub parameters: ParameterSpec,
+    /// How the base parameters are found.
+    pub base: BaseOptions,
+    pub options: IdentifyOptions,
 }
 
 impl IdentifyConfig {
     pub fn load(path: impl AsRef<Path>) -> Result<IdentifyConfig> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut cfg: IdentifyConfig = toml::from_str(&text).map_err(|e| Error::File {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        let resolve = |p: &PathBuf| if p.is_relative() { dir.join(p) } else { p.clone() };
-        let model = resolve(&cfg.model);
-        // Keep a built-in example name as it is when no such file exists.
-        if model.exists() || cfg.model.components().count() > 1 {
-            cfg.model = model;
-        }
-        cfg.data = cfg.data.as_ref().map(resolve);
-        cfg.validate = cfg.validate.as_ref().map(resolve);
-        cfg.check()?;
-        Ok(cfg)
+        Self::parse(&text, dir).map_err(|e| e.in_config(path))
     }
 
-    pub fn check(&self) -> Result<()> {
-        let p = &self.processing;
-        if p.lowpass_order == 0 || p.lowpass_order > 12 {
-            return Err(Error::setting("processing.lowpass_order", "expected 1..=12"));
-        }
-        if let Some(fc) = p.lowpass_cutoff {
-            if !(fc > 0.0 && fc.is_finite()) {
-                return Err(Error::setting("processing.lowpass_cutoff", "must be a positive frequency in Hz"));
-            }
-        }
-        if p.decimate == 0 {
-            return Err(Error::setting("processing.decimate", "must be at least 1"));
-        }
-        if let Some(dt) = p.dt {
-            if !(dt > 0.0 && dt.is_finite()) {
-                return Err(Error::setting("processing.dt", "must be positive"));
-            }
-        }
-        if !(self.estimation.rank_tol > 0.0 && self.estimation.rank_tol < 1.0) {
-            return Err(Error::setting("estimation.rank_tol", "must be in (0, 1)"));
-        }
-        Ok(())
+    /// A config from TOML text whose relative paths are relative to `dir`.
+    pub fn parse(text: &str, dir: &Path) -> Result<IdentifyConfig> {
+        let file: ConfigFile = toml::from_str(text).map_err(|e| Error::File { path: "<config>".into(), message: e.to_string() })?;
+        let resolve = |p: &PathBuf| if p.is_relative() { dir.join(p) } else { p.clone() };
+        file.processing.check()?;
+        let e = &file.estimation;
+        let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol };
+        estimation.check("estimation")?;
+        Ok(IdentifyConfig {
+            model: file.model.resolved(dir),
+            data: file.data.as_ref().map(resolve),
+            validate: file.validate.as_ref().map(resolve),
+            columns: file.columns,
+            gains: file.gains,
+            parameters: ParameterSpec { friction: e.friction, offset: e.offset },
+            base: file.base.resolve()?,
+            options: IdentifyOptions { processing: file.processing, estimation },
+        })
     }
 }

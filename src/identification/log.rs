@@ -31,6 +31,28 @@ fn names(given: &Option<Vec<String>>, prefix: &str, n: usize, what: &str) -> Res
     }
 }
 
+/// The torque gain of each joint: a number or a MAT scalar, default 1.
+fn gain_values(gains: &Gains, mat: Option<&MatFile>, n: usize) -> Result<Vec<f64>> {
+    let values: Vec<f64> = match &gains.tau {
+        None => vec![1.0; n],
+        Some(g) if g.len() != n => return Err(Error::setting("gains.tau", format!("{} gains given, the model has {} joints", g.len(), n))),
+        Some(g) => g
+            .iter()
+            .map(|g| match g {
+                Gain::Value(v) => Ok(*v),
+                Gain::Variable(name) => match mat {
+                    Some(m) => m.scalar(name),
+                    None => Err(Error::setting("gains.tau", format!("`{name}`: a CSV file has no scalar variables; give the gain as a number"))),
+                },
+            })
+            .collect::<Result<Vec<_>>>()?,
+    };
+    if let Some(g) = values.iter().find(|g| !g.is_finite() || **g == 0.0) {
+        return Err(Error::setting("gains.tau", format!("gain {g} must be finite and non-zero")));
+    }
+    Ok(values)
+}
+
 impl Log {
     /// Read a log for a model of `n` joints; `.mat` files as MATLAB 5.0, others as CSV.
     pub fn read(path: &Path, columns: &Columns, gains: &Gains, n: usize, want_derivatives: bool) -> Result<Log> {
@@ -59,28 +81,7 @@ impl Log {
         let t = col(columns.t.as_deref().unwrap_or("t"))?;
         let q = names(&columns.q, "q", n, "q")?.iter().map(|c| col(c)).collect::<Result<Vec<_>>>()?;
         let taucols = names(&columns.tau, "tau", n, "tau")?;
-        let gain_values: Vec<f64> = match &gains.tau {
-            None => vec![1.0; n],
-            Some(g) if g.len() != n => {
-                return Err(Error::setting("gains.tau", format!("{} gains given, the model has {} joints", g.len(), n)))
-            }
-            Some(g) => g
-                .iter()
-                .map(|g| match g {
-                    Gain::Value(v) => Ok(*v),
-                    Gain::Variable(name) => match &mat {
-                        Some(m) => m.scalar(name),
-                        None => Err(Error::setting(
-                            "gains.tau",
-                            format!("`{name}`: a CSV file has no scalar variables; give the gain as a number"),
-                        )),
-                    },
-                })
-                .collect::<Result<Vec<_>>>()?,
-        };
-        if let Some(g) = gain_values.iter().find(|g| !g.is_finite() || **g == 0.0) {
-            return Err(Error::setting("gains.tau", format!("gain {g} must be finite and non-zero")));
-        }
+        let gain_values = gain_values(gains, mat.as_ref(), n)?;
         let tau = taucols
             .iter()
             .zip(&gain_values)

@@ -2,7 +2,7 @@
 //! paper eq. 7-10, and the identifiability check that keeps unexcited parameters out.
 
 use super::config::SigmaEstimate;
-use crate::base::{rank_revealing_qr, Pivoting};
+use crate::linalg::{rank_revealing_qr, triangular_factor, Pivoting, TriangularLs};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
@@ -47,19 +47,6 @@ fn check_finite(w: &DMatrix<f64>, y: &DVector<f64>) -> Result<()> {
     Ok(())
 }
 
-/// The triangular factor `R` of `m = Q R` (at most `ncols` rows).
-pub fn triangular_factor(m: DMatrix<f64>) -> DMatrix<f64> {
-    let c = m.ncols();
-    let r = m.qr().r();
-    if r.nrows() < c {
-        let mut full = DMatrix::zeros(c, c);
-        full.rows_mut(0, r.nrows()).copy_from(&r);
-        full
-    } else {
-        r
-    }
-}
-
 /// LS from the triangular factor `r_aug` of `[W | y]` (any factor with `r_aug' r_aug =
 /// [W | y]' [W | y]`, e.g. from stacked row blocks), with `W` and `y` for the residual.
 ///
@@ -86,15 +73,8 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigm
     if r <= b {
         return Err(Error::numerical(format!("{r} rows for {b} parameters: need more rows than parameters")));
     }
-    let small = rw.select_columns(&cols);
-    let qr = small.qr();
-    let rmat = qr.r();
-    let mut qty = r_aug.column(p).into_owned();
-    qr.q_tr_mul(&mut qty);
-    let rhs = qty.rows(0, b).into_owned();
-    let chi = rmat
-        .solve_upper_triangular(&rhs)
-        .ok_or_else(|| Error::numerical("R is singular: the base columns are dependent on this data"))?;
+    let ls = TriangularLs::solve(r_aug, &cols).map_err(|e| Error::numerical(format!("the base columns are dependent on this data: {e}")))?;
+    let chi = &ls.x;
     let mut resid = y.clone();
     for (k, &c) in cols.iter().enumerate() {
         resid.axpy(-chi[k], &w.column(c), 1.0);
@@ -107,17 +87,14 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigm
         }
     };
     // diag((W'W)^-1) = row norms^2 of R^-1.
-    let rinv = rmat
-        .solve_upper_triangular(&DMatrix::identity(b, b))
-        .ok_or_else(|| Error::numerical("R is singular"))?;
-    let sv = rmat.clone().singular_values();
-    let condition_number = sv.max() / sv.min();
+    let rinv_norms = ls.inverse_row_norms().map_err(|e| Error::numerical(format!("R is {e}")))?;
+    let condition_number = ls.condition_number();
     let mut values = vec![0.0; p];
     let mut std = vec![0.0; p];
     let mut excited = vec![false; p];
     for (k, &c) in cols.iter().enumerate() {
         values[c] = chi[k];
-        std[c] = sigma_rho * rinv.row(k).norm();
+        std[c] = sigma_rho * rinv_norms[k];
         excited[c] = true;
     }
     if values.iter().chain(&std).any(|v| !v.is_finite()) || !condition_number.is_finite() {
@@ -126,8 +103,3 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigm
     Ok(LsSolution { values, std, excited, residual: resid.iter().copied().collect(), sigma_rho, condition_number, rank: b })
 }
 
-/// Condition number `sigma_max / sigma_min` of a tall matrix, from the R of its QR.
-pub fn condition_number(w: &DMatrix<f64>) -> f64 {
-    let sv = w.clone().qr().r().singular_values();
-    sv.max() / sv.min()
-}

@@ -6,17 +6,17 @@ pub mod config;
 mod log;
 mod ls;
 mod observation;
-mod parameters;
 
 pub(crate) use config::check_min_velocity;
-pub use config::{Derivatives, Estimation, FrictionModel, IdentifyConfig, Processing, SigmaEstimate, Weighting};
+pub use config::{Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, Weighting};
 pub use log::{check_time, Log};
-pub use ls::{condition_number, solve, solve_reduced, triangular_factor, LsSolution};
+pub use ls::{solve, solve_reduced, LsSolution};
+use crate::linalg::condition_number;
 pub use observation::{build_observation, joint_states, Observation};
-pub use parameters::ParameterModel;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::parameters::ParameterModel;
 use nalgebra::{DMatrix, DVector};
 
 /// Fit statistics of parameters on one data set.
@@ -98,9 +98,9 @@ fn solve_used(w: &DMatrix<f64>, y: &DVector<f64>, used: &[bool], sigma: SigmaEst
 }
 
 /// IDIM-LS (or IDIM-WLS) on a log.
-pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyConfig) -> Result<Identification> {
-    let obs = build_observation(model, pm, log, &cfg.processing)?;
-    let est = &cfg.estimation;
+pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOptions) -> Result<Identification> {
+    let obs = build_observation(model, pm, log, &opts.processing)?;
+    let est = &opts.estimation;
     let mut solution = solve_used(&obs.w, &obs.y, &obs.used, est.sigma, est.rank_tol)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
         // sigma_j^2 = ||e_j||^2 / (r_j - b r_j / r): the degrees of freedom shared by rows.
@@ -131,10 +131,41 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, cfg: &IdentifyCon
 }
 
 /// Cross-validation: the parameters applied to another log, processed the same way.
-pub fn cross_validate(model: &Model, pm: &ParameterModel, values: &[f64], log: &Log, cfg: &IdentifyConfig) -> Result<Fit> {
-    let obs = build_observation(model, pm, log, &cfg.processing)?;
+pub fn cross_validate(model: &Model, pm: &ParameterModel, values: &[f64], log: &Log, processing: &Processing) -> Result<Fit> {
+    let obs = build_observation(model, pm, log, processing)?;
     if values.len() != pm.len() {
         return Err(Error::numerical("parameter count does not match the identification model"));
     }
     Ok(fit_of(&obs, values, model.dof(), condition_number(&obs.w)))
+}
+
+/// A whole IDIM-LS run from a config: the model, its parameterisation, the identification on
+/// the estimation data and the cross-validation.
+#[derive(Debug, Clone)]
+pub struct IdentifyRun {
+    pub model: Model,
+    pub parameters: ParameterModel,
+    /// The estimation data.
+    pub data: std::path::PathBuf,
+    pub identification: Identification,
+    pub validation: Option<Fit>,
+}
+
+/// Run IDIM-LS as a config describes it.
+pub fn run(cfg: &IdentifyConfig) -> Result<IdentifyRun> {
+    let model = cfg.model.load()?;
+    let data = cfg.data.clone().ok_or_else(|| Error::setting("data", "no estimation data: set `data` in the config or pass --data"))?;
+    let n = model.dof();
+    let logged = cfg.options.processing.derivatives == Derivatives::Logged;
+    let pm = ParameterModel::with_spec(&model, &cfg.parameters, &cfg.base)?;
+    let log = Log::read(&data, &cfg.columns, &cfg.gains, n, logged)?;
+    let identification = identify(&model, &pm, &log, &cfg.options)?;
+    let validation = match &cfg.validate {
+        Some(v) => {
+            let vlog = Log::read(v, &cfg.columns, &cfg.gains, n, logged)?;
+            Some(cross_validate(&model, &pm, &identification.solution.values, &vlog, &cfg.options.processing)?)
+        }
+        None => None,
+    };
+    Ok(IdentifyRun { model, parameters: pm, data, identification, validation })
 }

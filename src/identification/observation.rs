@@ -4,8 +4,8 @@
 
 use super::config::{Derivatives, Processing};
 use super::log::Log;
-use super::parameters::ParameterModel;
-use crate::dynamics::{Coulomb, Data};
+use crate::dynamics::Coulomb;
+use crate::parameters::{ParameterModel, RowsView};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::signal::{butter, central_difference, filtfilt};
@@ -83,50 +83,61 @@ pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec
     }
 }
 
-/// Build the decimated observation system of a log.
-pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing) -> Result<Observation> {
-    let n = model.dof();
-    let np = pm.len();
-    super::config::check_min_velocity("processing.min_velocity", p.min_velocity)?;
-    let (q, qd, qdd) = joint_states(log, p)?;
-    let total = log.len();
-    if p.drop_start + p.drop_end + 2 >= total {
-        return Err(Error::data(
-            &log.source,
-            format!("{total} samples: nothing left after dropping {} + {} border samples", p.drop_start, p.drop_end),
-        ));
-    }
-    let range = p.drop_start..total - p.drop_end;
-    let m = range.len();
-    // series[s]: entry pm.structure[s] (row j, column c) of the observation rows over time.
-    let structure = &pm.structure;
-    let mut series = vec![vec![0.0; m]; structure.len()];
-    let mut data = Data::new(model);
-    let mut scratch = vec![0.0; pm.scratch_len()];
+/// Joint states `q, qd, qdd` per joint over a range of samples.
+struct States<'a> {
+    q: &'a [Vec<f64>],
+    qd: &'a [Vec<f64>],
+    qdd: &'a [Vec<f64>],
+    range: std::ops::Range<usize>,
+}
+
+/// The structurally non-zero entries of the observation rows over the samples of `states`:
+/// `series[s]` is entry `pm.structure[s]` over time.
+fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> Vec<Vec<f64>> {
+    let (n, np) = (model.dof(), pm.len());
+    let m = states.range.len();
+    let mut series = vec![vec![0.0; m]; pm.structure.len()];
+    let mut ws = pm.workspace(model);
     // Rows of a block of samples, then copied series by series (cache-friendly transpose).
     const BLOCK: usize = 256;
     let mut block = vec![0.0; BLOCK * n * np];
     let (mut qs, mut qds, mut qdds) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let start = range.start;
     for b0 in (0..m).step_by(BLOCK) {
         let len = BLOCK.min(m - b0);
         for s in 0..len {
-            let k = start + b0 + s;
+            let k = states.range.start + b0 + s;
             for j in 0..n {
-                qs[j] = q[j][k];
-                qds[j] = qd[j][k];
-                qdds[j] = qdd[j][k];
+                qs[j] = states.q[j][k];
+                qds[j] = states.qd[j][k];
+                qdds[j] = states.qdd[j][k];
             }
-            let rows = &mut block[s * n * np..(s + 1) * n * np];
-            pm.rows_into(model, &mut data, &mut scratch, &qs, &qds, &qdds, Coulomb::Sign, rows);
+            pm.rows_into(model, &mut ws, &qs, &qds, &qdds, Coulomb::Sign, &mut block[s * n * np..(s + 1) * n * np]);
         }
-        for (si, &e) in structure.iter().enumerate() {
-            let dst = &mut series[si][b0..b0 + len];
-            for (s, d) in dst.iter_mut().enumerate() {
-                *d = block[s * n * np + e];
+        for (si, &e) in pm.structure.iter().enumerate() {
+            for (s, d) in series[si][b0..b0 + len].iter_mut().enumerate() {
+                *d = RowsView::new(&block[s * n * np..(s + 1) * n * np], np).get(e);
             }
         }
     }
+    series
+}
+
+/// The samples kept after dropping the borders.
+fn kept_range(log: &Log, p: &Processing) -> Result<std::ops::Range<usize>> {
+    let total = log.len();
+    if p.drop_start.saturating_add(p.drop_end).saturating_add(2) >= total {
+        return Err(Error::data(&log.source, format!("{total} samples: nothing left after dropping {} + {} border samples", p.drop_start, p.drop_end)));
+    }
+    Ok(p.drop_start..total - p.drop_end)
+}
+
+/// Build the decimated observation system of a log.
+pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing) -> Result<Observation> {
+    let (n, np) = (model.dof(), pm.len());
+    super::config::check_min_velocity("processing.min_velocity", p.min_velocity)?;
+    let (q, qd, qdd) = joint_states(log, p)?;
+    let range = kept_range(log, p)?;
+    let series = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() });
     // Parallel decimation: Y and every non-zero column of W through the same filter.
     let dec = |xs: &[&[f64]]| crate::signal::decimate_many(xs, p.decimate, p.padding, p.decimate_offset);
     let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
@@ -144,40 +155,48 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         inputs.extend((0..n).map(|j| &qd[j][range.clone()]));
     }
     let outputs = dec(&inputs)?;
-    let mut w = DMatrix::zeros(rows_total, np);
-    let mut y = DVector::zeros(rows_total);
-    let mut joint = vec![0; rows_total];
+    let mut obs = Observation {
+        w: DMatrix::zeros(rows_total, np),
+        y: DVector::zeros(rows_total),
+        joint: (0..rows_total).map(|r| r / nout).collect(),
+        t: t_dec,
+        used: vec![true; rows_total],
+    };
     for j in 0..n {
         for k in 0..nout {
-            y[j * nout + k] = outputs[j][k];
-            joint[j * nout + k] = j;
+            obs.y[j * nout + k] = outputs[j][k];
         }
     }
-    for (si, &e) in structure.iter().enumerate() {
-        let (j, c) = (e / np, e % np);
+    for (si, e) in pm.structure.iter().enumerate() {
         for k in 0..nout {
-            w[(j * nout + k, c)] = outputs[n + si][k];
+            obs.w[(e.row * nout + k, e.col)] = outputs[n + si][k];
         }
     }
-    let mut used = vec![true; rows_total];
     if let Some(v_min) = p.min_velocity {
-        // Velocity dead band: near rest the Coulomb column sign(qd) is decided by the noise of
-        // the estimated velocity, while the joint's friction is a static force anywhere in
-        // +-Fc; those rows are left out (zeroed, and not counted in the statistics).
-        let base = n + structure.len();
-        for j in 0..n {
-            for k in 0..nout {
-                if outputs[base + j][k].abs() < v_min {
-                    let r = j * nout + k;
-                    used[r] = false;
-                    y[r] = 0.0;
-                    w.row_mut(r).fill(0.0);
-                }
-            }
-        }
-        if used.iter().filter(|u| **u).count() <= np {
+        obs.apply_dead_band(&outputs[n + pm.structure.len()..], v_min);
+        if obs.used_rows() <= np {
             return Err(Error::data(&log.source, format!("fewer rows than parameters outside the velocity dead band |qd| < {v_min}")));
         }
     }
-    Ok(Observation { w, y, joint, t: t_dec, used })
+    Ok(obs)
+}
+
+impl Observation {
+    /// Velocity dead band: near rest the Coulomb column sign(qd) is decided by the noise of
+    /// the estimated velocity, while the joint's friction is a static force anywhere in
+    /// +-Fc; rows whose (decimated) velocity `qd[j]` is below `v_min` are left out (zeroed,
+    /// and not counted in the statistics).
+    fn apply_dead_band(&mut self, qd: &[Vec<f64>], v_min: f64) {
+        let nout = self.t.len();
+        for (j, v) in qd.iter().enumerate() {
+            for k in 0..nout {
+                if v[k].abs() < v_min {
+                    let r = j * nout + k;
+                    self.used[r] = false;
+                    self.y[r] = 0.0;
+                    self.w.row_mut(r).fill(0.0);
+                }
+            }
+        }
+    }
 }

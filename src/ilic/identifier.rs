@@ -2,9 +2,10 @@
 //! a window solve reads the zero-phase low-passed rows at the kept samples and solves the LS
 //! (eq. 24) by QR with standard deviations.
 
-use crate::base::{rank_revealing_qr, Pivoting};
+use crate::linalg::{rank_revealing_qr, triangular_factor, Pivoting};
 use crate::error::{Error, Result};
-use crate::identification::{solve_reduced, triangular_factor, ParameterModel, SigmaEstimate};
+use crate::identification::{solve_reduced, Estimation};
+use crate::parameters::{Entry, ParameterModel, RowsView};
 use crate::signal::{butter_sos, StreamingFiltfilt};
 use nalgebra::{DMatrix, DVector};
 
@@ -21,8 +22,9 @@ pub struct WindowSolution {
 pub struct Identifier {
     n: usize,
     p: usize,
-    structure: Vec<usize>,
+    structure: Vec<Entry>,
     window: usize,
+    estimation: Estimation,
     keep: usize,
     /// Y (n series) and every structurally non-zero entry of W, low-passed zero-phase: the
     /// forward pass runs here, sample by sample; the backward pass only at the kept samples
@@ -37,8 +39,8 @@ pub struct Identifier {
 
 impl Identifier {
     /// A window of `window` samples at period `dt`, low-pass `lowpass` Hz (Butterworth 4,
-    /// zero-phase), one sample kept every `keep` samples.
-    pub fn new(pm: &ParameterModel, n: usize, window: usize, dt: f64, lowpass: f64, keep: usize) -> Result<Identifier> {
+    /// zero-phase), one sample kept every `keep` samples, solved per `estimation`.
+    pub fn new(pm: &ParameterModel, n: usize, window: usize, dt: f64, lowpass: f64, keep: usize, estimation: Estimation) -> Result<Identifier> {
         let p = pm.len();
         let wn = 2.0 * lowpass * dt;
         if !(wn > 0.0 && wn < 1.0) {
@@ -54,6 +56,7 @@ impl Identifier {
             p,
             structure: pm.structure.clone(),
             window,
+            estimation,
             keep,
             filter: StreamingFiltfilt::new(&butter_sos(4, wn)?, series, keep, keep / 2, window)?,
             x: vec![0.0; series],
@@ -68,8 +71,9 @@ impl Identifier {
     pub fn push(&mut self, y: &[f64], rows: &[f64]) {
         let n = self.n;
         self.x[..n].copy_from_slice(y);
+        let view = RowsView::new(rows, self.p);
         for (x, &e) in self.x[n..].iter_mut().zip(&self.structure) {
-            *x = rows[e];
+            *x = view.get(e);
         }
         let t = self.filter.len();
         if self.filter.is_kept(t) {
@@ -116,7 +120,7 @@ impl Identifier {
         let raw_rows: Vec<usize> = (0..rows).step_by(2).collect();
         let mut raw = DMatrix::zeros(n * raw_rows.len(), p);
         for (si, &e) in self.structure.iter().enumerate() {
-            let (j, c) = (e / p, e % p);
+            let (j, c) = (e.row, e.col);
             let mut col = w.column_mut(c);
             for r in 0..rows {
                 col[j * rows + r] = vals[r * series + n + si];
@@ -124,7 +128,7 @@ impl Identifier {
             let mut col = raw.column_mut(c);
             for (q, &r) in raw_rows.iter().enumerate() {
                 let slot = ((times[r] - self.keep / 2) / self.keep) % self.raw_cap;
-                col[j * raw_rows.len() + q] = self.raw[slot * n * p + e];
+                col[j * raw_rows.len() + q] = self.raw[slot * n * p + e.offset(p)];
             }
         }
         for j in 0..n {
@@ -136,12 +140,13 @@ impl Identifier {
         // the motion before the window into it, and on noise-free data %sigma alone would then
         // accept estimates from a window with no excitation (a hold).
         let raw_r = self.stacked_factor(&raw, None, raw_rows.len());
-        let raw_split = rank_revealing_qr(&raw_r.columns(0, p).into_owned(), 1e-6, 1e-6, Pivoting::Priority);
+        let tol = self.estimation.rank_tol;
+        let raw_split = rank_revealing_qr(&raw_r.columns(0, p).into_owned(), tol, tol, Pivoting::Priority);
         if raw_split.independent.is_empty() {
             return Err(Error::numerical("the window excites no parameter (the reference is at rest or constant)"));
         }
         let r_aug = self.stacked_factor(&w, Some(&y), rows);
-        let mut sol = solve_reduced(&r_aug, &w, &y, SigmaEstimate::Unbiased, 1e-6)?;
+        let mut sol = solve_reduced(&r_aug, &w, &y, self.estimation.sigma, tol)?;
         for c in raw_split.dependent {
             sol.excited[c] = false;
         }
@@ -158,7 +163,7 @@ impl Identifier {
         let extra = usize::from(y.is_some());
         let mut stacked = DMatrix::zeros(0, p + extra);
         for j in 0..n {
-            let cols: Vec<usize> = self.structure.iter().filter(|e| *e / p == j).map(|e| e % p).collect();
+            let cols: Vec<usize> = self.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect();
             if cols.is_empty() {
                 continue;
             }

@@ -4,18 +4,25 @@
 //! the essential ones (`%sigma < sigma_max`, section V-E) are put back into the controller.
 
 mod controller;
+mod essential;
+mod hold;
 mod identifier;
 mod run;
+mod schedule;
 mod sweep;
 
 pub use controller::{IlicController, IlicOptions, WindowRecord};
+pub use essential::{select_essential, Essential};
+pub use hold::HoldAverager;
 pub use identifier::{Identifier, WindowSolution};
-pub use run::{run_ilic, IlicRun, WindowReport};
+pub use run::{run_ilic, run_ilic_on, IlicRun, WindowReport};
+pub use schedule::WindowSchedule;
 pub use sweep::{run_sweep, summarise, Sweep, SweepKey, SweepResult, SweepRow};
 
+use crate::identification::{Estimation, SigmaEstimate, Weighting};
 use serde::{Deserialize, Serialize};
 
-/// The two discrete-time formulations (see the README and shared/notes/ilic-findings.md).
+/// The two discrete-time formulations (see the README, and `NOTES.md` for the measurements).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Formulation {
@@ -40,59 +47,61 @@ pub enum CoulombColumn {
 
 /// ILIC settings (the `[ilic]` table of a scenario). Every key has a default.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct IlicSettings {
     /// Default `improved`.
-    #[serde(default = "d_formulation")]
     pub formulation: Formulation,
     /// Window length `T_obs` [s]. Default: the trajectory period.
-    #[serde(default)]
     pub t_obs: Option<f64>,
     /// Update rate `f_i` [Hz]. Default `1 / T_obs` (windows do not overlap).
-    #[serde(default)]
     pub update_rate: Option<f64>,
     /// Essential-parameter bound `%sigma_max`. Default 15 (paper: 10-30).
-    #[serde(default = "d_sigma_max")]
     pub sigma_max: f64,
     /// Low-pass cut-off applied zero-phase to Y and every column of W [Hz]. Default 5.
-    #[serde(default = "d_lowpass")]
     pub lowpass: f64,
     /// One sample kept every `keep_every` s after the low-pass. Default 0.05 (20 Hz).
-    #[serde(default = "d_keep")]
     pub keep_every: f64,
     /// Coulomb column; default `atan` for `paper`, and for `improved` the plant's form
     /// (`sign` on a sticking plant, `atan` on a smooth one).
-    #[serde(default)]
     pub coulomb: Option<CoulombColumn>,
     /// Identify an offset per joint. Default false (the paper's chi = (M, Fv, Fc)).
-    #[serde(default)]
     pub offset: bool,
     /// Zero a joint's samples in Y and W while its reference velocity is zero at the start of
     /// the hold (at rest or leaving rest; see `IlicController`).
     /// Default: true for `improved` with the `sign` column (a sticking plant), else false.
-    #[serde(default)]
     pub rest_mask: Option<bool>,
     /// Velocity dead band of the IDIM-LS run on the same windows (`processing.min_velocity`).
     /// Default: a tenth of the largest reference speed of the run.
-    #[serde(default)]
     pub ls_min_velocity: Option<f64>,
-}
-
-fn d_formulation() -> Formulation {
-    Formulation::Improved
-}
-fn d_sigma_max() -> f64 {
-    15.0
-}
-fn d_lowpass() -> f64 {
-    5.0
-}
-fn d_keep() -> f64 {
-    0.05
+    /// `sigma_rho` of the window solve ([GJJ] eq. 8). Default `unbiased`.
+    pub sigma: SigmaEstimate,
+    /// Rank tolerance of the window solve: a parameter is not excited by a window when its
+    /// unit-norm column keeps less than this outside the span of the others. Default 1e-6.
+    pub rank_tol: f64,
 }
 
 impl Default for IlicSettings {
     fn default() -> Self {
-        toml::from_str("").expect("defaults parse")
+        IlicSettings {
+            formulation: Formulation::Improved,
+            t_obs: None,
+            update_rate: None,
+            sigma_max: 15.0,
+            lowpass: 5.0,
+            keep_every: 0.05,
+            coulomb: None,
+            offset: false,
+            rest_mask: None,
+            ls_min_velocity: None,
+            sigma: SigmaEstimate::Unbiased,
+            rank_tol: 1e-6,
+        }
+    }
+}
+
+impl IlicSettings {
+    /// The window solve's estimation options (always OLS).
+    pub fn estimation(&self) -> Estimation {
+        Estimation { sigma: self.sigma, weighting: Weighting::Ols, rank_tol: self.rank_tol }
     }
 }

@@ -1,13 +1,14 @@
 //! Running a scenario under IDIM-ILIC and reporting every window, with IDIM-LS on the same
 //! closed-loop data and windows beside it (paper Table II, Fig. 4).
 
-use super::{CoulombColumn, Formulation, IlicController, IlicOptions, IlicSettings};
-use crate::control::{Ctc, EdotMode};
+use super::{CoulombColumn, Formulation, IlicController, IlicOptions, IlicSettings, WindowRecord};
+use crate::control::{Controller, Ctc, EdotMode};
 use crate::error::{Error, Result};
-use crate::identification::{identify, Derivatives, FrictionModel, IdentifyConfig, Log, ParameterModel, Processing, SigmaEstimate};
-use crate::model::{params::idx, Model};
+use crate::identification::{identify, Derivatives, Estimation, IdentifyOptions, Log, Processing, SigmaEstimate};
+use crate::model::Model;
+use crate::parameters::{FrictionModel, ParameterModel};
 use crate::simulation::scenario::ControllerSpec;
-use crate::simulation::{build_trajectory, initial_parameters, PlantFriction, Scenario, SimLog, Simulation};
+use crate::simulation::{initial_parameters, PlantFriction, Scenario, SimLog, Simulation};
 
 /// One window of an ILIC run.
 #[derive(Debug, Clone)]
@@ -40,21 +41,6 @@ pub struct IlicRun {
     pub elapsed_s: f64,
 }
 
-fn plant_at(plant: &Model, s: &Scenario, t: f64) -> Model {
-    let mut m = plant.clone();
-    for e in s.events.iter().filter(|e| e.t <= t) {
-        let p = &mut m.params_mut(e.joint - 1).0;
-        p[idx::M] += e.mass;
-        for (k, c) in [idx::MX, idx::MY, idx::MZ].iter().enumerate() {
-            p[*c] += e.first_moment[k];
-        }
-        for (k, c) in [idx::XX, idx::XY, idx::XZ, idx::YY, idx::YZ, idx::ZZ].iter().enumerate() {
-            p[*c] += e.inertia[k];
-        }
-    }
-    m
-}
-
 fn tracking_error(log: &SimLog, range: std::ops::Range<usize>) -> f64 {
     let (mut num, mut den) = (0.0, 0.0);
     for j in 0..log.dof() {
@@ -81,53 +67,76 @@ fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::
         qdd: None,
         tau: (0..n).map(|j| log.tau[j][range.clone()].to_vec()).collect(),
     };
-    let mut cfg: IdentifyConfig = toml::from_str("model = \"-\"").ok()?;
-    cfg.processing = Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: 25, drop_end: 25, decimate: 10, min_velocity: Some(v_min), hold_midpoint: true, ..Processing::default() };
-    cfg.estimation.sigma = SigmaEstimate::Unbiased;
-    let id = identify(plant, pm, &w, &cfg).ok()?;
+    let opts = IdentifyOptions {
+        processing: Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: 25, drop_end: 25, decimate: 10, min_velocity: Some(v_min), hold_midpoint: true, ..Processing::default() },
+        estimation: Estimation { sigma: SigmaEstimate::Unbiased, ..Estimation::default() },
+    };
+    let id = identify(plant, pm, &w, &opts).ok()?;
     Some((0..pm.len()).map(|i| (id.solution.values[i], id.solution.std_pct(i))).collect())
 }
 
+/// The ILIC controller with the history of its windows (the simulation updates at once).
+struct Recorder {
+    ctrl: IlicController,
+    windows: Vec<WindowRecord>,
+}
+
+impl Controller for Recorder {
+    fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
+        self.ctrl.step_with_reference(q, qr, qdr, qddr, tau);
+        self.windows.extend(self.ctrl.update());
+    }
+}
+
 /// Run a scenario under IDIM-ILIC (its `[ilic]` table, or the defaults), optionally
-/// overriding the formulation.
+/// overriding the formulation; the plant is the scenario's.
 pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRun> {
-    let start = std::time::Instant::now();
-    let plant = crate::cli::model_arg(Some(&s.plant), "emps")?;
-    let set: IlicSettings = s.ilic.clone().unwrap_or_default();
-    let formulation = formulation.unwrap_or(set.formulation);
+    run_ilic_on(s, &s.plant.load()?, formulation)
+}
+
+/// The controller of a scenario's ILIC run on `plant`, and its parameterisation.
+fn controller(s: &Scenario, plant: &Model, set: &IlicSettings, formulation: Formulation) -> Result<(IlicController, ParameterModel, Vec<f64>)> {
     let dt = 1.0 / s.rate;
-    let trajectory = build_trajectory(s, &plant)?;
-    let t_obs = set
-        .t_obs
-        .or(trajectory.period())
-        .ok_or_else(|| Error::setting("ilic.t_obs", "needed for a trajectory without a period"))?;
+    let trajectory = s.trajectory(plant)?;
+    let t_obs = set.t_obs.or(trajectory.period()).ok_or_else(|| Error::setting("ilic.t_obs", "needed for a trajectory without a period"))?;
     let window = (t_obs / dt).round() as usize;
     let update_every = (set.update_rate.map_or(t_obs, |f| 1.0 / f) / dt).round() as usize;
     let keep = (set.keep_every / dt).round().max(1.0) as usize;
     let ControllerSpec::Ctc { omega, xi, alpha, initial, .. } = &s.controller else {
         return Err(Error::setting("controller", "IDIM-ILIC needs `kind = \"ctc\"`"));
     };
-    let pm = ParameterModel::new(&plant, FrictionModel::Symmetric, set.offset)?;
-    let chi0 = initial_parameters(&pm, &plant, initial)?;
+    let pm = ParameterModel::new(plant, FrictionModel::Symmetric, set.offset)?;
+    let chi0 = initial_parameters(&pm, plant, initial)?;
     let edot = match formulation {
         Formulation::Paper => EdotMode::Backward,
         Formulation::Improved => EdotMode::ErrorDifference,
     };
-    let ctc = Ctc::new(&plant, pm.clone(), chi0.clone(), *omega, *xi, *alpha, edot, dt)?;
+    let ctc = Ctc::new(plant, pm.clone(), chi0.clone(), *omega, *xi, *alpha, edot, dt)?;
     let column = set.coulomb.unwrap_or(match (formulation, s.plant_friction) {
         (Formulation::Improved, PlantFriction::Sign) => CoulombColumn::Sign,
         _ => CoulombColumn::Atan,
     });
     let rest_mask = set.rest_mask.unwrap_or(formulation == Formulation::Improved && column == CoulombColumn::Sign);
-    let options = IlicOptions { formulation, column, alpha: *alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask };
-    let ctrl = IlicController::new(ctc, &plant, trajectory, &options)?;
-    let mut sim = Simulation::new(s, Some(Box::new(ctrl)))?;
+    let estimation = set.estimation();
+    estimation.check("ilic")?;
+    let options = IlicOptions { formulation, column, alpha: *alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation };
+    Ok((IlicController::new(ctc, plant, trajectory, &options)?, pm, chi0))
+}
+
+/// [`run_ilic`] on a given plant.
+pub fn run_ilic_on(s: &Scenario, plant: &Model, formulation: Option<Formulation>) -> Result<IlicRun> {
+    let start = std::time::Instant::now();
+    let set: IlicSettings = s.ilic.clone().unwrap_or_default();
+    let formulation = formulation.unwrap_or(set.formulation);
+    let dt = 1.0 / s.rate;
+    let (ctrl, pm, chi0) = controller(s, plant, &set, formulation)?;
+    let mut sim = Simulation::new(s, plant, Recorder { ctrl, windows: Vec::new() })?;
     sim.run(|_, _| {})?;
-    let ctrl = sim.controller.as_any().downcast_ref::<IlicController>().expect("the ILIC controller");
+    let (recorder, log) = sim.into_parts();
     // Checked here: the IDIM-LS windows report a failed solve as "not solved", not an error.
     crate::identification::check_min_velocity("ilic.ls_min_velocity", set.ls_min_velocity)?;
-    let v_min = set.ls_min_velocity.unwrap_or_else(|| 0.1 * sim.log.qdr.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs())));
-    let windows = ctrl
+    let v_min = set.ls_min_velocity.unwrap_or_else(|| 0.1 * log.qdr.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs())));
+    let windows = recorder
         .windows
         .iter()
         .map(|w| WindowReport {
@@ -137,10 +146,10 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
             estimate: w.estimate.clone(),
             std_pct: w.std_pct.clone(),
             updated: w.updated.clone(),
-            tracking_error_rel: tracking_error(&sim.log, w.start..w.end),
+            tracking_error_rel: tracking_error(&log, w.start..w.end),
             torque_error_rel: w.torque_error_rel,
-            idim_ls: idim_ls_window(&plant, &pm, &sim.log, w.start..w.end, dt, v_min),
-            truth: pm.values_of(&plant_at(&plant, s, w.end as f64 * dt)),
+            idim_ls: idim_ls_window(plant, &pm, &log, w.start..w.end, dt, v_min),
+            truth: pm.values_of(&s.plant_at(plant, w.end as f64 * dt)),
         })
         .collect();
     Ok(IlicRun {
@@ -148,8 +157,8 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
         names: pm.names.clone(),
         chi0,
         windows,
-        failures: ctrl.failures.clone(),
-        log: sim.log,
+        failures: recorder.windows.iter().filter_map(|w| w.error.clone()).collect(),
+        log,
         elapsed_s: start.elapsed().as_secs_f64(),
     })
 }

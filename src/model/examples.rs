@@ -13,8 +13,15 @@ pub const EXAMPLES: [(&str, &str); 4] = [
 
 /// A built-in example model by name (`tx40`, `planar2`, `emps`, `emps-paper`).
 pub fn example_model(name: &str) -> Option<Result<Model>> {
-    EXAMPLES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, text)| model_from_toml_str(text))
+    EXAMPLES.iter().find(|(n, _)| *n == name).map(|(_, text)| model_from_toml_str(text))
+}
+
+/// Whether `name` is a built-in example.
+pub fn is_example(name: &str) -> bool {
+    EXAMPLES.iter().any(|(n, _)| *n == name)
+}
+
+/// The names of the built-in examples.
+pub fn names() -> Vec<&'static str> {
+    EXAMPLES.iter().map(|(n, _)| *n).collect()
 }

@@ -146,75 +146,62 @@ pub fn model_from_toml_str(text: &str) -> Result<Model> {
     if !file.gravity.iter().all(|g| g.is_finite()) {
         return Err(Error::model("field `gravity`: NaN or infinite component"));
     }
-    let mut joints = Vec::with_capacity(file.joint.len());
-    for (j, jf) in file.joint.iter().enumerate() {
-        let label = jf.name.clone().unwrap_or_else(|| format!("joint{}", j + 1));
-        let ctx = |field: &str| format!("joint {} (`{}`), field `{}`", j + 1, label, field);
-        for (field, v) in [("alpha", jf.alpha), ("d", jf.d), ("theta", jf.theta), ("r", jf.r)] {
-            if !v.is_finite() {
-                return Err(Error::model(format!("{}: NaN or infinite value", ctx(field))));
-            }
-        }
-        let p = jf.params.to_array();
-        if let Some(k) = p.iter().position(|v| !v.is_finite()) {
-            return Err(Error::model(format!(
-                "{}: NaN or infinite value",
-                ctx(&format!("params.{}", STD_NAMES[k]))
-            )));
-        }
-        let parent = match jf.parent {
-            None => j.checked_sub(1),
-            Some(0) => None,
-            Some(k) if k >= 1 && (k as usize) <= j => Some(k as usize - 1),
-            Some(k) => {
-                return Err(Error::model(format!(
-                    "{}: parent {} out of range (0 = base, or 1..{} for a joint listed before)",
-                    ctx("parent"),
-                    k,
-                    j
-                )))
-            }
-        };
-        let mut joint = Joint::from_mdh(
-            label.clone(),
-            jf.kind,
-            Mdh {
-                alpha: jf.alpha,
-                d: jf.d,
-                theta: jf.theta,
-                r: jf.r,
-            },
-        );
-        joint.parent = parent;
-        joint.params = StandardParams(p);
-        if let Some(g) = jf.drive_gain {
-            if !g.is_finite() || g == 0.0 {
-                return Err(Error::model(format!("{}: must be finite and non-zero", ctx("drive_gain"))));
-            }
-            joint.drive_gain = Some(g);
-        }
-        if let Some(l) = &jf.limits {
-            let d = Limits::default();
-            joint.limits = Limits {
-                q_min: l.q_min.unwrap_or(d.q_min),
-                q_max: l.q_max.unwrap_or(d.q_max),
-                qd_max: l.qd_max.unwrap_or(d.qd_max),
-                qdd_max: l.qdd_max.unwrap_or(d.qdd_max),
-            };
-            let lim = joint.limits;
-            if lim.q_min.is_nan() || lim.q_max.is_nan() || lim.q_min >= lim.q_max {
-                return Err(Error::model(format!("{}: need q_min < q_max", ctx("limits"))));
-            }
-            if !(lim.qd_max > 0.0) || !(lim.qdd_max > 0.0) {
-                return Err(Error::model(format!(
-                    "{}: qd_max and qdd_max must be positive",
-                    ctx("limits")
-                )));
-            }
-        }
-        joints.push(joint);
-    }
+    let joints = file.joint.iter().enumerate().map(|(j, jf)| joint_from_file(j, jf)).collect::<Result<Vec<_>>>()?;
     Model::new(file.name, file.gravity, joints)
+}
+
+/// Joint `j` (0-based) of a model file, every field checked.
+fn joint_from_file(j: usize, jf: &JointFile) -> Result<Joint> {
+    let label = jf.name.clone().unwrap_or_else(|| format!("joint{}", j + 1));
+    let ctx = |field: &str| format!("joint {} (`{}`), field `{}`", j + 1, label, field);
+    for (field, v) in [("alpha", jf.alpha), ("d", jf.d), ("theta", jf.theta), ("r", jf.r)] {
+        if !v.is_finite() {
+            return Err(Error::model(format!("{}: NaN or infinite value", ctx(field))));
+        }
+    }
+    let p = jf.params.to_array();
+    if let Some(k) = p.iter().position(|v| !v.is_finite()) {
+        return Err(Error::model(format!("{}: NaN or infinite value", ctx(&format!("params.{}", STD_NAMES[k])))));
+    }
+    let parent = match jf.parent {
+        None => j.checked_sub(1),
+        Some(0) => None,
+        Some(k) if k >= 1 && (k as usize) <= j => Some(k as usize - 1),
+        Some(k) => {
+            return Err(Error::model(format!("{}: parent {} out of range (0 = base, or 1..{} for a joint listed before)", ctx("parent"), k, j)))
+        }
+    };
+    let mut joint = Joint::from_mdh(label.clone(), jf.kind, Mdh { alpha: jf.alpha, d: jf.d, theta: jf.theta, r: jf.r });
+    joint.parent = parent;
+    joint.params = StandardParams(p);
+    if let Some(g) = jf.drive_gain {
+        if !g.is_finite() || g == 0.0 {
+            return Err(Error::model(format!("{}: must be finite and non-zero", ctx("drive_gain"))));
+        }
+        joint.drive_gain = Some(g);
+    }
+    if let Some(l) = &jf.limits {
+        joint.limits = limits_from_file(l).map_err(|m| Error::model(format!("{}: {m}", ctx("limits"))))?;
+    }
+    Ok(joint)
+}
+
+/// Limits with absent ones unbounded; `q_min < q_max`, positive speed and acceleration bounds.
+fn limits_from_file(l: &LimitsFile) -> std::result::Result<Limits, &'static str> {
+    let d = Limits::default();
+    let lim = Limits {
+        q_min: l.q_min.unwrap_or(d.q_min),
+        q_max: l.q_max.unwrap_or(d.q_max),
+        qd_max: l.qd_max.unwrap_or(d.qd_max),
+        qdd_max: l.qdd_max.unwrap_or(d.qdd_max),
+    };
+    if lim.q_min.is_nan() || lim.q_max.is_nan() || lim.q_min >= lim.q_max {
+        return Err("need q_min < q_max");
+    }
+    if !(lim.qd_max > 0.0) || !(lim.qdd_max > 0.0) {
+        return Err("qd_max and qdd_max must be positive");
+    }
+    Ok(lim)
 }
 
 /// Write a model back to the TOML format (e.g. with identified parameters).

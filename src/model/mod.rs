@@ -10,12 +10,15 @@
 pub mod examples;
 mod file;
 pub mod params;
+mod source;
 
 pub use examples::example_model;
 pub use file::{load_model, model_from_toml_str, model_to_toml_string};
 pub use params::{StandardParams, N_INERTIAL, N_STD, STD_NAMES};
+pub use source::ModelSource;
 
 use crate::error::{Error, Result};
+use crate::spatial::Placement;
 use nalgebra::{Matrix3, Vector3};
 
 /// Revolute (rotation about `z`) or prismatic (translation along `z`).
@@ -62,10 +65,8 @@ pub struct Joint {
     pub kind: JointType,
     /// Antecedent `a(j)` as a 0-based joint index, `None` for the base.
     pub parent: Option<usize>,
-    /// Rotation of this joint's frame (at `q = 0`) in its antecedent's frame.
-    pub rot: Matrix3<f64>,
-    /// Origin of this joint's frame (at `q = 0`) in its antecedent's frame.
-    pub pos: Vector3<f64>,
+    /// This joint's frame at `q = 0` in its antecedent's frame.
+    pub placement: Placement,
     /// The MDH values this placement came from, if any.
     pub mdh: Option<Mdh>,
     pub params: StandardParams,
@@ -77,13 +78,11 @@ pub struct Joint {
 impl Joint {
     /// A joint placed by Khalil's MDH parameters.
     pub fn from_mdh(name: impl Into<String>, kind: JointType, mdh: Mdh) -> Joint {
-        let (rot, pos) = mdh_placement(&mdh);
         Joint {
             name: name.into(),
             kind,
             parent: None,
-            rot,
-            pos,
+            placement: mdh_placement(&mdh),
             mdh: Some(mdh),
             params: StandardParams::default(),
             limits: Limits::default(),
@@ -95,8 +94,8 @@ impl Joint {
     }
 }
 
-/// Placement `Rx(alpha) Tx(d) Rz(theta) Tz(r)` as (rotation, origin).
-pub fn mdh_placement(m: &Mdh) -> (Matrix3<f64>, Vector3<f64>) {
+/// Placement `Rx(alpha) Tx(d) Rz(theta) Tz(r)` ([KD] eq. 3.2).
+pub fn mdh_placement(m: &Mdh) -> Placement {
     let (sa, ca) = m.alpha.sin_cos();
     let (st, ct) = m.theta.sin_cos();
     let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca);
@@ -104,7 +103,7 @@ pub fn mdh_placement(m: &Mdh) -> (Matrix3<f64>, Vector3<f64>) {
     let rot = rx * rz;
     // Rx(alpha) Tx(d) Rz(theta) Tz(r): origin = (d, 0, 0) + r * (Rx(alpha) z).
     let pos = Vector3::new(m.d, -m.r * sa, m.r * ca);
-    (rot, pos)
+    Placement { rot, pos }
 }
 
 /// An immutable robot model: a tree of joints in topological order (`a(j) < j`).
@@ -141,7 +140,7 @@ impl Model {
                     )));
                 }
             }
-            let finite = joint.rot.iter().chain(joint.pos.iter()).all(|v| v.is_finite())
+            let finite = joint.placement.rot.iter().chain(joint.placement.pos.iter()).all(|v| v.is_finite())
                 && joint.params.0.iter().all(|v| v.is_finite());
             if !finite {
                 return Err(Error::model(format!(

@@ -19,44 +19,65 @@
 use super::Biquad;
 use crate::error::{Error, Result};
 
-pub struct StreamingFiltfilt {
-    /// Number of series, state size `m` (2 per section), block length `L`, first kept sample.
-    s: usize,
-    m: usize,
-    keep: usize,
-    offset: usize,
+/// The filter: its second-order sections (the forward pass, direct form II transposed) and
+/// the state space of their cascade (the backward pass), with the powers a block read needs.
+struct Cascade {
     sections: Vec<Biquad>,
-    /// Forward steady state per unit input, per section `[z0, z1]`, and the section gains.
+    /// Forward steady state per unit input, per section `[z0, z1]`.
     fwd_zi: Vec<[f64; 2]>,
-    /// Backward cascade state space: `A` (m x m), `B`, `C`, `D`, steady state per unit input.
+    /// State size `m` (2 per section), `A` (m x m, row-major), `B`, `C`, `D`, and the
+    /// backward steady state per unit input.
+    m: usize,
+    a_mat: Vec<f64>,
+    b_vec: Vec<f64>,
     c_vec: Vec<f64>,
     d: f64,
     g_ss: Vec<f64>,
-    a_mat: Vec<f64>,
-    b_vec: Vec<f64>,
-    /// `A^(i-1) B` for i = 1..=L, `[i-1][row]`.
+    /// `A^(i-1) B` for i = 1..=L, `[i-1][row]`, and `A^i` for i = 0..=L (m x m each).
     p: Vec<f64>,
-    /// `A^i` for i = 0..=L, row-major m x m each.
     a_pow: Vec<f64>,
-    /// Forward state, `z[(2 section + i) * s + series]`.
-    z: Vec<f64>,
-    u: Vec<f64>,
-    /// The last `pad + 1` inputs, ring `[slot * s + series]`.
-    tail: Vec<f64>,
-    pad: usize,
-    /// Blocks: per kept sample, its forward output `u[series]` and the block sum
-    /// `c[row * s + series]` of the samples after it.
-    cap: usize,
-    block_u: Vec<f64>,
-    block_c: Vec<f64>,
-    /// Samples pushed.
+}
+
+/// The end of a stream: samples pushed, forward state `z[(2 section + i) * s + series]`, the
+/// last `pad + 1` inputs (ring `[slot * s + series]`), and the partial block sum after the last
+/// kept sample.
+struct StreamEnd {
     t: usize,
-    /// The end of a stream frozen by [`snapshot`](Self::snapshot): sample count, forward
-    /// state, last inputs (ring as `tail`) and the partial block sum after the last kept sample.
-    snap_t: usize,
-    snap_z: Vec<f64>,
-    snap_tail: Vec<f64>,
-    snap_c: Vec<f64>,
+    z: Vec<f64>,
+    tail: Vec<f64>,
+    c: Vec<f64>,
+}
+
+/// Per kept sample (a ring of `cap` blocks): its forward output `u[series]` and the block sum
+/// `c[row * s + series]` of the samples after it.
+struct Blocks {
+    cap: usize,
+    u: Vec<f64>,
+    c: Vec<f64>,
+}
+
+pub struct StreamingFiltfilt {
+    /// Number of series, block length `L`, first kept sample, end padding length.
+    s: usize,
+    keep: usize,
+    offset: usize,
+    pad: usize,
+    cascade: Cascade,
+    /// The live end (its partial block sum lives in `blocks`), the last forward outputs.
+    live: StreamEnd,
+    u: Vec<f64>,
+    blocks: Blocks,
+    /// The end frozen by [`snapshot`](StreamingFiltfilt::snapshot).
+    snap: StreamEnd,
+}
+
+/// A view of a stream's end for a read.
+struct EndView<'a> {
+    n: usize,
+    z: &'a [f64],
+    tail: &'a [f64],
+    last_block: usize,
+    c_last: &'a [f64],
 }
 
 /// Kept blocks beyond the span, so that a snapshot can still be read a few blocks later.
@@ -92,16 +113,11 @@ fn add_product(a: &[f64], g: &[f64], next: &mut [f64], m: usize, s: usize) {
     }
 }
 
-impl StreamingFiltfilt {
-    /// `series` streams through `sections` forward and backward, read at samples
-    /// `offset + r keep`; reads cover at most `span` samples.
-    pub fn new(sections: &[Biquad], series: usize, keep: usize, offset: usize, span: usize) -> Result<StreamingFiltfilt> {
-        if sections.is_empty() || keep == 0 || offset >= keep {
-            return Err(Error::setting("filter", "at least one section, keep >= 1 and offset < keep"));
-        }
+impl Cascade {
+    /// Sections normalised to `a0 = 1`, the cascade's state space built section by section:
+    /// `[[A, 0], [B_s C, A_s]]`, `[B; B_s D]`, `[D_s C, C_s]`, `D_s D`; powers up to `keep`.
+    fn new(sections: &[Biquad], keep: usize) -> Result<Cascade> {
         let sec: Vec<Biquad> = sections.iter().map(|q| [q[0] / q[3], q[1] / q[3], q[2] / q[3], 1.0, q[4] / q[3], q[5] / q[3]]).collect();
-        // Cascade state space, section by section: [[A, 0], [B_s C, A_s]], [B; B_s D],
-        // [D_s C, C_s], D_s D.
         let (mut a_mat, mut b_vec, mut c_vec, mut d) = (Vec::<f64>::new(), Vec::<f64>::new(), Vec::<f64>::new(), 1.0);
         let mut fwd_zi = Vec::new();
         for q in &sec {
@@ -123,13 +139,9 @@ impl StreamingFiltfilt {
                     a_new[(m0 + r) * m1 + m0 + c] = as_[r * 2 + c];
                 }
             }
-            let mut b_new = b_vec.clone();
-            b_new.extend(bs.iter().map(|v| v * d));
-            let mut c_new: Vec<f64> = c_vec.iter().map(|v| ds * v).collect();
-            c_new.extend_from_slice(&cs);
+            b_vec.extend(bs.iter().map(|v| v * d));
+            c_vec = c_vec.iter().map(|v| ds * v).chain(cs).collect();
             a_mat = a_new;
-            b_vec = b_new;
-            c_vec = c_new;
             d *= ds;
             let gain = (b0 + b1 + b2) / (1.0 + a1 + a2);
             fwd_zi.push([b1 + b2 - gain * (a1 + a2), b2 - gain * a2]);
@@ -158,55 +170,14 @@ impl StreamingFiltfilt {
                 p[(i - 1) * m + r] = (0..m).map(|x| ap[r * m + x] * b_vec[x]).sum();
             }
         }
-        // MATLAB's edge: 3 (nfilt - 1) with nfilt = 2 sections + 1.
-        let pad = 3 * (2 * sec.len());
-        let cap = span.div_ceil(keep) + SPARE_BLOCKS;
-        Ok(StreamingFiltfilt {
-            s: series,
-            m,
-            keep,
-            offset,
-            sections: sec,
-            fwd_zi,
-            c_vec,
-            d,
-            g_ss,
-            a_mat,
-            b_vec,
-            p,
-            a_pow,
-            z: vec![0.0; m * series],
-            u: vec![0.0; series],
-            tail: vec![0.0; (pad + 1) * series],
-            pad,
-            cap,
-            block_u: vec![0.0; cap * series],
-            block_c: vec![0.0; cap * m * series],
-            t: 0,
-            snap_t: 0,
-            snap_z: vec![0.0; m * series],
-            snap_tail: vec![0.0; (pad + 1) * series],
-            snap_c: vec![0.0; m * series],
-        })
-    }
-
-    /// Samples pushed so far.
-    pub fn len(&self) -> usize {
-        self.t
-    }
-    pub fn is_empty(&self) -> bool {
-        self.t == 0
-    }
-    /// Whether sample `t` is a kept one.
-    pub fn is_kept(&self, t: usize) -> bool {
-        t >= self.offset && (t - self.offset) % self.keep == 0
+        Ok(Cascade { sections: sec, fwd_zi, m, a_mat, b_vec, c_vec, d, g_ss, p, a_pow })
     }
 
     /// The forward pass of one sample through the sections (DF2T, SciPy's operation order),
     /// output into `out`.
-    fn forward(sections: &[Biquad], s: usize, z: &mut [f64], x: &[f64], out: &mut [f64]) {
+    fn forward(&self, s: usize, z: &mut [f64], x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
-        for (j, q) in sections.iter().enumerate() {
+        for (j, q) in self.sections.iter().enumerate() {
             let [b0, b1, b2, _, a1, a2] = *q;
             let (z0, rest) = z[2 * j * s..(2 * j + 2) * s].split_at_mut(s);
             for ((v, z0), z1) in out.iter_mut().zip(z0.iter_mut()).zip(rest.iter_mut()) {
@@ -219,48 +190,92 @@ impl StreamingFiltfilt {
         }
     }
 
-    /// Feed one sample of every series. Allocates nothing.
-    pub fn push(&mut self, x: &[f64]) {
-        let (s, m) = (self.s, self.m);
-        debug_assert_eq!(x.len(), s);
-        if self.t == 0 {
-            // Steady state for the first input, section by section (unit-DC sections pass
-            // the level on unchanged; the gain is applied for general sections).
-            for (j, zi) in self.fwd_zi.iter().enumerate() {
-                let g: f64 = self.sections[..j].iter().map(|q| (q[0] + q[1] + q[2]) / (1.0 + q[4] + q[5])).product();
-                for k in 0..s {
-                    self.z[2 * j * s + k] = zi[0] * g * x[k];
-                    self.z[(2 * j + 1) * s + k] = zi[1] * g * x[k];
-                }
+    /// The forward state at rest at the level of the first input, section by section
+    /// (unit-DC sections pass the level on unchanged; the gain is applied for general ones).
+    fn steady_forward_state(&self, s: usize, x: &[f64], z: &mut [f64]) {
+        for (j, zi) in self.fwd_zi.iter().enumerate() {
+            let g: f64 = self.sections[..j].iter().map(|q| (q[0] + q[1] + q[2]) / (1.0 + q[4] + q[5])).product();
+            for k in 0..s {
+                z[2 * j * s + k] = zi[0] * g * x[k];
+                z[(2 * j + 1) * s + k] = zi[1] * g * x[k];
             }
         }
-        Self::forward(&self.sections, s, &mut self.z, x, &mut self.u);
-        let slot = self.t % (self.pad + 1);
-        self.tail[slot * s..(slot + 1) * s].copy_from_slice(x);
+    }
+}
+
+impl StreamingFiltfilt {
+    /// `series` streams through `sections` forward and backward, read at samples
+    /// `offset + r keep`; reads cover at most `span` samples.
+    pub fn new(sections: &[Biquad], series: usize, keep: usize, offset: usize, span: usize) -> Result<StreamingFiltfilt> {
+        if sections.is_empty() || keep == 0 || offset >= keep {
+            return Err(Error::setting("filter", "at least one section, keep >= 1 and offset < keep"));
+        }
+        let cascade = Cascade::new(sections, keep)?;
+        let m = cascade.m;
+        // MATLAB's edge: 3 (nfilt - 1) with nfilt = 2 sections + 1.
+        let pad = 3 * (2 * cascade.sections.len());
+        let cap = span.div_ceil(keep) + SPARE_BLOCKS;
+        let end = || StreamEnd { t: 0, z: vec![0.0; m * series], tail: vec![0.0; (pad + 1) * series], c: vec![0.0; m * series] };
+        Ok(StreamingFiltfilt {
+            s: series,
+            keep,
+            offset,
+            pad,
+            cascade,
+            live: StreamEnd { c: Vec::new(), ..end() },
+            u: vec![0.0; series],
+            blocks: Blocks { cap, u: vec![0.0; cap * series], c: vec![0.0; cap * m * series] },
+            snap: end(),
+        })
+    }
+
+    /// Samples pushed so far.
+    pub fn len(&self) -> usize {
+        self.live.t
+    }
+    pub fn is_empty(&self) -> bool {
+        self.live.t == 0
+    }
+    /// Whether sample `t` is a kept one.
+    pub fn is_kept(&self, t: usize) -> bool {
+        t >= self.offset && (t - self.offset) % self.keep == 0
+    }
+
+    /// Feed one sample of every series. Allocates nothing.
+    pub fn push(&mut self, x: &[f64]) {
+        let (s, m) = (self.s, self.cascade.m);
+        debug_assert_eq!(x.len(), s);
+        if self.live.t == 0 {
+            self.cascade.steady_forward_state(s, x, &mut self.live.z);
+        }
+        self.cascade.forward(s, &mut self.live.z, x, &mut self.u);
+        let slot = self.live.t % (self.pad + 1);
+        self.live.tail[slot * s..(slot + 1) * s].copy_from_slice(x);
         // Block sums of the backward pass.
-        let t = self.t;
+        let t = self.live.t;
         if t >= self.offset {
             let rel = (t - self.offset) % self.keep;
             let r = (t - self.offset) / self.keep;
+            let cap = self.blocks.cap;
             if rel == 0 {
                 if r > 0 {
-                    self.accumulate((r - 1) % self.cap, self.keep);
+                    self.accumulate((r - 1) % cap, self.keep);
                 }
-                let bi = r % self.cap;
-                self.block_u[bi * s..(bi + 1) * s].copy_from_slice(&self.u);
-                self.block_c[bi * m * s..(bi + 1) * m * s].fill(0.0);
+                let bi = r % cap;
+                self.blocks.u[bi * s..(bi + 1) * s].copy_from_slice(&self.u);
+                self.blocks.c[bi * m * s..(bi + 1) * m * s].fill(0.0);
             } else {
-                self.accumulate(r % self.cap, rel);
+                self.accumulate(r % cap, rel);
             }
         }
-        self.t += 1;
+        self.live.t += 1;
     }
 
     /// `c_block += A^(i-1) B u`.
     fn accumulate(&mut self, block: usize, i: usize) {
-        let (s, m) = (self.s, self.m);
-        let p = &self.p[(i - 1) * m..i * m];
-        let c = &mut self.block_c[block * m * s..(block + 1) * m * s];
+        let (s, m) = (self.s, self.cascade.m);
+        let p = &self.cascade.p[(i - 1) * m..i * m];
+        let c = &mut self.blocks.c[block * m * s..(block + 1) * m * s];
         for (row, pr) in p.iter().enumerate() {
             for (cv, u) in c[row * s..(row + 1) * s].iter_mut().zip(&self.u) {
                 *cv += pr * u;
@@ -268,124 +283,138 @@ impl StreamingFiltfilt {
         }
     }
 
+    /// The block holding the partial sum at stream end `n`.
+    fn last_block(&self, n: usize) -> usize {
+        if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.blocks.cap } else { 0 }
+    }
+
     /// Freeze the end of the stream as it is now, to be read later with
     /// [`read_snapshot`](Self::read_snapshot) while pushing goes on. Allocates nothing.
     pub fn snapshot(&mut self) {
-        let (s, m) = (self.s, self.m);
-        self.snap_t = self.t;
-        self.snap_z.copy_from_slice(&self.z);
-        self.snap_tail.copy_from_slice(&self.tail);
-        if self.t > self.offset {
-            let bi = ((self.t - 1 - self.offset) / self.keep) % self.cap;
-            self.snap_c.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
+        let (s, m) = (self.s, self.cascade.m);
+        self.snap.t = self.live.t;
+        self.snap.z.copy_from_slice(&self.live.z);
+        self.snap.tail.copy_from_slice(&self.live.tail);
+        if self.live.t > self.offset {
+            let bi = self.last_block(self.live.t);
+            self.snap.c.copy_from_slice(&self.blocks.c[bi * m * s..(bi + 1) * m * s]);
         }
     }
 
     /// [`read`](Self::read) as of the last snapshot; an error once the samples pushed since
     /// have overwritten blocks of its span (more than a few blocks later).
     pub fn read_snapshot(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
-        let n = self.snap_t;
+        let n = self.snap.t;
         let span_blocks = span.div_ceil(self.keep) + 1;
-        let since = (self.t - n).div_ceil(self.keep);
-        if span_blocks + since >= self.cap {
-            return Err(Error::numerical(format!("the window was read {} samples after it ended: too late", self.t - n)));
+        let since = (self.live.t - n).div_ceil(self.keep);
+        if span_blocks + since >= self.blocks.cap {
+            return Err(Error::numerical(format!("the window was read {} samples after it ended: too late", self.live.t - n)));
         }
-        let bi = if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.cap } else { 0 };
-        self.read_from(n, &self.snap_z, &self.snap_tail, bi, &self.snap_c, span, times, out)
+        let end = EndView { n, z: &self.snap.z, tail: &self.snap.tail, last_block: self.last_block(n), c_last: &self.snap.c };
+        self.read_from(&end, span, times, out)
     }
 
     /// The zero-phase filtered values at the kept samples of the last `span` samples, as if
     /// the stream ended now: sample indices in increasing time into `times`, and
     /// `values[row * series + k]` into `out` (both cleared first).
     pub fn read(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
-        let n = self.t;
-        let bi = if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.cap } else { 0 };
-        let (s, m) = (self.s, self.m);
-        self.read_from(n, &self.z, &self.tail, bi, &self.block_c[bi * m * s..(bi + 1) * m * s], span, times, out)
+        let n = self.live.t;
+        let bi = self.last_block(n);
+        let (s, m) = (self.s, self.cascade.m);
+        let end = EndView { n, z: &self.live.z, tail: &self.live.tail, last_block: bi, c_last: &self.blocks.c[bi * m * s..(bi + 1) * m * s] };
+        self.read_from(&end, span, times, out)
     }
 
-    /// The read at stream end `n`: forward state `z_end`, inputs ring `tail`, and the partial
-    /// block sum `c_last` of block `last_block`.
-    #[allow(clippy::too_many_arguments)]
-    fn read_from(&self, n: usize, z_end: &[f64], tail: &[f64], last_block: usize, c_last: &[f64], span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
-        let (s, m) = (self.s, self.m);
+    /// The backward state at the stream's last sample: the end padding (odd reflection of the
+    /// last inputs) filtered forward from the end's state, then backward from the steady state
+    /// of its last output, `g = G(n - 1)`.
+    fn backward_state_at_end(&self, end: &EndView) -> Vec<f64> {
+        let (s, m, pad) = (self.s, self.cascade.m, self.pad);
+        let slot = |t: usize| (t % (pad + 1)) * s;
+        let last = slot(end.n - 1);
+        let mut z = end.z.to_vec();
+        let mut u_ext = vec![0.0; pad * s];
+        let mut x_ext = vec![0.0; s];
+        for i in 1..=pad {
+            let past = slot(end.n - 1 - i);
+            for k in 0..s {
+                x_ext[k] = 2.0 * end.tail[last + k] - end.tail[past + k];
+            }
+            self.cascade.forward(s, &mut z, &x_ext, &mut u_ext[(i - 1) * s..i * s]);
+        }
+        let mut g = vec![0.0; m * s];
+        for r in 0..m {
+            for k in 0..s {
+                g[r * s + k] = self.cascade.g_ss[r] * u_ext[(pad - 1) * s + k];
+            }
+        }
+        let mut next = vec![0.0; m * s];
+        for i in (1..=pad).rev() {
+            let u = &u_ext[(i - 1) * s..i * s];
+            for r in 0..m {
+                for (d, uv) in next[r * s..(r + 1) * s].iter_mut().zip(u) {
+                    *d = self.cascade.b_vec[r] * uv;
+                }
+            }
+            add_product(&self.cascade.a_mat, &g, &mut next, m, s);
+            std::mem::swap(&mut g, &mut next);
+        }
+        g
+    }
+
+    /// The read at a stream end: the backward state carried from block to block, from the last
+    /// kept sample back to the first one inside the span.
+    fn read_from(&self, end: &EndView, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
+        let (s, m, n) = (self.s, self.cascade.m, end.n);
         times.clear();
         out.clear();
         if n <= self.pad || n <= self.offset {
             return Err(Error::numerical("too few samples to filter"));
         }
-        if span.div_ceil(self.keep) + 1 >= self.cap {
+        if span.div_ceil(self.keep) + 1 >= self.blocks.cap {
             return Err(Error::numerical("the span read is longer than the filter keeps"));
         }
-        // End padding: odd reflection of the last inputs, forward from the current state.
-        let slot = |t: usize| (t % (self.pad + 1)) * s;
-        let last = slot(n - 1);
-        let mut z = z_end.to_vec();
-        let mut u_ext = vec![0.0; self.pad * s];
-        let mut x_ext = vec![0.0; s];
-        for i in 1..=self.pad {
-            let past = slot(n - 1 - i);
-            for k in 0..s {
-                x_ext[k] = 2.0 * tail[last + k] - tail[past + k];
-            }
-            Self::forward(&self.sections, s, &mut z, &x_ext, &mut u_ext[(i - 1) * s..i * s]);
-        }
-        // Backward over the padding from the steady state of its last output: g = G(n - 1).
-        let mut g = vec![0.0; m * s];
-        for r in 0..m {
-            for k in 0..s {
-                g[r * s + k] = self.g_ss[r] * u_ext[(self.pad - 1) * s + k];
-            }
-        }
+        let mut g = self.backward_state_at_end(end);
         let mut next = vec![0.0; m * s];
-        for i in (1..=self.pad).rev() {
-            let u = &u_ext[(i - 1) * s..i * s];
-            for r in 0..m {
-                for (d, uv) in next[r * s..(r + 1) * s].iter_mut().zip(u) {
-                    *d = self.b_vec[r] * uv;
-                }
-            }
-            add_product(&self.a_mat, &g, &mut next, m, s);
-            std::mem::swap(&mut g, &mut next);
-        }
-        // Kept samples from the last one back to the first one inside the span.
         let first = n.saturating_sub(span);
         let r_last = (n - 1 - self.offset) / self.keep;
         let k_first = if first <= self.offset { 0 } else { (first - self.offset).div_ceil(self.keep) };
         if k_first > r_last {
             return Ok(());
         }
-        let count = r_last - k_first + 1;
-        out.resize(count * s, 0.0);
+        out.resize((r_last - k_first + 1) * s, 0.0);
         let mut steps = n - 1 - (self.offset + r_last * self.keep);
         for r in (k_first..=r_last).rev() {
-            let bi = r % self.cap;
-            let ap = &self.a_pow[steps * m * m..(steps + 1) * m * m];
+            let bi = r % self.blocks.cap;
+            let ap = &self.cascade.a_pow[steps * m * m..(steps + 1) * m * m];
             if r == r_last {
-                debug_assert_eq!(bi, last_block);
-                next.copy_from_slice(c_last);
+                debug_assert_eq!(bi, end.last_block);
+                next.copy_from_slice(end.c_last);
             } else {
-                next.copy_from_slice(&self.block_c[bi * m * s..(bi + 1) * m * s]);
+                next.copy_from_slice(&self.blocks.c[bi * m * s..(bi + 1) * m * s]);
             }
             add_product(ap, &g, &mut next, m, s);
             std::mem::swap(&mut g, &mut next);
-            let u = &self.block_u[bi * s..(bi + 1) * s];
-            let o = &mut out[(r - k_first) * s..(r - k_first + 1) * s];
-            for (ov, uv) in o.iter_mut().zip(u) {
-                *ov = self.d * uv;
-            }
-            for x in 0..m {
-                let cx = self.c_vec[x];
-                if cx != 0.0 {
-                    for (ov, gv) in o.iter_mut().zip(&g[x * s..(x + 1) * s]) {
-                        *ov += cx * gv;
-                    }
-                }
-            }
+            self.output(&g, &self.blocks.u[bi * s..(bi + 1) * s], &mut out[(r - k_first) * s..(r - k_first + 1) * s]);
             steps = self.keep;
         }
         times.extend((k_first..=r_last).map(|r| self.offset + r * self.keep));
         Ok(())
+    }
+
+    /// The backward pass's output `C g + D u` at a kept sample.
+    fn output(&self, g: &[f64], u: &[f64], o: &mut [f64]) {
+        let s = self.s;
+        for (ov, uv) in o.iter_mut().zip(u) {
+            *ov = self.cascade.d * uv;
+        }
+        for (x, &cx) in self.cascade.c_vec.iter().enumerate() {
+            if cx != 0.0 {
+                for (ov, gv) in o.iter_mut().zip(&g[x * s..(x + 1) * s]) {
+                    *ov += cx * gv;
+                }
+            }
+        }
     }
 }
 

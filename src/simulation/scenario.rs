@@ -1,9 +1,13 @@
 //! Scenario files (TOML): plant, trajectory, controller, sensors, events, duration, seed.
 
-use super::PlantFriction;
+use super::{PlantFriction, Sensors};
 use crate::control::EdotMode;
 use crate::error::{Error, Result};
-use crate::trajectory::Move;
+use crate::control::{Cascade, Controller, Ctc};
+use crate::io::{MatFile, Table};
+use crate::model::{params::idx, Model, ModelSource, N_STD};
+use crate::parameters::{FrictionModel, ParameterModel};
+use crate::trajectory::{Fourier, HoldAfter, Move, Sampled, Trajectory, Trapezoidal};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -87,33 +91,6 @@ fn d_edot() -> EdotMode {
     EdotMode::Backward
 }
 
-/// Sensors and drive, one value per joint (a single value applies to all).
-#[derive(Debug, Clone, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct Sensors {
-    /// Encoder resolution on the joint side (m or rad per count); 0 = none.
-    #[serde(default)]
-    pub position_step: Vec<f64>,
-    /// Encoder counts per motor revolution (alternative to `position_step`, with
-    /// `transmission`): step = 2 pi / (counts transmission) rad for a revolute joint,
-    /// 1 / (counts transmission) m for a prismatic one (EMPS: 50000 counts, 400 rev/m).
-    #[serde(default)]
-    pub counts_per_revolution: Vec<f64>,
-    /// Motor revolutions per joint unit: the gear ratio (revolute) or revolutions per metre
-    /// (prismatic). Default 1.
-    #[serde(default)]
-    pub transmission: Vec<f64>,
-    /// White position noise, 1 sigma.
-    #[serde(default)]
-    pub position_noise: Vec<f64>,
-    /// White torque noise added to the applied torque, 1 sigma.
-    #[serde(default)]
-    pub torque_noise: Vec<f64>,
-    /// Command saturation in drive units (e.g. 10 V); default none.
-    #[serde(default)]
-    pub saturation: Vec<f64>,
-}
-
 /// A payload attached to a link at time `t`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -130,11 +107,25 @@ pub struct Event {
     pub inertia: [f64; 6],
 }
 
+impl Event {
+    /// Attach the payload to its link of `model`.
+    pub fn apply(&self, model: &mut Model) {
+        let p = &mut model.params_mut(self.joint - 1).0;
+        p[idx::M] += self.mass;
+        for (k, c) in [idx::MX, idx::MY, idx::MZ].iter().enumerate() {
+            p[*c] += self.first_moment[k];
+        }
+        for (k, c) in [idx::XX, idx::XY, idx::XZ, idx::YY, idx::YZ, idx::ZZ].iter().enumerate() {
+            p[*c] += self.inertia[k];
+        }
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// The true robot (model file or built-in example).
-    pub plant: PathBuf,
+    pub plant: ModelSource,
     /// Simulated time [s]; default: one trajectory period or the table's length.
     #[serde(default)]
     pub duration: Option<f64>,
@@ -187,21 +178,23 @@ impl Scenario {
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut s: Scenario = toml::from_str(&text).map_err(|e| Error::File { path: path.to_path_buf(), message: e.to_string() })?;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let resolve = |p: &PathBuf| if p.is_relative() { dir.join(p) } else { p.clone() };
-        if dir.join(&s.plant).exists() {
-            s.plant = resolve(&s.plant);
-        }
-        if let TrajectorySpec::Table { file, .. } = &mut s.trajectory {
-            *file = resolve(file);
-        }
-        s.check()?;
-        Ok(s)
+        Self::parse(&text, path.parent().unwrap_or(Path::new("."))).map_err(|e| e.in_config(path))
     }
 
+    /// A scenario from TOML text, relative paths relative to the working directory.
     pub fn from_toml_str(text: &str) -> Result<Scenario> {
-        let s: Scenario = toml::from_str(text).map_err(|e| Error::File { path: "<scenario>".into(), message: e.to_string() })?;
+        Self::parse(text, Path::new("."))
+    }
+
+    /// A scenario from TOML text whose relative paths are relative to `dir`.
+    pub fn parse(text: &str, dir: &Path) -> Result<Scenario> {
+        let mut s: Scenario = toml::from_str(text).map_err(|e| Error::File { path: "<scenario>".into(), message: e.to_string() })?;
+        s.plant = s.plant.resolved(dir);
+        if let TrajectorySpec::Table { file, .. } = &mut s.trajectory {
+            if file.is_relative() {
+                *file = dir.join(&*file);
+            }
+        }
         s.check()?;
         Ok(s)
     }
@@ -221,5 +214,87 @@ impl Scenario {
             }
         }
         Ok(())
+    }
+
+    /// The plant with every event up to time `t` applied.
+    pub fn plant_at(&self, plant: &Model, t: f64) -> Model {
+        let mut m = plant.clone();
+        for e in self.events.iter().filter(|e| e.t <= t) {
+            e.apply(&mut m);
+        }
+        m
+    }
+}
+
+impl ControllerSpec {
+    /// The controller of a plain simulation run: CTC on the plant's structure (symmetric
+    /// friction and offsets) from its initial parameters, or the EMPS cascade controller.
+    pub fn build(&self, plant: &Model, dt: f64) -> Result<Box<dyn Controller>> {
+        Ok(match self {
+            ControllerSpec::Ctc { omega, xi, alpha, edot, initial } => {
+                let pm = ParameterModel::new(plant, FrictionModel::Symmetric, true)?;
+                let chi0 = initial_parameters(&pm, plant, initial)?;
+                Box::new(Ctc::new(plant, pm, chi0, *omega, *xi, *alpha, *edot, dt)?)
+            }
+            ControllerSpec::Cascade { kp, kv } => {
+                if plant.dof() != 1 {
+                    return Err(Error::setting("controller", "the cascade controller is for one joint"));
+                }
+                Box::new(Cascade::new(*kp, *kv, plant.joint(0).drive_gain.unwrap_or(1.0), dt))
+            }
+        })
+    }
+}
+
+/// The controller's initial parameters (eq. 28 by default: zero except the rotor inertias).
+pub fn initial_parameters(pm: &ParameterModel, plant: &Model, initial: &Option<Initial>) -> Result<Vec<f64>> {
+    match initial {
+        Some(Initial::Named(s)) if s == "true" => Ok(pm.values_of(plant)),
+        Some(Initial::Named(s)) => Err(Error::setting("controller.initial", format!("`{s}`: expected \"true\" or a table of base values"))),
+        Some(Initial::Values(map)) => {
+            let mut v = vec![0.0; pm.len()];
+            for (name, value) in map {
+                let i = pm.names.iter().position(|n| n == name).ok_or_else(|| {
+                    Error::setting("controller.initial", format!("unknown parameter `{name}` (parameters: {})", pm.names.join(", ")))
+                })?;
+                v[i] = *value;
+            }
+            Ok(v)
+        }
+        None => {
+            let mut chi = vec![0.0; plant.n_std()];
+            for j in 0..plant.dof() {
+                chi[j * N_STD + idx::IA] = plant.joint(j).params.0[idx::IA];
+            }
+            Ok(pm.values_of(&plant.with_standard_parameters(&chi)?))
+        }
+    }
+}
+
+impl Scenario {
+    /// The reference trajectory for `plant` (held from `hold_after` on, if set).
+    pub fn trajectory(&self, plant: &Model) -> Result<Box<dyn Trajectory>> {
+        let traj: Box<dyn Trajectory> = match &self.trajectory {
+            TrajectorySpec::Emps => Box::new(Trapezoidal::emps_cycle()),
+            TrajectorySpec::Trapezoidal { start, moves, cycle } => Box::new(Trapezoidal::new(*start, moves, *cycle)?),
+            TrajectorySpec::Fourier { period, harmonics, seed, fraction } => {
+                Box::new(Fourier::exciting(plant, 2.0 * std::f64::consts::PI / period, *harmonics, *seed, *fraction)?)
+            }
+            TrajectorySpec::Table { file, columns, t } => {
+                let is_mat = file.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"));
+                let table = if is_mat { MatFile::read(file)?.to_table() } else { Table::read_csv(file)? };
+                let tv = table.column(t.as_deref().unwrap_or("t"))?;
+                let dt = crate::identification::check_time(tv, &table.source)?;
+                let q = columns.iter().map(|c| table.column(c).map(|v| v.to_vec())).collect::<Result<Vec<_>>>()?;
+                Box::new(Sampled::new(tv[0], dt, q))
+            }
+        };
+        if traj.dof() != plant.dof() {
+            return Err(Error::setting("trajectory", format!("{} joints, the plant has {}", traj.dof(), plant.dof())));
+        }
+        Ok(match self.hold_after {
+            Some(t_stop) => Box::new(HoldAfter { inner: traj, t_stop }),
+            None => traj,
+        })
     }
 }

@@ -1,11 +1,39 @@
-//! The identified parameter vector: base parameters of the rigid body (inertial + rotor,
-//! eq. 6) and a per-joint friction model, ordered joint by joint.
+//! The parameterisation: the vector `chi` that identification estimates, the controller
+//! uses and the simulation compares against ([GJJ] eq. 6): the base parameters of the rigid
+//! body (inertial parameters and rotor inertias, regrouped) and a per-joint friction model
+//! and offset, ordered joint by joint. It serves IDIM-LS, the CTC and IDIM-ILIC alike.
 
-use super::config::FrictionModel;
+mod structure;
+mod workspace;
+
+pub use structure::{Entry, RowsView};
+pub use workspace::RowsWorkspace;
+
 use crate::base::{BaseOptions, BaseParameters, ParameterSet};
-use crate::dynamics::{regressor_into, Coulomb, Data};
+use crate::dynamics::{regressor_into, Coulomb};
 use crate::error::{Error, Result};
 use crate::model::{params::idx, Model, N_STD};
+use serde::{Deserialize, Serialize};
+
+/// Friction model of every joint.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum FrictionModel {
+    /// `Fv qd + Fc sign(qd)` (plus `OFF` when an offset is identified).
+    Symmetric,
+    /// `Fv+ qd O+ + Fc+ O+ + Fv- qd O- - Fc- O-`, `O± = (1 ± sign(qd)) / 2`.
+    Asymmetric,
+    /// No friction parameters.
+    None,
+}
+
+/// What the parameter vector holds besides the rigid base parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParameterSpec {
+    pub friction: FrictionModel,
+    /// An offset per joint.
+    pub offset: bool,
+}
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Column {
@@ -29,18 +57,21 @@ pub struct ParameterModel {
     pub offset: bool,
     columns: Vec<Column>,
     pub names: Vec<String>,
-    std_buf_len: usize,
-    /// `(row, column)` pairs of the observation rows that can be non-zero at all (a joint's
-    /// torque depends only on the parameters of its subtree), as indices `row * len + col`.
-    pub structure: Vec<usize>,
+    /// The entries of the observation rows that can be non-zero at all, row by row.
+    pub structure: Vec<Entry>,
 }
 
 impl ParameterModel {
+    /// The parameterisation of `model` with the given friction model and offsets, base
+    /// parameters by the default [`BaseOptions`].
     pub fn new(model: &Model, friction: FrictionModel, offset: bool) -> Result<ParameterModel> {
-        let rigid = BaseParameters::compute(
-            model,
-            &BaseOptions { set: ParameterSet::Rigid, ..Default::default() },
-        )?;
+        Self::with_spec(model, &ParameterSpec { friction, offset }, &BaseOptions::default())
+    }
+
+    /// The parameterisation of `model` per `spec`, the rigid base parameters computed with
+    /// `base` (its parameter set is the rigid one: inertial parameters and `Ia`).
+    pub fn with_spec(model: &Model, spec: &ParameterSpec, base: &BaseOptions) -> Result<ParameterModel> {
+        let rigid = BaseParameters::compute(model, &BaseOptions { set: ParameterSet::Rigid, ..*base })?;
         let n = model.dof();
         let mut columns = Vec::new();
         let mut names = Vec::new();
@@ -52,7 +83,7 @@ impl ParameterModel {
                 }
             }
             let j1 = j + 1;
-            match friction {
+            match spec.friction {
                 FrictionModel::Symmetric => {
                     columns.extend([Column::Fv(j), Column::Fc(j)]);
                     names.extend([format!("Fv{j1}"), format!("Fc{j1}")]);
@@ -63,31 +94,37 @@ impl ParameterModel {
                 }
                 FrictionModel::None => {}
             }
-            if offset {
+            if spec.offset {
                 columns.push(Column::Off(j));
                 names.push(format!("OFF{j1}"));
             }
         }
-        let mut pm = ParameterModel { n, rigid, friction, offset, columns, names, std_buf_len: n * N_STD * n, structure: Vec::new() };
-        // Structural non-zeros: an entry non-zero at a random state is non-zero almost
-        // everywhere; structural zeros are zero at every state. Both signs of every velocity
-        // are probed, for the sign-dependent (asymmetric friction) columns.
-        let mut data = Data::new(model);
-        let mut scratch = vec![0.0; pm.std_buf_len];
-        let p = pm.len();
-        let mut rows = vec![0.0; n * p];
-        let mut any = vec![false; n * p];
-        for s in 0..4 {
-            let mut st: Vec<f64> = (0..3 * n).map(|k| ((k * 7 + s * 13 + 1) as f64 * 0.7548).sin() * 1.3 + 0.1).collect();
-            let sign = if s % 2 == 0 { 1.0 } else { -1.0 };
-            st[n..2 * n].iter_mut().for_each(|v| *v = sign * (v.abs() + 0.1));
-            pm.rows_into(model, &mut data, &mut scratch, &st[..n], &st[n..2 * n], &st[2 * n..], Coulomb::Sign, &mut rows);
-            for (a, v) in any.iter_mut().zip(&rows) {
-                *a |= *v != 0.0;
+        let structure = Self::structure_of(model, &rigid, &columns);
+        Ok(ParameterModel { n, rigid, friction: spec.friction, offset: spec.offset, columns, names, structure })
+    }
+
+    /// The joint whose link or drive a column belongs to.
+    fn owner(rigid: &BaseParameters, col: &Column) -> usize {
+        match *col {
+            Column::Rigid(i) => rigid.independent[i] / N_STD,
+            Column::Fv(j) | Column::Fc(j) | Column::Off(j) | Column::FvPos(j) | Column::FcPos(j) | Column::FvNeg(j) | Column::FcNeg(j) => j,
+        }
+    }
+
+    /// Structural non-zeros from the tree: the torque of joint `i` sees the inertial
+    /// parameters of `i` and of its descendants, and the drive terms of `i` only.
+    fn structure_of(model: &Model, rigid: &BaseParameters, columns: &[Column]) -> Vec<Entry> {
+        let mut entries = Vec::new();
+        for i in 0..model.dof() {
+            for (c, col) in columns.iter().enumerate() {
+                let j = Self::owner(rigid, col);
+                let inertial = matches!(col, Column::Rigid(k) if rigid.independent[*k] % N_STD < crate::model::N_INERTIAL);
+                if j == i || (inertial && model.descendants(i).contains(&j)) {
+                    entries.push(Entry { row: i, col: c });
+                }
             }
         }
-        pm.structure = (0..n * p).filter(|&i| any[i]).collect();
-        Ok(pm)
+        entries
     }
 
     /// Number of identified parameters.
@@ -97,38 +134,29 @@ impl ParameterModel {
     pub fn is_empty(&self) -> bool {
         self.columns.is_empty()
     }
-    /// Length of the scratch buffer [`rows_into`](Self::rows_into) needs.
-    pub fn scratch_len(&self) -> usize {
-        self.std_buf_len
+
+    /// A workspace for [`rows_into`](Self::rows_into) on `model`.
+    pub fn workspace(&self, model: &Model) -> RowsWorkspace {
+        RowsWorkspace::new(model)
     }
 
     /// Observation rows at one state, row-major `n x len()`, Coulomb per `coulomb` (the
     /// asymmetric columns always use `sign`). Allocates nothing.
     #[allow(clippy::too_many_arguments)]
-    pub fn rows_into(
-        &self,
-        model: &Model,
-        data: &mut Data,
-        scratch: &mut [f64],
-        q: &[f64],
-        qd: &[f64],
-        qdd: &[f64],
-        coulomb: Coulomb,
-        out: &mut [f64],
-    ) {
+    pub fn rows_into(&self, model: &Model, ws: &mut RowsWorkspace, q: &[f64], qd: &[f64], qdd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
         let (n, p) = (self.n, self.columns.len());
-        regressor_into(model, data, q, qd, qdd, coulomb, scratch);
-        let ns = N_STD * n;
+        regressor_into(model, &mut ws.data, q, qd, qdd, coulomb, &mut ws.standard);
+        let std_rows = RowsView::new(&ws.standard, N_STD * n);
         out.fill(0.0);
+        let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
         for (c, col) in self.columns.iter().enumerate() {
-            let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
             let pos = |j: usize| 0.5 * (1.0 + sign(j));
             let neg = |j: usize| 0.5 * (1.0 - sign(j));
             match *col {
                 Column::Rigid(i) => {
                     let sc = self.rigid.independent[i];
                     for r in 0..n {
-                        out[r * p + c] = scratch[r * ns + sc];
+                        out[r * p + c] = std_rows.get(Entry { row: r, col: sc });
                     }
                 }
                 Column::Fv(j) => out[j * p + c] = qd[j],
