@@ -32,8 +32,8 @@ pub struct BaseOptions {
     /// Seed of the random states (default 1): the result is reproducible.
     pub seed: u64,
     /// Rank tolerance: a unit-norm column is dependent when the part of it orthogonal to the
-    /// columns kept before it has norm below `tol` (default 1e-8; exact dependencies leave
-    /// about 1e-14, weakly excited but independent parameters far more).
+    /// columns kept before it has norm below `tol` (default 1e-8, far above the round-off of
+    /// exact dependencies; NOTES.md, "Rank decisions").
     pub tol: f64,
     pub pivoting: Pivoting,
     pub set: ParameterSet,

@@ -1,4 +1,4 @@
-//! The EMPS benchmark's cascade controller (shared/data/emps/README.md):
+//! The EMPS benchmark's cascade controller ([JGB]):
 //! `v = kp kv (q_r - q) - kv qd_m`, `qd_m(k) = (qf(k) - qf(k-1)) / T`,
 //! `qf(k) = (q(k) + q(k-1)) / 2`; the torque is `g_tau v` (the drive applies saturation).
 

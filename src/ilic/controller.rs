@@ -209,8 +209,8 @@ impl IlicController {
                 // [t_k, t_k + T], and the average of IDM(q_r, qd_r, qdd_r) over that interval
                 // is the constant torque that moves the plant along the reference on average;
                 // sampling it at t_k leaves a tracking error of T/2 times its rate of change,
-                // which the identification then sees. So
-                // tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot).
+                // which the identification then sees (NOTES.md, "Averaged CTC feed-forward").
+                // So tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot).
                 self.ctc.feedback(q, qr, qdr, &mut self.fb);
                 self.hold.hold(k, qr, qdr, qddr);
                 let chi = self.ctc.parameters();

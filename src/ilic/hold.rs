@@ -93,10 +93,10 @@ impl HoldAverager {
 
     /// Average of the rows over the hold `[t_k, t_k + T]`: Simpson on each piece between the
     /// trajectory's acceleration switches (one piece when switches fall on samples). A piece
-    /// ending on a switch takes its end point as a left limit (1e-5 of the piece before it):
-    /// giving this hold 1/6 of the next segment's acceleration biased Fv and Fc by a few 1e-3.
-    /// Without a switch there, the end point is exact and is reused as the next hold's start
-    /// (two evaluations of the regressor per step instead of three).
+    /// ending on a switch takes its end point as a left limit (1e-5 of the piece before it),
+    /// so that the next segment's acceleration does not leak into this hold (NOTES.md, "Hold
+    /// averaging"). Without a switch there, the end point is exact and is reused as the next
+    /// hold's start (two evaluations of the regressor per step instead of three).
     fn average(&mut self, k: usize) {
         let t = k as f64 * self.dt;
         let t_end = (k + 1) as f64 * self.dt;

@@ -103,8 +103,7 @@ impl Identifier {
     /// at the `R = window / keep` kept samples (`R` products of a 4 x 4 matrix per series),
     /// then a QR of each joint's `R` rows on its non-zero columns and one of the stacked
     /// triangles, plus an excitation check on `R / 2` unfiltered rows. It allocates (about
-    /// `3 n R p` numbers). Measured for the TX40 (52 parameters, 10 s at 1 kHz, `R` = 200):
-    /// 1.5 ms (`cargo bench --bench ilic`).
+    /// `3 n R p` numbers); `cargo bench --bench ilic` times it.
     pub fn solve(&self) -> Result<WindowSolution> {
         let (n, p) = (self.n, self.p);
         let (mut times, mut vals) = (Vec::new(), Vec::new());
@@ -157,7 +156,7 @@ impl Identifier {
 
     /// The triangular factor of `[W | y]` (or of `W`) from the QR of each joint's block of
     /// rows on its structurally non-zero columns, stacked and factored again: the same
-    /// `R' R = W' W` as one QR of the whole, at about 40 % of its cost for six joints.
+    /// `R' R = W' W` as one QR of the whole, at a fraction of its cost.
     fn stacked_factor(&self, w: &DMatrix<f64>, y: Option<&DVector<f64>>, rows: usize) -> DMatrix<f64> {
         let (n, p) = (self.n, self.p);
         let extra = usize::from(y.is_some());

@@ -51,10 +51,9 @@ pub fn lfilter(tf: &TransferFunction, x: &mut [f64], zi: &mut [f64]) {
 /// Steady-state initial conditions for a unit step (what MATLAB's filtfilt and SciPy's
 /// `lfilter_zi` compute), in closed form: `z_i = sum_{k>i} (b_k - G a_k)`, `G = sum b / sum a`.
 ///
-/// MATLAB and SciPy solve `(I - A') zi = b[1:] - a[1:] b[0]` by LU instead; for the 8th-order
-/// Chebyshev filter of `decimate(x, 10)` that system has a condition number near 1e10 and the
-/// solve leaves a relative error of about 3e-9 on `zi` (1e-8 of the signal near the edges),
-/// different in each LAPACK. The closed form is the exact solution of the same system.
+/// MATLAB and SciPy solve `(I - A') zi = b[1:] - a[1:] b[0]` by LU instead, which is
+/// ill-conditioned for the decimation filter; the closed form is the exact solution of the
+/// same system (NOTES.md, "`filtfilt` steady state in closed form").
 pub fn lfilter_zi(tf: &TransferFunction) -> Result<Vec<f64>> {
     let nf = tf.nfilt();
     let coef = |c: &[f64], i: usize| c.get(i).copied().unwrap_or(0.0) / tf.a[0];

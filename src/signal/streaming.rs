@@ -9,9 +9,8 @@
 //! window twice. The end of the stream is handled as `filtfilt` (MATLAB padding) does: odd
 //! reflection of the last `3 (nfilt - 1)` inputs, backward state `zi` times the last output.
 //! The filter is given as second-order sections: the forward pass runs them in direct form II
-//! transposed, the backward pass uses the state space of their cascade. (The companion form of
-//! a 4th-order 5 Hz filter at 1 kHz, whose poles cluster near z = 1, made the powers A^50
-//! cancel to 7e-8; the cascade keeps the read within 1e-9 of `filtfilt`.)
+//! transposed, the backward pass uses the state space of their cascade (the companion form
+//! loses accuracy for poles near z = 1; NOTES.md, "Streaming zero-phase filter").
 //! The start differs from `filtfilt` only in that the forward pass is not padded there (it
 //! starts at the steady state of the first input); that effect dies out with the filter's
 //! memory, long before a window that is read.
