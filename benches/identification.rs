@@ -15,10 +15,10 @@ fn root() -> PathBuf {
 
 fn emps_once(cfg: &IdentifyConfig) -> f64 {
     let model = cfg.model.load().unwrap();
-    let pm = ParameterModel::new(&model, cfg.parameters.friction, cfg.parameters.offset).unwrap();
-    let log = Log::read(cfg.data.as_ref().unwrap(), &cfg.columns, &cfg.gains, 1, false).unwrap();
+    let pm = ParameterModel::with_spec(&model, &cfg.parameters, &cfg.base).unwrap();
+    let log = Log::read(&cfg.data[0].positions, &cfg.columns, &cfg.gains, 1, false).unwrap();
     let id = identify(&model, &pm, &log, &cfg.options).unwrap();
-    let vlog = Log::read(cfg.validate.as_ref().unwrap(), &cfg.columns, &cfg.gains, 1, false).unwrap();
+    let vlog = Log::read(&cfg.validate[0].positions, &cfg.columns, &cfg.gains, 1, false).unwrap();
     cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg.options.processing).unwrap().relative_error_pct
 }
 
@@ -55,7 +55,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("emps_baseline_without_decimation", |b| b.iter(|| emps_once(&nodec)));
     let (model, log) = six_joint_log();
     let cfg6 = IdentifyConfig::load(root().join("examples/seed3_dof6/identify.toml")).unwrap();
-    let pm = ParameterModel::new(&model, cfg6.parameters.friction, cfg6.parameters.offset).unwrap();
+    let pm = ParameterModel::with_spec(&model, &cfg6.parameters, &cfg6.base).unwrap();
     g.sample_size(10);
     g.bench_function("six_joint_60s", |b| b.iter(|| identify(&model, &pm, &log, &cfg6.options).unwrap().fit.relative_error_pct));
     g.finish();

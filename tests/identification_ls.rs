@@ -12,10 +12,11 @@ fn run(config: &str) -> (Identification, Option<Fit>, ParameterModel, idim::mode
     let cfg = IdentifyConfig::load(example(config)).unwrap();
     let model = cfg.model.load().unwrap();
     let logged = cfg.options.processing.derivatives == Derivatives::Logged;
-    let pm = ParameterModel::new(&model, cfg.parameters.friction, cfg.parameters.offset).unwrap();
-    let log = Log::read(cfg.data.as_ref().unwrap(), &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
+    let pm = ParameterModel::with_spec(&model, &cfg.parameters, &cfg.base).unwrap();
+    let log = Log::read(&cfg.data[0].positions, &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
     let id = identify(&model, &pm, &log, &cfg.options).unwrap();
-    let val = cfg.validate.as_ref().map(|v| {
+    let val = cfg.validate.first().map(|v| {
+        let v = &v.positions;
         let vlog = Log::read(v, &cfg.columns, &cfg.gains, model.dof(), logged).unwrap();
         cross_validate(&model, &pm, &id.solution.values, &vlog, &cfg.options.processing).unwrap()
     });
@@ -184,8 +185,8 @@ fn too_few_rows_and_unexcited_parameters_are_reported() {
 fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
     let cfg0 = emps_cfg();
     let model = cfg0.model.load().unwrap();
-    let pm = ParameterModel::new(&model, cfg0.parameters.friction, cfg0.parameters.offset).unwrap();
-    let log = Log::read(cfg0.data.as_ref().unwrap(), &cfg0.columns, &cfg0.gains, 1, false).unwrap();
+    let pm = ParameterModel::with_spec(&model, &cfg0.parameters, &cfg0.base).unwrap();
+    let log = Log::read(&cfg0.data[0].positions, &cfg0.columns, &cfg0.gains, 1, false).unwrap();
     let all = identify(&model, &pm, &log, &cfg0.options).unwrap();
     let mut cfg = emps_cfg();
     cfg.options.processing.min_velocity = Some(0.01);
@@ -229,7 +230,7 @@ fn hold_midpoint_removes_the_half_period_bias_of_a_digital_controllers_log() {
     let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
     let w = Log { source: "closed loop".into(), t: log.t.clone(), dt: 1e-3, q: log.q.clone(), qd: None, qdd: None, tau: log.tau.clone() };
     let mut cfg = emps_cfg();
-    cfg.parameters.offset = false;
+    cfg.parameters.drive.off = false;
     cfg.options.processing.min_velocity = Some(0.02);
     let m_err = |cfg: &IdentifyConfig| (identify(&model, &pm, &w, &cfg.options).unwrap().solution.values[0] - 95.0) / 95.0;
     let plain = m_err(&cfg);

@@ -24,6 +24,20 @@ pub enum ParameterSet {
     Rigid,
 }
 
+impl ParameterSet {
+    /// Whether standard column `c` of `model` is in the set (a coupled motor's `Iam` is a
+    /// rotor inertia, its `Fvm`, `Fcm` are friction).
+    pub fn includes(self, model: &Model, c: usize) -> bool {
+        let joint_cols = N_STD * model.dof();
+        let k = if c < joint_cols { c % N_STD } else { [params::idx::IA, params::idx::FV, params::idx::FC][(c - joint_cols) % 3] };
+        match self {
+            ParameterSet::Full => true,
+            ParameterSet::Inertial => k < N_INERTIAL,
+            ParameterSet::Rigid => k <= params::idx::IA,
+        }
+    }
+}
+
 /// Settings of the numerical base-parameter computation.
 #[derive(Debug, Clone, Copy)]
 pub struct BaseOptions {
@@ -72,43 +86,16 @@ pub struct BaseParameters {
 impl BaseParameters {
     /// Compute the base parameters of `model` from random states.
     pub fn compute(model: &Model, opts: &BaseOptions) -> Result<BaseParameters> {
-        let n = model.dof();
+        let candidates: Vec<usize> = (0..model.n_std()).filter(|&c| opts.set.includes(model, c)).collect();
+        Self::compute_on(model, opts, &candidates)
+    }
+
+    /// The base parameters of the standard columns `candidates` (increasing); the other
+    /// standard parameters are left out (unidentifiable here: not estimated, or known).
+    pub fn compute_on(model: &Model, opts: &BaseOptions, candidates: &[usize]) -> Result<BaseParameters> {
+        let w = random_observation(model, opts, candidates);
         let ns = model.n_std();
-        let candidates: Vec<usize> = (0..ns)
-            .filter(|c| match opts.set {
-                ParameterSet::Full => true,
-                ParameterSet::Inertial => c % N_STD < N_INERTIAL,
-                ParameterSet::Rigid => c % N_STD <= params::idx::IA,
-            })
-            .collect();
-        let states = opts.states.max(ns / n + 10);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
-        let mut data = Data::new(model);
-        let mut w = DMatrix::zeros(states * n, candidates.len());
-        let mut buf = vec![0.0; n * ns];
-        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for s in 0..states {
-            for (j, joint) in model.joints().iter().enumerate() {
-                let lim = joint.limits;
-                q[j] = if lim.q_min.is_finite() && lim.q_max.is_finite() {
-                    rng.random_range(lim.q_min..lim.q_max)
-                } else {
-                    match joint.kind {
-                        JointType::Revolute => rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                        JointType::Prismatic => rng.random_range(-1.0..1.0),
-                    }
-                };
-                qd[j] = rng.random_range(-2.0..2.0);
-                qdd[j] = rng.random_range(-5.0..5.0);
-            }
-            regressor_into(model, &mut data, &q, &qd, &qdd, Coulomb::Sign, &mut buf);
-            for i in 0..n {
-                for (c, &col) in candidates.iter().enumerate() {
-                    w[(s * n + i, c)] = buf[i * ns + col];
-                }
-            }
-        }
-        let names: Vec<String> = candidates.iter().map(|&c| params::std_column_name(c)).collect();
+        let names: Vec<String> = candidates.iter().map(|&c| model.standard_name(c)).collect();
         let mut base = Self::from_observation(&w, &names, opts.tol, opts.pivoting)?;
         // Map candidate indices back to standard columns; excluded columns are unidentifiable.
         let map = |v: &mut Vec<usize>| v.iter_mut().for_each(|c| *c = candidates[*c]);
@@ -212,6 +199,41 @@ impl BaseParameters {
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
     }
+}
+
+/// The standard regressor's `candidates` columns stacked over random states (seeded): joint
+/// positions inside finite limits, velocities in (-2, 2), accelerations in (-5, 5).
+fn random_observation(model: &Model, opts: &BaseOptions, candidates: &[usize]) -> DMatrix<f64> {
+    let n = model.dof();
+    let ns = model.n_std();
+    let states = opts.states.max(ns / n + 10);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
+    let mut data = Data::new(model);
+    let mut w = DMatrix::zeros(states * n, candidates.len());
+    let mut buf = vec![0.0; n * ns];
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for s in 0..states {
+        for (j, joint) in model.joints().iter().enumerate() {
+            let lim = joint.limits;
+            q[j] = if (lim.q_max - lim.q_min).is_finite() {
+                rng.random_range(lim.q_min..lim.q_max)
+            } else {
+                match joint.kind {
+                    JointType::Revolute => rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                    JointType::Prismatic => rng.random_range(-1.0..1.0),
+                }
+            };
+            qd[j] = rng.random_range(-2.0..2.0);
+            qdd[j] = rng.random_range(-5.0..5.0);
+        }
+        regressor_into(model, &mut data, &q, &qd, &qdd, Coulomb::Sign, &mut buf);
+        for i in 0..n {
+            for (c, &col) in candidates.iter().enumerate() {
+                w[(s * n + i, c)] = buf[i * ns + col];
+            }
+        }
+    }
+    w
 }
 
 /// Clean round-off from `beta`: drop negligible couplings, snap near-integers (1, -1, 2 ...).

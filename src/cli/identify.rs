@@ -2,8 +2,9 @@
 //! plot and the identified model.
 
 use idim::base::format_sig;
-use idim::error::{Error, Result};
-use idim::identification::{Fit, IdentifyConfig};
+use idim::error::Result;
+use idim::identification::model_out::{identified_model, write_model};
+use idim::identification::{Experiment, Fit, IdentifyConfig};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -23,7 +24,7 @@ pub struct IdentifyArgs {
     /// Plot measured and estimated torque and the error (PNG or SVG by extension).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// Write the model with the identified base values (TOML).
+    /// Write the identified model (TOML, or URDF for a model read from one), by extension.
     #[arg(long)]
     pub write_model: Option<PathBuf>,
 }
@@ -37,14 +38,15 @@ fn fit_json(f: &Fit) -> serde_json::Value {
 
 pub fn run(args: IdentifyArgs) -> Result<()> {
     let mut cfg = IdentifyConfig::load(&args.config)?;
-    if args.data.is_some() {
-        cfg.data = args.data.clone();
+    if let Some(d) = &args.data {
+        cfg.data = vec![Experiment::file(d)];
     }
-    if args.validate.is_some() {
-        cfg.validate = args.validate.clone();
+    if let Some(v) = &args.validate {
+        cfg.validate = vec![Experiment::file(v)];
     }
     let run = idim::identification::run(&cfg)?;
-    let (model, pm, id, validation, data) = (&run.model, &run.parameters, &run.identification, &run.validation, &run.data);
+    let (model, pm, id, validation) = (&run.model, &run.parameters, &run.identification, &run.validation);
+    let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
     let n = model.dof();
     let s = &id.solution;
     let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
@@ -58,7 +60,8 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         })
         .collect();
     let report = json!({
-        "data": data.display().to_string(),
+        "data": data,
+        "experiments": run.experiments.iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
         "parameters": params,
         "relative_error_pct": id.fit.relative_error_pct,
         "condition_number": s.condition_number,
@@ -69,6 +72,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "rank": s.rank,
         "not_excited": not_excited,
         "per_joint": id.fit.per_joint,
+        "per_experiment": id.fit.per_experiment,
         "weighting": format!("{:?}", id.weighting).to_lowercase(),
         "validation": validation.as_ref().map(fit_json),
     });
@@ -78,7 +82,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         }
         super::write_json(Some(p), &report)?;
     }
-    println!("IDIM-LS on {} ({} rows after decimation, {} parameters, rank {})", data.display(), id.fit.rows, pm.len(), s.rank);
+    println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, pm.len(), s.rank);
     let w = id.names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
     println!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "σ", "%σ");
     for i in 0..pm.len() {
@@ -99,21 +103,27 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             println!("  joint {}: relative error {:.4} %, rms {:.4}", j.joint, j.relative_error_pct, j.rms);
         }
     }
-    if let (Some(v), Some(f)) = (&cfg.validate, validation) {
-        println!(
-            "cross-validation on {}: relative error {:.4} %, condition number {:.4}, error norm {:.4}",
-            v.display(),
-            f.relative_error_pct,
-            f.condition_number,
-            f.error_norm
-        );
+    if id.fit.per_experiment.len() > 1 {
+        for e in &id.fit.per_experiment {
+            println!("  experiment {}: relative error {:.4} % ({} rows)", e.name, e.relative_error_pct, e.rows);
+        }
+    }
+    if let Some(f) = validation {
+        let v = cfg.validate.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
+        println!("cross-validation on {v}: relative error {:.4} %, condition number {:.4}, error norm {:.4}", f.relative_error_pct, f.condition_number, f.error_norm);
+        if f.per_experiment.len() > 1 {
+            for e in &f.per_experiment {
+                println!("  experiment {}: relative error {:.4} %", e.name, e.relative_error_pct);
+            }
+        }
     }
     if let Some(p) = &args.write_model {
-        let m = pm.to_model(model, &s.values)?;
-        let text = idim::model::model_to_toml_string(&m)?;
-        let header = format!("# {} with parameters identified by IDIM-LS from {}\n", model.name, data.display());
-        std::fs::write(p, header + &text).map_err(|e| Error::io(p, e))?;
+        let m = identified_model(&run)?;
+        write_model(p, &m)?;
         println!("identified model written to {}", p.display());
+        for note in m.notes.iter().filter(|n| n.starts_with("NOT PHYSICALLY")) {
+            println!("  {note}");
+        }
     }
     if let Some(p) = &args.plot {
         idim::report::plot_identification(p, &id, n)?;

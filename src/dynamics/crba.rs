@@ -63,4 +63,12 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
             data.composite[a] += moved;
         }
     }
+    // Coupled motors' rotor inertias: Iam c c'.
+    for m in model.coupled_motors() {
+        for (i, ci) in &m.coefficients {
+            for (j, cj) in &m.coefficients {
+                mass[i * n + j] += m.drive.ia * ci * cj;
+            }
+        }
+    }
 }

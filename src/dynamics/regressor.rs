@@ -45,8 +45,9 @@ fn inertial_row(out: &mut [f64], t: &Twist, w: &Vector3<f64>, wd: &Vector3<f64>,
     out[idx::M] = v.dot(a);
 }
 
-/// Standard regressor into `out`, row-major `n x 14n` (`out[i * 14n + 14 j + k]` is the
-/// coefficient of parameter `k` of joint `j` in the torque of joint `i`). The Coulomb
+/// Standard regressor into `out`, row-major `n x Ns` (`out[i * Ns + 14 j + k]` is the
+/// coefficient of parameter `k` of joint `j` in the torque of joint `i`; coupled motors'
+/// `Iam, Fvm, Fcm` follow the `14 n` joint columns, see [`Model::n_std`]). The Coulomb
 /// column uses `coulomb`. Allocates nothing.
 ///
 /// # Panics
@@ -61,7 +62,7 @@ pub fn regressor_into(
     out: &mut [f64],
 ) {
     let n = model.dof();
-    let ncol = N_STD * n;
+    let ncol = model.n_std();
     assert!(q.len() == n && qd.len() == n && qdd.len() == n && out.len() == n * ncol);
     data.check(model);
     kinematics::placements(model, data, q);
@@ -88,6 +89,17 @@ pub fn regressor_into(
             inertial_row(&mut row[N_STD * j..N_STD * j + 10], &tj, &data.w[j], &data.wd[j], &data.a[j]);
         }
     }
+    // Coupled motors' Iam, Fvm, Fcm after the joints' columns.
+    for (k, m) in model.coupled_motors().iter().enumerate() {
+        let (v, vd) = (m.velocity(qd), m.velocity(qdd));
+        let col = N_STD * n + 3 * k;
+        for (j, c) in &m.coefficients {
+            let row = &mut out[j * ncol..(j + 1) * ncol];
+            row[col] = c * vd;
+            row[col + 1] = c * v;
+            row[col + 2] = c * coulomb.eval(v);
+        }
+    }
 }
 
 /// Standard regressor as an `n x 14n` matrix (allocates; for offline use).
@@ -100,7 +112,7 @@ pub fn regressor(
     coulomb: Coulomb,
 ) -> DMatrix<f64> {
     let n = model.dof();
-    let mut buf = vec![0.0; n * N_STD * n];
+    let mut buf = vec![0.0; n * model.n_std()];
     regressor_into(model, data, q, qd, qdd, coulomb, &mut buf);
-    DMatrix::from_row_slice(n, N_STD * n, &buf)
+    DMatrix::from_row_slice(n, model.n_std(), &buf)
 }

@@ -62,6 +62,20 @@ pub(crate) fn rnea_at_placements(model: &Model, data: &mut Data, qd: &[f64], qdd
             data.wrench[a] += moved;
         }
     }
+    add_motor_torques(model, qd, qdd, coulomb, tau);
+}
+
+/// The drive terms of coupled motors: `c_j (Iam vd_m + Fvm v_m + Fcm c(v_m))` on each joint
+/// the motor turns with (see [`Transmission`](crate::model::Transmission)).
+#[inline]
+fn add_motor_torques(model: &Model, qd: &[f64], qdd: &[f64], coulomb: Coulomb, tau: &mut [f64]) {
+    for m in model.coupled_motors() {
+        let (v, vd) = (m.velocity(qd), m.velocity(qdd));
+        let f = m.drive.ia * vd + m.drive.fv * v + m.drive.fc * coulomb.eval(v);
+        for (j, c) in &m.coefficients {
+            tau[*j] += c * f;
+        }
+    }
 }
 
 /// Gravity torques `g(q)`: the IDM at rest without friction or offset.

@@ -3,10 +3,12 @@
 //! settings, checked where they are read, and resolved once into [`IdentifyConfig`]. Every
 //! setting has a default; the defaults reproduce MATLAB's processing.
 
+use super::log::{display_name, DataSide, Experiment};
 use crate::base::{BaseOptions, Pivoting};
 use crate::error::{Error, Result};
-use crate::model::ModelSource;
-use crate::parameters::{FrictionModel, ParameterSpec};
+use crate::model::{Model, ModelSource, TransmissionFile};
+use crate::parameters::{DriveOverride, DriveTerms, FrictionModel, ParameterSpec};
+use std::collections::BTreeMap;
 use crate::signal::{DecimateOffset, Padding};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -197,6 +199,21 @@ pub struct IdentifyOptions {
     pub estimation: Estimation,
 }
 
+/// `drive = { Ia = .., Fv = .., Fc = .., OFF = .. }`: the drive terms of every joint (absent
+/// keys keep their defaults).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct DriveTable {
+    #[serde(rename = "Ia", default)]
+    ia: Option<bool>,
+    #[serde(rename = "Fv", default)]
+    fv: Option<bool>,
+    #[serde(rename = "Fc", default)]
+    fc: Option<bool>,
+    #[serde(rename = "OFF", default)]
+    off: Option<bool>,
+}
+
 /// The `[estimation]` table: the parameter set and the LS settings.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -205,6 +222,10 @@ struct EstimationTable {
     friction: FrictionModel,
     /// Identify an offset per joint. Default true.
     offset: bool,
+    /// Drive terms of every joint (override `offset` and `friction = "none"`).
+    drive: Option<DriveTable>,
+    /// Per-joint departures: `[[estimation.joint]] joint = 3, Ia = false`.
+    joint: Vec<DriveOverride>,
     /// Default `matlab-std`, as the EMPS benchmark; `unbiased` is eq. 8.
     sigma: SigmaEstimate,
     /// Default `ols`; `wls` for several joints.
@@ -216,7 +237,107 @@ struct EstimationTable {
 impl Default for EstimationTable {
     fn default() -> Self {
         let e = Estimation::default();
-        EstimationTable { friction: FrictionModel::Symmetric, offset: true, sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol }
+        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol }
+    }
+}
+
+impl EstimationTable {
+    fn parameter_spec(&self, known: &BTreeMap<String, f64>) -> ParameterSpec {
+        let mut spec = ParameterSpec::new(self.friction, self.offset);
+        if let Some(d) = self.drive {
+            let all = spec.drive;
+            spec.drive = DriveTerms { ia: d.ia.unwrap_or(all.ia), fv: d.fv.unwrap_or(all.fv), fc: d.fc.unwrap_or(all.fc), off: d.off.unwrap_or(all.off) };
+        }
+        spec.joints = self.joint.clone();
+        spec.known = known.iter().map(|(k, v)| (k.clone(), *v)).collect();
+        spec
+    }
+}
+
+/// `[[data]]` (or `[[validate]]`): one experiment.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExperimentTable {
+    #[serde(default)]
+    name: Option<String>,
+    /// One file with every channel.
+    #[serde(default)]
+    file: Option<PathBuf>,
+    /// Positions and torques in separate files (or the same).
+    #[serde(default)]
+    positions: Option<PathBuf>,
+    #[serde(default)]
+    torques: Option<PathBuf>,
+    /// Sampling rate [Hz] for files without a time column.
+    #[serde(default)]
+    rate: Option<f64>,
+}
+
+/// `data = "file"`, or `[[data]]` tables.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum DataField {
+    One(PathBuf),
+    Many(Vec<ExperimentTable>),
+}
+
+impl DataField {
+    /// The experiments, paths relative to `dir`; `key` names the field in errors.
+    fn resolve(&self, dir: &Path, key: &str) -> Result<Vec<Experiment>> {
+        let resolve = |p: &PathBuf| if p.is_relative() { dir.join(p) } else { p.clone() };
+        match self {
+            DataField::One(p) => Ok(vec![Experiment::file(resolve(p))]),
+            DataField::Many(tables) => tables
+                .iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    let at = format!("{key}[{i}]");
+                    let (positions, torques) = match (&t.file, &t.positions, &t.torques) {
+                        (Some(f), None, None) => (resolve(f), resolve(f)),
+                        (None, Some(p), Some(q)) => (resolve(p), resolve(q)),
+                        (None, Some(p), None) => (resolve(p), resolve(p)),
+                        _ => return Err(Error::setting(at, "give `file`, or `positions` and `torques` (not both kinds)")),
+                    };
+                    if let Some(r) = t.rate {
+                        if !(r > 0.0 && r.is_finite()) {
+                            return Err(Error::setting(format!("{at}.rate"), format!("{r}: expected a positive sampling rate in Hz")));
+                        }
+                    }
+                    let name = t.name.clone().unwrap_or_else(|| if tables.len() == 1 { display_name(&positions) } else { format!("{} #{}", display_name(&positions), i + 1) });
+                    Ok(Experiment { name, positions, torques, rate: t.rate })
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The config's `[transmission]`: the model's transmission (or one for a URDF) and the side
+/// the logs were recorded on.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct TransmissionTable {
+    #[serde(default)]
+    ratio: Option<Vec<f64>>,
+    #[serde(default)]
+    coupling: Vec<[f64; 3]>,
+    #[serde(default)]
+    q_offset: Option<Vec<f64>>,
+    #[serde(default)]
+    motor: Vec<toml::Value>,
+    #[serde(default)]
+    data_side: DataSide,
+}
+
+impl TransmissionTable {
+    fn resolve(&self) -> Result<Option<TransmissionFile>> {
+        let Some(ratio) = &self.ratio else {
+            if !self.coupling.is_empty() || self.q_offset.is_some() || !self.motor.is_empty() {
+                return Err(Error::setting("transmission.ratio", "needed with `coupling`, `q_offset` or `motor`"));
+            }
+            return Ok(None);
+        };
+        let motor = self.motor.iter().map(|m| m.clone().try_into().map_err(|e: toml::de::Error| Error::setting("transmission.motor", e.to_string()))).collect::<Result<Vec<_>>>()?;
+        Ok(Some(TransmissionFile { ratio: ratio.clone(), coupling: self.coupling.clone(), q_offset: self.q_offset.clone(), motor }))
     }
 }
 
@@ -255,9 +376,13 @@ impl BaseTable {
 struct ConfigFile {
     model: ModelSource,
     #[serde(default)]
-    data: Option<PathBuf>,
+    data: Option<DataField>,
     #[serde(default)]
-    validate: Option<PathBuf>,
+    validate: Option<DataField>,
+    #[serde(default)]
+    transmission: TransmissionTable,
+    #[serde(default)]
+    known: BTreeMap<String, f64>,
     #[serde(default)]
     columns: Columns,
     #[serde(default)]
@@ -275,13 +400,16 @@ struct ConfigFile {
 #[derive(Debug, Clone)]
 pub struct IdentifyConfig {
     pub model: ModelSource,
-    /// Estimation data (CSV or MAT).
-    pub data: Option<PathBuf>,
-    /// Optional cross-validation data, processed the same way.
-    pub validate: Option<PathBuf>,
+    /// A transmission for the model (overriding its own), and the side logs were recorded on.
+    pub transmission: Option<TransmissionFile>,
+    pub data_side: DataSide,
+    /// Estimation experiments (CSV or MAT), each processed on its own, then stacked.
+    pub data: Vec<Experiment>,
+    /// Cross-validation experiments, processed the same way.
+    pub validate: Vec<Experiment>,
     pub columns: Columns,
     pub gains: Gains,
-    /// The parameter vector: friction model, offsets.
+    /// The parameter vector: friction model, drive terms, known parameters.
     pub parameters: ParameterSpec,
     /// How the base parameters are found.
     pub base: BaseOptions,
@@ -299,20 +427,30 @@ impl IdentifyConfig {
     /// A config from TOML text whose relative paths are relative to `dir`.
     pub fn parse(text: &str, dir: &Path) -> Result<IdentifyConfig> {
         let file: ConfigFile = toml::from_str(text).map_err(|e| Error::File { path: "<config>".into(), message: e.to_string() })?;
-        let resolve = |p: &PathBuf| if p.is_relative() { dir.join(p) } else { p.clone() };
         file.processing.check()?;
         let e = &file.estimation;
         let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol };
         estimation.check("estimation")?;
         Ok(IdentifyConfig {
             model: file.model.resolved(dir),
-            data: file.data.as_ref().map(resolve),
-            validate: file.validate.as_ref().map(resolve),
+            transmission: file.transmission.resolve()?,
+            data_side: file.transmission.data_side,
+            data: file.data.as_ref().map_or(Ok(Vec::new()), |d| d.resolve(dir, "data"))?,
+            validate: file.validate.as_ref().map_or(Ok(Vec::new()), |d| d.resolve(dir, "validate"))?,
             columns: file.columns,
             gains: file.gains,
-            parameters: ParameterSpec { friction: e.friction, offset: e.offset },
+            parameters: e.parameter_spec(&file.known),
             base: file.base.resolve()?,
             options: IdentifyOptions { processing: file.processing, estimation },
         })
+    }
+
+    /// The model with the config's transmission applied.
+    pub fn load_model(&self) -> Result<Model> {
+        let model = self.model.load()?;
+        match &self.transmission {
+            Some(t) => t.apply(&model, "transmission"),
+            None => Ok(model),
+        }
     }
 }

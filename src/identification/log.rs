@@ -1,12 +1,15 @@
 //! Recorded data for identification: time, positions, (velocities, accelerations), torques,
-//! read from CSV or MAT-files and checked (finite values, regular increasing time).
+//! read from CSV or MAT-files, one file or positions and torques in two, checked (finite
+//! values, equal lengths, regular increasing time), and brought to the joint side through the
+//! transmission when logged on the motor side.
 
 use super::config::{Columns, Gain, Gains};
 use crate::error::{Error, Result};
 use crate::io::{MatFile, Table};
-use std::path::Path;
+use crate::model::Transmission;
+use std::path::{Path, PathBuf};
 
-/// A checked log of `n` joints.
+/// A checked log of `n` joints, joint side.
 #[derive(Debug, Clone)]
 pub struct Log {
     pub source: String,
@@ -20,12 +23,86 @@ pub struct Log {
     pub tau: Vec<Vec<f64>>,
 }
 
+/// One experiment: the files it is read from and how its samples are timed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    /// As shown in reports (`name` in the config, else the file name).
+    pub name: String,
+    /// The file holding the positions (and velocities, accelerations when logged).
+    pub positions: PathBuf,
+    /// The file holding the torques (may be the positions file).
+    pub torques: PathBuf,
+    /// Sampling rate [Hz] for files without a time column.
+    pub rate: Option<f64>,
+}
+
+impl Experiment {
+    /// One file with every channel and a time column.
+    pub fn file(path: impl Into<PathBuf>) -> Experiment {
+        let path = path.into();
+        Experiment { name: display_name(&path), positions: path.clone(), torques: path, rate: None }
+    }
+    /// As shown to a user: the file, or both files.
+    pub fn display(&self) -> String {
+        if self.positions == self.torques {
+            self.positions.display().to_string()
+        } else {
+            format!("{} + {}", self.positions.display(), self.torques.display())
+        }
+    }
+}
+
+/// The file name of a path, for reports.
+pub fn display_name(path: &Path) -> String {
+    path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned())
+}
+
+/// Which side of the transmission a log was recorded on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DataSide {
+    /// Joint positions and joint torques (the default).
+    #[default]
+    Joint,
+    /// Motor positions and motor torques: `q = R^-1 q_m + offset`, `tau = R' tau_m`.
+    Motor,
+}
+
+/// A data file opened as a table of named columns (MAT: its vectors).
+struct DataFile {
+    table: Table,
+    mat: Option<MatFile>,
+    source: String,
+}
+
+impl DataFile {
+    fn open(path: &Path) -> Result<DataFile> {
+        let is_mat = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"));
+        let (table, mat) = if is_mat {
+            let m = MatFile::read(path)?;
+            (m.to_table(), Some(m))
+        } else {
+            (Table::read_csv(path)?, None)
+        };
+        Ok(DataFile { table, mat, source: path.display().to_string() })
+    }
+
+    /// A finite column by name; a missing one lists those present.
+    fn column(&self, name: &str) -> Result<Vec<f64>> {
+        let what = if self.mat.is_some() { "variable" } else { "column" };
+        self.table.column(name).map_err(|_| Error::data(&self.source, format!("missing {what} `{name}` (present: {})", self.table.names.join(", "))))?;
+        self.table.check_finite(name)?;
+        Ok(self.table.column(name)?.to_vec())
+    }
+
+    fn columns(&self, given: &Option<Vec<String>>, prefix: &str, n: usize, key: &str) -> Result<Vec<Vec<f64>>> {
+        names(given, prefix, n, key)?.iter().map(|c| self.column(c)).collect()
+    }
+}
+
 fn names(given: &Option<Vec<String>>, prefix: &str, n: usize, what: &str) -> Result<Vec<String>> {
     match given {
-        Some(v) if v.len() != n => Err(Error::setting(
-            format!("columns.{what}"),
-            format!("{} names given, the model has {} joints", v.len(), n),
-        )),
+        Some(v) if v.len() != n => Err(Error::setting(format!("columns.{what}"), format!("{} names given, the model has {} joints", v.len(), n))),
         Some(v) => Ok(v.clone()),
         None => Ok((1..=n).map(|j| format!("{prefix}{j}")).collect()),
     }
@@ -53,48 +130,51 @@ fn gain_values(gains: &Gains, mat: Option<&MatFile>, n: usize) -> Result<Vec<f64
     Ok(values)
 }
 
+/// What a log needs besides its files.
+#[derive(Debug, Clone, Copy)]
+pub struct LogSpec<'a> {
+    pub columns: &'a Columns,
+    pub gains: &'a Gains,
+    /// Joints of the model.
+    pub n: usize,
+    /// Read logged velocities and accelerations.
+    pub derivatives: bool,
+    /// The transmission, for logs recorded on the motor side.
+    pub motor_side: Option<&'a Transmission>,
+}
+
 impl Log {
-    /// Read a log for a model of `n` joints; `.mat` files as MATLAB 5.0, others as CSV.
+    /// Read a one-file log with a time column for a model of `n` joints; `.mat` files as
+    /// MATLAB 5.0, others as CSV.
     pub fn read(path: &Path, columns: &Columns, gains: &Gains, n: usize, want_derivatives: bool) -> Result<Log> {
-        let is_mat = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"));
-        let (table, mat) = if is_mat {
-            let m = MatFile::read(path)?;
-            (m.to_table(), Some(m))
-        } else {
-            (Table::read_csv(path)?, None)
-        };
-        let source = path.display().to_string();
-        let col = |name: &str| -> Result<Vec<f64>> {
-            table.column(name).map_err(|_| {
-                Error::data(
-                    &source,
-                    format!(
-                        "missing {} `{name}` (present: {})",
-                        if is_mat { "variable" } else { "column" },
-                        table.names.join(", ")
-                    ),
-                )
-            })?;
-            table.check_finite(name)?;
-            Ok(table.column(name)?.to_vec())
-        };
-        let t = col(columns.t.as_deref().unwrap_or("t"))?;
-        let q = names(&columns.q, "q", n, "q")?.iter().map(|c| col(c)).collect::<Result<Vec<_>>>()?;
-        let taucols = names(&columns.tau, "tau", n, "tau")?;
-        let gain_values = gain_values(gains, mat.as_ref(), n)?;
-        let tau = taucols
-            .iter()
-            .zip(&gain_values)
-            .map(|(c, g)| col(c).map(|v| v.into_iter().map(|x| x * g).collect()))
-            .collect::<Result<Vec<Vec<f64>>>>()?;
-        let (qd, qdd) = if want_derivatives {
-            let qd = names(&columns.qd, "qd", n, "qd")?.iter().map(|c| col(c)).collect::<Result<Vec<_>>>()?;
-            let qdd = names(&columns.qdd, "qdd", n, "qdd")?.iter().map(|c| col(c)).collect::<Result<Vec<_>>>()?;
-            (Some(qd), Some(qdd))
+        Self::read_experiment(&Experiment::file(path), &LogSpec { columns, gains, n, derivatives: want_derivatives, motor_side: None })
+    }
+
+    /// Read an experiment: positions and torques (one file or two), timed by a column or by
+    /// its rate, brought to the joint side.
+    pub fn read_experiment(e: &Experiment, spec: &LogSpec) -> Result<Log> {
+        let n = spec.n;
+        let pos = DataFile::open(&e.positions)?;
+        let tor = if e.torques == e.positions { None } else { Some(DataFile::open(&e.torques)?) };
+        let torques = tor.as_ref().unwrap_or(&pos);
+        let source = e.display();
+        let mut q = pos.columns(&spec.columns.q, "q", n, "q")?;
+        let gains = gain_values(spec.gains, torques.mat.as_ref(), n)?;
+        let mut tau: Vec<Vec<f64>> = torques.columns(&spec.columns.tau, "tau", n, "tau")?.into_iter().zip(&gains).map(|(v, g)| v.into_iter().map(|x| x * g).collect()).collect();
+        let (mut qd, mut qdd) = if spec.derivatives {
+            (Some(pos.columns(&spec.columns.qd, "qd", n, "qd")?), Some(pos.columns(&spec.columns.qdd, "qdd", n, "qdd")?))
         } else {
             (None, None)
         };
+        let rows = q[0].len();
+        if tau[0].len() != rows {
+            return Err(Error::data(&source, format!("{} has {rows} rows but {} has {}: positions and torques must be sampled together", e.positions.display(), e.torques.display(), tau[0].len())));
+        }
+        let t = sample_times(e, &pos, spec.columns, rows)?;
         let dt = check_time(&t, &source)?;
+        if let Some(tr) = spec.motor_side {
+            to_joint_side(tr, &mut q, &mut tau, qd.as_mut(), qdd.as_mut());
+        }
         Ok(Log { source, t, dt, q, qd, qdd, tau })
     }
 
@@ -106,6 +186,58 @@ impl Log {
     }
 }
 
+/// The sample times: `k / rate`, or the time column (both given: they must agree).
+fn sample_times(e: &Experiment, pos: &DataFile, columns: &Columns, rows: usize) -> Result<Vec<f64>> {
+    let t_name = columns.t.as_deref().unwrap_or("t");
+    let logged = pos.table.has(t_name).then(|| pos.column(t_name)).transpose()?;
+    match (e.rate, logged) {
+        (Some(rate), logged) => {
+            if !(rate > 0.0 && rate.is_finite()) {
+                return Err(Error::setting("data.rate", format!("{rate}: expected a positive sampling rate in Hz")));
+            }
+            if rows > 0 && (rows - 1) as f64 / rate > 1e9 {
+                return Err(Error::setting("data.rate", format!("{rate} Hz over {rows} rows spans more than 1e9 s")));
+            }
+            if let Some(t) = &logged {
+                let dt = check_time(t, &pos.source)?;
+                if (dt * rate - 1.0).abs() > 1e-3 {
+                    return Err(Error::data(&pos.source, format!("`rate = {rate}` disagrees with its time column `{t_name}` (mean step {dt} s, {} Hz)", 1.0 / dt)));
+                }
+                return Ok(t.clone());
+            }
+            Ok((0..rows).map(|k| k as f64 / rate).collect())
+        }
+        (None, Some(t)) => Ok(t),
+        (None, None) => Err(Error::data(&pos.source, format!("no time column `{t_name}` (present: {}): name it in [columns] t, or give the sampling rate with `rate`", pos.table.names.join(", ")))),
+    }
+}
+
+/// Motor positions, torques and rates to the joint side, sample by sample.
+fn to_joint_side(tr: &Transmission, q: &mut [Vec<f64>], tau: &mut [Vec<f64>], qd: Option<&mut Vec<Vec<f64>>>, qdd: Option<&mut Vec<Vec<f64>>>) {
+    let n = q.len();
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    let rows = q[0].len();
+    let mut convert = |x: &mut [Vec<f64>], f: &dyn Fn(&[f64], &mut [f64])| {
+        for k in 0..rows {
+            for j in 0..n {
+                a[j] = x[j][k];
+            }
+            f(&a, &mut b);
+            for j in 0..n {
+                x[j][k] = b[j];
+            }
+        }
+    };
+    convert(q, &|m, out| tr.joint_positions(m, out));
+    convert(tau, &|m, out| tr.joint_torques(m, out));
+    if let Some(v) = qd {
+        convert(v, &|m, out| tr.joint_rates(m, out));
+    }
+    if let Some(v) = qdd {
+        convert(v, &|m, out| tr.joint_rates(m, out));
+    }
+}
+
 /// Time must increase with a regular step (within 0.1 %); returns the mean step.
 pub fn check_time(t: &[f64], source: &str) -> Result<f64> {
     if t.len() < 3 {
@@ -114,24 +246,13 @@ pub fn check_time(t: &[f64], source: &str) -> Result<f64> {
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     for k in 1..t.len() {
         if !(t[k] > t[k - 1]) {
-            return Err(Error::data(
-                source,
-                format!("time is not increasing at row {} (t = {} after {})", k + 1, t[k], t[k - 1]),
-            ));
+            return Err(Error::data(source, format!("time is not increasing at row {} (t = {} after {})", k + 1, t[k], t[k - 1])));
         }
     }
     for k in 1..t.len() {
         let step = t[k] - t[k - 1];
         if (step - dt).abs() > 1e-3 * dt {
-            return Err(Error::data(
-                source,
-                format!(
-                    "irregular time stamps at row {}: step {} s against a mean of {} s (resample the log first)",
-                    k + 1,
-                    step,
-                    dt
-                ),
-            ));
+            return Err(Error::data(source, format!("irregular time stamps at row {}: step {} s against a mean of {} s (resample the log first)", k + 1, step, dt)));
         }
     }
     Ok(dt)

@@ -5,14 +5,15 @@
 pub mod config;
 mod log;
 mod ls;
+pub mod model_out;
 mod observation;
 
 pub(crate) use config::check_min_velocity;
 pub use config::{Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, Weighting};
-pub use log::{check_time, Log};
+pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
 pub use ls::{solve, solve_reduced, LsSolution};
 use crate::linalg::condition_number;
-pub use observation::{build_observation, joint_states, Observation};
+pub use observation::{build_observation, joint_states, ExperimentRows, Observation};
 
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -31,6 +32,8 @@ pub struct Fit {
     pub rows: usize,
     /// Per joint: relative error (%) and RMS residual.
     pub per_joint: Vec<JointFit>,
+    /// Per experiment: relative error (%).
+    pub per_experiment: Vec<ExperimentFit>,
 }
 
 #[derive(Debug, Clone, serde::Serialize)]
@@ -38,6 +41,13 @@ pub struct JointFit {
     pub joint: usize,
     pub relative_error_pct: f64,
     pub rms: f64,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ExperimentFit {
+    pub name: String,
+    pub relative_error_pct: f64,
+    pub rows: usize,
 }
 
 /// Result of IDIM-LS on one data set.
@@ -52,6 +62,16 @@ pub struct Identification {
     pub weighting: Weighting,
 }
 
+/// `100 sqrt(sum e^2 / sum y^2)` over `rows` (0 when `y` is zero there).
+fn relative_pct(e: &DVector<f64>, y: &DVector<f64>, rows: impl Iterator<Item = usize>) -> f64 {
+    let (mut en, mut yn) = (0.0, 0.0);
+    for r in rows {
+        en += e[r] * e[r];
+        yn += y[r] * y[r];
+    }
+    if yn > 0.0 { 100.0 * (en / yn).sqrt() } else { 0.0 }
+}
+
 fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
     let est = &obs.w * DVector::from_column_slice(values);
     let e = &obs.y - &est;
@@ -59,14 +79,15 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
     let mean = e.sum() / rows as f64;
     let per_joint = (0..n)
         .map(|j| {
-            let idx = obs.joint_rows(j);
-            let en: f64 = idx.clone().map(|r| e[r] * e[r]).sum::<f64>();
-            let yn: f64 = idx.clone().map(|r| obs.y[r] * obs.y[r]).sum::<f64>();
-            JointFit {
-                joint: j + 1,
-                relative_error_pct: if yn > 0.0 { 100.0 * (en / yn).sqrt() } else { 0.0 },
-                rms: (en / idx.filter(|r| obs.used[*r]).count().max(1) as f64).sqrt(),
-            }
+            let en: f64 = obs.joint_rows(j).map(|r| e[r] * e[r]).sum::<f64>();
+            let used = obs.joint_rows(j).filter(|r| obs.used[*r]).count();
+            JointFit { joint: j + 1, relative_error_pct: relative_pct(&e, &obs.y, obs.joint_rows(j)), rms: (en / used.max(1) as f64).sqrt() }
+        })
+        .collect();
+    let per_experiment = (0..obs.experiments.len())
+        .map(|x| {
+            let r = obs.experiment_rows(x);
+            ExperimentFit { name: obs.experiments[x].name.clone(), relative_error_pct: relative_pct(&e, &obs.y, r.clone()), rows: r.filter(|r| obs.used[*r]).count() }
         })
         .collect();
     Fit {
@@ -76,6 +97,7 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
         condition_number,
         rows,
         per_joint,
+        per_experiment,
     }
 }
 
@@ -97,28 +119,37 @@ fn solve_used(w: &DMatrix<f64>, y: &DVector<f64>, used: &[bool], sigma: SigmaEst
     Ok(sol)
 }
 
+/// IDIM-WLS weights: `1 / sigma_j` per joint from a first pass's residual, with
+/// `sigma_j^2 = ||e_j||^2 / (r_j - b r_j / r)` (the degrees of freedom shared by rows).
+fn wls_weights(obs: &Observation, first: &LsSolution, n: usize) -> Vec<f64> {
+    let rows = obs.used_rows() as f64;
+    let b = first.rank as f64;
+    (0..n)
+        .map(|j| {
+            let rj = obs.joint_rows(j).filter(|r| obs.used[*r]).count() as f64;
+            let ss: f64 = obs.joint_rows(j).map(|r| first.residual[r].powi(2)).sum();
+            let sj = (ss / (rj - b * rj / rows).max(1.0)).sqrt();
+            if sj > 0.0 { 1.0 / sj } else { 1.0 }
+        })
+        .collect()
+}
+
 /// IDIM-LS (or IDIM-WLS) on a log.
 pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOptions) -> Result<Identification> {
-    let obs = build_observation(model, pm, log, &opts.processing)?;
+    identify_experiments(model, pm, std::slice::from_ref(log), opts)
+}
+
+/// IDIM-LS (or IDIM-WLS) on several experiments: each filtered, differentiated and
+/// decimated on its own, their rows stacked.
+pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], opts: &IdentifyOptions) -> Result<Identification> {
+    let obs = observe(model, pm, logs, &opts.processing)?;
     let est = &opts.estimation;
     let mut solution = solve_used(&obs.w, &obs.y, &obs.used, est.sigma, est.rank_tol)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
-        // sigma_j^2 = ||e_j||^2 / (r_j - b r_j / r): the degrees of freedom shared by rows.
-        let rows = obs.used_rows();
-        let b = solution.rank as f64;
-        let mut weights = vec![1.0; model.dof()];
-        for (j, w) in weights.iter_mut().enumerate() {
-            let idx = obs.joint_rows(j);
-            let rj = idx.clone().filter(|r| obs.used[*r]).count() as f64;
-            let ss: f64 = idx.map(|r| solution.residual[r].powi(2)).sum();
-            let sj = (ss / (rj - b * rj / rows as f64).max(1.0)).sqrt();
-            if sj > 0.0 {
-                *w = 1.0 / sj;
-            }
-        }
+        let weights = wls_weights(&obs, &solution, model.dof());
         let mut ww = obs.w.clone();
         let mut yw = obs.y.clone();
-        for r in 0..rows {
+        for r in 0..obs.y.len() {
             let g = weights[obs.joint[r]];
             ww.row_mut(r).scale_mut(g);
             yw[r] *= g;
@@ -130,42 +161,71 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOp
     Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting })
 }
 
+/// The stacked observation of several logs (each with its own name).
+fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], processing: &Processing) -> Result<Observation> {
+    if logs.is_empty() {
+        return Err(Error::setting("data", "no experiment to identify from"));
+    }
+    let parts = logs.iter().map(|l| build_observation(model, pm, l, processing)).collect::<Result<Vec<_>>>()?;
+    Ok(Observation::stack(parts))
+}
+
 /// Cross-validation: the parameters applied to another log, processed the same way.
 pub fn cross_validate(model: &Model, pm: &ParameterModel, values: &[f64], log: &Log, processing: &Processing) -> Result<Fit> {
-    let obs = build_observation(model, pm, log, processing)?;
+    cross_validate_experiments(model, pm, values, std::slice::from_ref(log), processing)
+}
+
+/// Cross-validation on several experiments, each processed on its own.
+pub fn cross_validate_experiments(model: &Model, pm: &ParameterModel, values: &[f64], logs: &[Log], processing: &Processing) -> Result<Fit> {
     if values.len() != pm.len() {
         return Err(Error::numerical("parameter count does not match the identification model"));
     }
+    let obs = observe(model, pm, logs, processing)?;
     Ok(fit_of(&obs, values, model.dof(), condition_number(&obs.w)))
 }
 
 /// A whole IDIM-LS run from a config: the model, its parameterisation, the identification on
-/// the estimation data and the cross-validation.
+/// the estimation experiments and the cross-validation.
 #[derive(Debug, Clone)]
 pub struct IdentifyRun {
     pub model: Model,
     pub parameters: ParameterModel,
-    /// The estimation data.
-    pub data: std::path::PathBuf,
+    pub experiments: Vec<Experiment>,
     pub identification: Identification,
     pub validation: Option<Fit>,
 }
 
+/// Read the experiments of a config for `model`.
+pub fn read_experiments(cfg: &IdentifyConfig, model: &Model, experiments: &[Experiment]) -> Result<Vec<Log>> {
+    let motor_side = match cfg.data_side {
+        DataSide::Joint => None,
+        DataSide::Motor => Some(model.transmission().ok_or_else(|| Error::setting("transmission.data_side", "\"motor\" needs a transmission (in the model, or `ratio` in [transmission])"))?),
+    };
+    let spec = LogSpec { columns: &cfg.columns, gains: &cfg.gains, n: model.dof(), derivatives: cfg.options.processing.derivatives == Derivatives::Logged, motor_side };
+    experiments
+        .iter()
+        .map(|e| {
+            let mut log = Log::read_experiment(e, &spec)?;
+            log.source = e.name.clone();
+            Ok(log)
+        })
+        .collect()
+}
+
 /// Run IDIM-LS as a config describes it.
 pub fn run(cfg: &IdentifyConfig) -> Result<IdentifyRun> {
-    let model = cfg.model.load()?;
-    let data = cfg.data.clone().ok_or_else(|| Error::setting("data", "no estimation data: set `data` in the config or pass --data"))?;
-    let n = model.dof();
-    let logged = cfg.options.processing.derivatives == Derivatives::Logged;
+    let model = cfg.load_model()?;
+    if cfg.data.is_empty() {
+        return Err(Error::setting("data", "no estimation data: set `data` in the config or pass --data"));
+    }
     let pm = ParameterModel::with_spec(&model, &cfg.parameters, &cfg.base)?;
-    let log = Log::read(&data, &cfg.columns, &cfg.gains, n, logged)?;
-    let identification = identify(&model, &pm, &log, &cfg.options)?;
-    let validation = match &cfg.validate {
-        Some(v) => {
-            let vlog = Log::read(v, &cfg.columns, &cfg.gains, n, logged)?;
-            Some(cross_validate(&model, &pm, &identification.solution.values, &vlog, &cfg.options.processing)?)
-        }
-        None => None,
+    let logs = read_experiments(cfg, &model, &cfg.data)?;
+    let identification = identify_experiments(&model, &pm, &logs, &cfg.options)?;
+    let validation = if cfg.validate.is_empty() {
+        None
+    } else {
+        let vlogs = read_experiments(cfg, &model, &cfg.validate)?;
+        Some(cross_validate_experiments(&model, &pm, &identification.solution.values, &vlogs, &cfg.options.processing)?)
     };
-    Ok(IdentifyRun { model, parameters: pm, data, identification, validation })
+    Ok(IdentifyRun { model, parameters: pm, experiments: cfg.data.clone(), identification, validation })
 }

@@ -11,29 +11,70 @@ use crate::model::Model;
 use crate::signal::{butter, central_difference, filtfilt};
 use nalgebra::{DMatrix, DVector};
 
-/// The stacked, filtered system. Rows are grouped by joint: joint 0's samples first.
+/// The sampled, filtered system `Y = W chi` of one or several experiments stacked: each
+/// experiment a block of rows grouped by joint (joint 0's samples first).
 #[derive(Debug, Clone)]
 pub struct Observation {
     pub w: DMatrix<f64>,
     pub y: DVector<f64>,
     /// Joint of each row.
     pub joint: Vec<usize>,
-    /// Time of each decimated sample (same for every joint).
-    pub t: Vec<f64>,
     /// Whether each row enters the least squares (false: inside the velocity dead band
     /// `processing.min_velocity`; such rows are zero in `w` and `y`).
     pub used: Vec<bool>,
+    /// The experiments, in row order.
+    pub experiments: Vec<ExperimentRows>,
+}
+
+/// Where an experiment's rows are.
+#[derive(Debug, Clone)]
+pub struct ExperimentRows {
+    pub name: String,
+    /// Time of each decimated sample (the same for every joint).
+    pub t: Vec<f64>,
+    /// Its first row.
+    pub start: usize,
 }
 
 impl Observation {
-    /// Rows of joint `j` (rows are grouped by joint, each joint has `t.len()` rows).
-    pub fn joint_rows(&self, j: usize) -> std::ops::Range<usize> {
-        let m = self.t.len();
-        j * m..(j + 1) * m
+    /// Rows of joint `j` in experiment `e`.
+    pub fn rows_of(&self, e: usize, j: usize) -> std::ops::Range<usize> {
+        let x = &self.experiments[e];
+        let m = x.t.len();
+        x.start + j * m..x.start + (j + 1) * m
+    }
+    /// Rows of experiment `e`.
+    pub fn experiment_rows(&self, e: usize) -> std::ops::Range<usize> {
+        let x = &self.experiments[e];
+        let n = self.joint.iter().max().map_or(0, |j| j + 1);
+        x.start..x.start + n * x.t.len()
+    }
+    /// Rows of joint `j` in every experiment.
+    pub fn joint_rows(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.experiments.len()).flat_map(move |e| self.rows_of(e, j))
     }
     /// Rows that enter the least squares.
     pub fn used_rows(&self) -> usize {
         self.used.iter().filter(|u| **u).count()
+    }
+
+    /// Several experiments' systems one below the other.
+    pub fn stack(parts: Vec<Observation>) -> Observation {
+        let mut parts = parts.into_iter();
+        let Some(mut out) = parts.next() else { panic!("stack needs at least one observation") };
+        for o in parts {
+            let base = out.y.len();
+            let p = out.w.ncols();
+            let mut w = DMatrix::zeros(base + o.y.len(), p);
+            w.rows_mut(0, base).copy_from(&out.w);
+            w.rows_mut(base, o.y.len()).copy_from(&o.w);
+            out.w = w;
+            out.y = out.y.iter().chain(o.y.iter()).copied().collect::<Vec<_>>().into();
+            out.joint.extend(o.joint);
+            out.used.extend(o.used);
+            out.experiments.extend(o.experiments.into_iter().map(|x| ExperimentRows { start: x.start + base, ..x }));
+        }
+        out
     }
 }
 
@@ -92,11 +133,13 @@ struct States<'a> {
 }
 
 /// The structurally non-zero entries of the observation rows over the samples of `states`:
-/// `series[s]` is entry `pm.structure[s]` over time.
-fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> Vec<Vec<f64>> {
+/// `series[s]` is entry `pm.structure[s]` over time; then, with known parameters, their
+/// torque per joint.
+fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let (n, np) = (model.dof(), pm.len());
     let m = states.range.len();
     let mut series = vec![vec![0.0; m]; pm.structure.len()];
+    let mut known = if pm.known().is_empty() { Vec::new() } else { vec![vec![0.0; m]; n] };
     let mut ws = pm.workspace(model);
     // Rows of a block of samples, then copied series by series (cache-friendly transpose).
     const BLOCK: usize = 256;
@@ -112,6 +155,9 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> Ve
                 qdds[j] = states.qdd[j][k];
             }
             pm.rows_into(model, &mut ws, &qs, &qds, &qdds, Coulomb::Sign, &mut block[s * n * np..(s + 1) * n * np]);
+            for (j, k) in known.iter_mut().enumerate() {
+                k[b0 + s] = ws.known_torque()[j];
+            }
         }
         for (si, &e) in pm.structure.iter().enumerate() {
             for (s, d) in series[si][b0..b0 + len].iter_mut().enumerate() {
@@ -119,7 +165,7 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> Ve
             }
         }
     }
-    series
+    (series, known)
 }
 
 /// The samples kept after dropping the borders.
@@ -137,7 +183,17 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     super::config::check_min_velocity("processing.min_velocity", p.min_velocity)?;
     let (q, qd, qdd) = joint_states(log, p)?;
     let range = kept_range(log, p)?;
-    let series = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() });
+    let (series, known) = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() });
+    // Known parameters: their torque is not to be explained by the identified ones.
+    let tau: Vec<Vec<f64>> = (0..n)
+        .map(|j| {
+            let t = &log.tau[j][range.clone()];
+            match known.get(j) {
+                Some(k) => t.iter().zip(k).map(|(a, b)| a - b).collect(),
+                None => t.to_vec(),
+            }
+        })
+        .collect();
     // Parallel decimation: Y and every non-zero column of W through the same filter.
     let dec = |xs: &[&[f64]]| crate::signal::decimate_many(xs, p.decimate, p.padding, p.decimate_offset);
     let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
@@ -149,7 +205,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
             format!("{rows_total} rows after decimation by {} for {np} parameters: need more rows than parameters", p.decimate),
         ));
     }
-    let mut inputs: Vec<&[f64]> = (0..n).map(|j| &log.tau[j][range.clone()]).collect();
+    let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
     inputs.extend(series.iter().map(|s| s.as_slice()));
     if p.min_velocity.is_some() {
         inputs.extend((0..n).map(|j| &qd[j][range.clone()]));
@@ -159,8 +215,8 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         w: DMatrix::zeros(rows_total, np),
         y: DVector::zeros(rows_total),
         joint: (0..rows_total).map(|r| r / nout).collect(),
-        t: t_dec,
         used: vec![true; rows_total],
+        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0 }],
     };
     for j in 0..n {
         for k in 0..nout {
@@ -187,7 +243,7 @@ impl Observation {
     /// +-Fc; rows whose (decimated) velocity `qd[j]` is below `v_min` are left out (zeroed,
     /// and not counted in the statistics).
     fn apply_dead_band(&mut self, qd: &[Vec<f64>], v_min: f64) {
-        let nout = self.t.len();
+        let nout = self.experiments[0].t.len();
         for (j, v) in qd.iter().enumerate() {
             for k in 0..nout {
                 if v[k].abs() < v_min {

@@ -1,7 +1,10 @@
 //! The TOML model file format (documented in the README).
 
-use super::{params::STD_NAMES, Joint, JointType, Limits, Mdh, Model, StandardParams};
+use super::urdf::{rotation_rpy, rpy_rotation};
+use super::{params::STD_NAMES, Joint, JointType, Limits, Mdh, Model, StandardParams, Transmission};
 use crate::error::{Error, Result};
+use crate::spatial::Placement;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -13,6 +16,70 @@ struct ModelFile {
     gravity: [f64; 3],
     #[serde(default)]
     joint: Vec<JointFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    transmission: Option<TransmissionFile>,
+}
+
+/// `q_m = R q` with `R` from `ratio` (diagonal) and `coupling` (`[motor row, joint column,
+/// value]`, 1-based), `q = R^-1 q_m + q_offset`, and the coupled motors' drive terms.
+#[derive(Debug, Clone, Deserialize, Serialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TransmissionFile {
+    pub ratio: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub coupling: Vec<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_offset: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motor: Vec<MotorFile>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct MotorFile {
+    motor: usize,
+    #[serde(default)]
+    Iam: f64,
+    #[serde(default)]
+    Fvm: f64,
+    #[serde(default)]
+    Fcm: f64,
+}
+
+impl TransmissionFile {
+    /// The transmission, `key` naming its table in errors; motor drive terms are applied to
+    /// the model by [`apply_motors`](Self::apply_motors).
+    pub fn resolve(&self, key: &str) -> Result<Transmission> {
+        Transmission::new(&self.ratio, &self.coupling, self.q_offset.as_deref(), key)
+    }
+    /// `model` with this transmission and its coupled motors' drive terms.
+    pub fn apply(&self, model: &Model, key: &str) -> Result<Model> {
+        let m = model.with_transmission(Some(self.resolve(key)?))?;
+        let mut chi = m.standard_parameters();
+        for (i, mf) in self.motor.iter().enumerate() {
+            let c = m.standard_index(&format!("Iam{}", mf.motor)).ok_or_else(|| {
+                Error::setting(format!("{key}.motor[{i}]"), format!("motor {} does not turn with several joints (no coupling entry in its row)", mf.motor))
+            })?;
+            for (k, v) in [mf.Iam, mf.Fvm, mf.Fcm].into_iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(Error::setting(format!("{key}.motor[{i}]"), "NaN or infinite drive term"));
+                }
+                chi[c + k] = v;
+            }
+        }
+        m.with_standard_parameters(&chi)
+    }
+    fn of(t: &Transmission) -> TransmissionFile {
+        let n = t.dof();
+        let r = t.matrix();
+        TransmissionFile {
+            ratio: (0..n).map(|j| r[(j, j)]).collect(),
+            coupling: (0..n).flat_map(|m| (0..n).filter(move |&j| j != m && r[(m, j)] != 0.0).map(move |j| [(m + 1) as f64, (j + 1) as f64, r[(m, j)]])).collect(),
+            q_offset: t.q_offset().iter().any(|v| *v != 0.0).then(|| t.q_offset().to_vec()),
+            motor: t.coupled().iter().map(|c| MotorFile { motor: c.motor + 1, Iam: c.drive.ia, Fvm: c.drive.fv, Fcm: c.drive.fc }).collect(),
+        }
+    }
 }
 
 fn default_gravity() -> [f64; 3] {
@@ -26,14 +93,20 @@ struct JointFile {
     name: Option<String>,
     #[serde(rename = "type")]
     kind: JointType,
-    #[serde(default)]
-    alpha: f64,
-    #[serde(default)]
-    d: f64,
-    #[serde(default)]
-    theta: f64,
-    #[serde(default)]
-    r: f64,
+    /// Khalil MDH (any absent one is 0), or a general placement `xyz`, `rpy` (URDF's
+    /// convention), not both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    alpha: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    d: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    theta: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    r: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    xyz: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rpy: Option<[f64; 3]>,
     /// Antecedent: 0 = base, k = joint k (1-based). Default: the previous joint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     parent: Option<i64>,
@@ -56,6 +129,8 @@ struct LimitsFile {
     qd_max: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     qdd_max: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tau_max: Option<f64>,
 }
 
 /// The 14 standard parameters; absent ones are 0.
@@ -124,9 +199,13 @@ impl ParamsFile {
     }
 }
 
-/// Load a model file; every error names the file (and the line, where TOML gives one).
+/// Load a model file, TOML or (by its `.urdf` extension) URDF; every error names the file
+/// (and the line, where TOML gives one).
 pub fn load_model(path: impl AsRef<Path>) -> Result<Model> {
     let path = path.as_ref();
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")) {
+        return super::urdf::load_urdf(path);
+    }
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     model_from_toml_str(&text).map_err(|e| match e {
         Error::File { message, .. } => Error::File {
@@ -147,17 +226,30 @@ pub fn model_from_toml_str(text: &str) -> Result<Model> {
         return Err(Error::model("field `gravity`: NaN or infinite component"));
     }
     let joints = file.joint.iter().enumerate().map(|(j, jf)| joint_from_file(j, jf)).collect::<Result<Vec<_>>>()?;
-    Model::new(file.name, file.gravity, joints)
+    let model = Model::new(file.name, file.gravity, joints)?;
+    match &file.transmission {
+        Some(t) => t.apply(&model, "transmission"),
+        None => Ok(model),
+    }
 }
 
 /// Joint `j` (0-based) of a model file, every field checked.
 fn joint_from_file(j: usize, jf: &JointFile) -> Result<Joint> {
     let label = jf.name.clone().unwrap_or_else(|| format!("joint{}", j + 1));
     let ctx = |field: &str| format!("joint {} (`{}`), field `{}`", j + 1, label, field);
-    for (field, v) in [("alpha", jf.alpha), ("d", jf.d), ("theta", jf.theta), ("r", jf.r)] {
+    let mdh_given = jf.alpha.is_some() || jf.d.is_some() || jf.theta.is_some() || jf.r.is_some();
+    if mdh_given && (jf.xyz.is_some() || jf.rpy.is_some()) {
+        return Err(Error::model(format!("{}: give MDH (alpha, d, theta, r) or a placement (xyz, rpy), not both", ctx("xyz"))));
+    }
+    let mdh = Mdh { alpha: jf.alpha.unwrap_or(0.0), d: jf.d.unwrap_or(0.0), theta: jf.theta.unwrap_or(0.0), r: jf.r.unwrap_or(0.0) };
+    for (field, v) in [("alpha", mdh.alpha), ("d", mdh.d), ("theta", mdh.theta), ("r", mdh.r)] {
         if !v.is_finite() {
             return Err(Error::model(format!("{}: NaN or infinite value", ctx(field))));
         }
+    }
+    let (xyz, rpy) = (jf.xyz.unwrap_or([0.0; 3]), jf.rpy.unwrap_or([0.0; 3]));
+    if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) {
+        return Err(Error::model(format!("{}: NaN or infinite value", ctx("xyz/rpy"))));
     }
     let p = jf.params.to_array();
     if let Some(k) = p.iter().position(|v| !v.is_finite()) {
@@ -171,7 +263,11 @@ fn joint_from_file(j: usize, jf: &JointFile) -> Result<Joint> {
             return Err(Error::model(format!("{}: parent {} out of range (0 = base, or 1..{} for a joint listed before)", ctx("parent"), k, j)))
         }
     };
-    let mut joint = Joint::from_mdh(label.clone(), jf.kind, Mdh { alpha: jf.alpha, d: jf.d, theta: jf.theta, r: jf.r });
+    let mut joint = Joint::from_mdh(label.clone(), jf.kind, mdh);
+    if jf.xyz.is_some() || jf.rpy.is_some() {
+        joint.mdh = None;
+        joint.placement = Placement { rot: rpy_rotation(&rpy), pos: Vector3::from(xyz) };
+    }
     joint.parent = parent;
     joint.params = StandardParams(p);
     if let Some(g) = jf.drive_gain {
@@ -194,12 +290,13 @@ fn limits_from_file(l: &LimitsFile) -> std::result::Result<Limits, &'static str>
         q_max: l.q_max.unwrap_or(d.q_max),
         qd_max: l.qd_max.unwrap_or(d.qd_max),
         qdd_max: l.qdd_max.unwrap_or(d.qdd_max),
+        tau_max: l.tau_max.unwrap_or(d.tau_max),
     };
     if lim.q_min.is_nan() || lim.q_max.is_nan() || lim.q_min >= lim.q_max {
         return Err("need q_min < q_max");
     }
-    if !(lim.qd_max > 0.0) || !(lim.qdd_max > 0.0) {
-        return Err("qd_max and qdd_max must be positive");
+    if !(lim.qd_max > 0.0) || !(lim.qdd_max > 0.0) || !(lim.tau_max > 0.0) {
+        return Err("qd_max, qdd_max and tau_max must be positive");
     }
     Ok(lim)
 }
@@ -208,12 +305,6 @@ fn limits_from_file(l: &LimitsFile) -> std::result::Result<Limits, &'static str>
 pub fn model_to_toml_string(model: &Model) -> Result<String> {
     let mut joints = Vec::new();
     for (j, joint) in model.joints().iter().enumerate() {
-        let mdh = joint.mdh.ok_or_else(|| {
-            Error::model(format!(
-                "joint {} has no MDH description; only MDH models can be written as TOML",
-                j + 1
-            ))
-        })?;
         let default_parent = j.checked_sub(1);
         let lim = joint.limits;
         let limits = (lim != Limits::default()).then(|| LimitsFile {
@@ -221,14 +312,21 @@ pub fn model_to_toml_string(model: &Model) -> Result<String> {
             q_max: lim.q_max.is_finite().then_some(lim.q_max),
             qd_max: lim.qd_max.is_finite().then_some(lim.qd_max),
             qdd_max: lim.qdd_max.is_finite().then_some(lim.qdd_max),
+            tau_max: lim.tau_max.is_finite().then_some(lim.tau_max),
         });
+        let (mdh, xyz, rpy) = match joint.mdh {
+            Some(m) => (Some(m), None, None),
+            None => (None, Some(joint.placement.pos.into()), Some(rotation_rpy(&joint.placement.rot))),
+        };
         joints.push(JointFile {
             name: Some(joint.name.clone()),
             kind: joint.kind,
-            alpha: mdh.alpha,
-            d: mdh.d,
-            theta: mdh.theta,
-            r: mdh.r,
+            alpha: mdh.map(|m| m.alpha),
+            d: mdh.map(|m| m.d),
+            theta: mdh.map(|m| m.theta),
+            r: mdh.map(|m| m.r),
+            xyz,
+            rpy,
             parent: (joint.parent != default_parent)
                 .then(|| joint.parent.map_or(0, |p| p as i64 + 1)),
             drive_gain: joint.drive_gain,
@@ -240,6 +338,7 @@ pub fn model_to_toml_string(model: &Model) -> Result<String> {
         name: model.name.clone(),
         gravity: model.gravity.into(),
         joint: joints,
+        transmission: model.transmission().map(TransmissionFile::of),
     };
     toml::to_string(&file).map_err(|e| Error::model(format!("cannot write TOML: {e}")))
 }

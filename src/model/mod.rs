@@ -11,15 +11,19 @@ pub mod examples;
 mod file;
 pub mod params;
 mod source;
+mod transmission;
+pub mod urdf;
 
 pub use examples::example_model;
-pub use file::{load_model, model_from_toml_str, model_to_toml_string};
+pub use file::{load_model, model_from_toml_str, model_to_toml_string, MotorFile, TransmissionFile};
 pub use params::{StandardParams, N_INERTIAL, N_STD, STD_NAMES};
 pub use source::ModelSource;
+pub use transmission::{CoupledMotor, MotorDrive, Transmission, MOTOR_NAMES};
 
 use crate::error::{Error, Result};
 use crate::spatial::Placement;
 use nalgebra::{Matrix3, Vector3};
+use std::sync::Arc;
 
 /// Revolute (rotation about `z`) or prismatic (translation along `z`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -45,6 +49,8 @@ pub struct Limits {
     pub q_max: f64,
     pub qd_max: f64,
     pub qdd_max: f64,
+    /// Torque (force) limit, e.g. a URDF `effort`.
+    pub tau_max: f64,
 }
 
 impl Default for Limits {
@@ -54,6 +60,7 @@ impl Default for Limits {
             q_max: f64::INFINITY,
             qd_max: f64::INFINITY,
             qdd_max: f64::INFINITY,
+            tau_max: f64::INFINITY,
         }
     }
 }
@@ -73,6 +80,19 @@ pub struct Joint {
     pub limits: Limits,
     /// Drive gain from the command (current or voltage reference) to the joint torque.
     pub drive_gain: Option<f64>,
+    /// Where the joint came from in a URDF file.
+    pub urdf: Option<UrdfJoint>,
+}
+
+/// A joint read from a URDF file: its child link, and the rotation from this joint's frame
+/// (whose `z` is the URDF axis) to the URDF child link's frame. The standard parameters are
+/// expressed in the joint's frame; a body in link axes is `Placement { rot, 0 }` applied to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UrdfJoint {
+    pub link: String,
+    pub axis_rotation: Matrix3<f64>,
+    /// Links attached to this joint's child by fixed joints, whose inertia is merged here.
+    pub merged_links: Vec<String>,
 }
 
 impl Joint {
@@ -87,6 +107,7 @@ impl Joint {
             params: StandardParams::default(),
             limits: Limits::default(),
             drive_gain: None,
+            urdf: None,
         }
     }
     pub fn is_revolute(&self) -> bool {
@@ -116,6 +137,9 @@ pub struct Model {
     /// For every joint `i`, the joints of its subtree after `i`, in order.
     descendants: Vec<Vec<usize>>,
     chain: bool,
+    transmission: Option<Transmission>,
+    /// The URDF text the model was read from (for writing identified values back into it).
+    urdf: Option<Arc<str>>,
 }
 
 impl Model {
@@ -166,7 +190,39 @@ impl Model {
             joints,
             descendants,
             chain,
+            transmission: None,
+            urdf: None,
         })
+    }
+
+    /// The transmission between motors and joints, if any.
+    pub fn transmission(&self) -> Option<&Transmission> {
+        self.transmission.as_ref()
+    }
+
+    /// A copy with this transmission (its joint count must match).
+    pub fn with_transmission(&self, t: Option<Transmission>) -> Result<Model> {
+        if let Some(t) = &t {
+            if t.dof() != self.dof() {
+                return Err(Error::setting("transmission", format!("{} joints in the transmission, the model has {}", t.dof(), self.dof())));
+            }
+        }
+        let mut m = self.clone();
+        m.transmission = t;
+        Ok(m)
+    }
+
+    /// The URDF text this model was read from.
+    pub fn urdf_source(&self) -> Option<&str> {
+        self.urdf.as_deref()
+    }
+    pub(crate) fn set_urdf_source(&mut self, text: &str) {
+        self.urdf = Some(Arc::from(text));
+    }
+
+    /// Coupled motors (each adds `Iam, Fvm, Fcm` after the joints' standard parameters).
+    pub fn coupled_motors(&self) -> &[CoupledMotor] {
+        self.transmission.as_ref().map_or(&[], |t| t.coupled())
     }
 
     /// Number of joints `n`.
@@ -187,17 +243,22 @@ impl Model {
     pub fn is_chain(&self) -> bool {
         self.chain
     }
-    /// Number of standard parameters `Ns = 14 n`.
+    /// Number of standard parameters `Ns = 14 n + 3 m` (`m` coupled motors).
     pub fn n_std(&self) -> usize {
-        N_STD * self.dof()
+        N_STD * self.dof() + 3 * self.coupled_motors().len()
     }
 
-    /// The standard parameter vector `chi_st` (paper eq. 2), joint-major.
+    /// The standard parameter vector `chi_st` (paper eq. 2), joint-major, then each coupled
+    /// motor's `Iam, Fvm, Fcm`.
     pub fn standard_parameters(&self) -> Vec<f64> {
-        self.joints.iter().flat_map(|j| j.params.0).collect()
+        let mut chi: Vec<f64> = self.joints.iter().flat_map(|j| j.params.0).collect();
+        for c in self.coupled_motors() {
+            chi.extend([c.drive.ia, c.drive.fv, c.drive.fc]);
+        }
+        chi
     }
 
-    /// A copy with new standard parameters (length `14 n`).
+    /// A copy with new standard parameters (length [`n_std`](Self::n_std)).
     pub fn with_standard_parameters(&self, chi: &[f64]) -> Result<Model> {
         if chi.len() != self.n_std() {
             return Err(Error::model(format!(
@@ -209,14 +270,31 @@ impl Model {
         if let Some(i) = chi.iter().position(|v| !v.is_finite()) {
             return Err(Error::model(format!(
                 "standard parameter {} is not finite",
-                params::std_column_name(i)
+                self.standard_name(i)
             )));
         }
         let mut m = self.clone();
         for (j, joint) in m.joints.iter_mut().enumerate() {
             joint.params.0.copy_from_slice(&chi[N_STD * j..N_STD * (j + 1)]);
         }
+        let base = N_STD * self.dof();
+        if let Some(t) = &mut m.transmission {
+            for (k, c) in t.coupled_mut().iter_mut().enumerate() {
+                let v = &chi[base + 3 * k..base + 3 * k + 3];
+                c.drive = MotorDrive { ia: v[0], fv: v[1], fc: v[2] };
+            }
+        }
         Ok(m)
+    }
+
+    /// Name of standard parameter `c`: `XX1 .. OFFn`, then `Iam6, Fvm6, Fcm6` for motor 6.
+    pub fn standard_name(&self, c: usize) -> String {
+        let base = N_STD * self.dof();
+        if c < base {
+            return params::std_column_name(c);
+        }
+        let (k, kind) = ((c - base) / 3, (c - base) % 3);
+        format!("{}{}", MOTOR_NAMES[kind], self.coupled_motors()[k].motor + 1)
     }
 
     /// Mutable access to one joint's parameters (builders and payload events).
@@ -224,8 +302,13 @@ impl Model {
         &mut self.joints[j].params
     }
 
-    /// Names of the 14 n standard parameters (`XX1 .. OFFn`).
+    /// Names of the standard parameters (`XX1 .. OFFn`, then the coupled motors').
     pub fn standard_names(&self) -> Vec<String> {
-        (0..self.n_std()).map(params::std_column_name).collect()
+        (0..self.n_std()).map(|c| self.standard_name(c)).collect()
+    }
+
+    /// The index of a standard parameter by name (`ZZ2`, `Iam6`).
+    pub fn standard_index(&self, name: &str) -> Option<usize> {
+        (0..self.n_std()).find(|&c| self.standard_name(c) == name)
     }
 }

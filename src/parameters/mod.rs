@@ -1,39 +1,22 @@
 //! The parameterisation: the vector `chi` that identification estimates, the controller
 //! uses and the simulation compares against ([GJJ] eq. 6): the base parameters of the rigid
-//! body (inertial parameters and rotor inertias, regrouped) and a per-joint friction model
-//! and offset, ordered joint by joint. It serves IDIM-LS, the CTC and IDIM-ILIC alike.
+//! body (inertial parameters and rotor inertias, regrouped), a per-joint friction model and
+//! offset, and the drive terms of coupled motors, ordered joint by joint. Which drive terms
+//! enter, and which standard parameters are known beforehand, is the user's choice
+//! ([`ParameterSpec`]). It serves IDIM-LS, the CTC and IDIM-ILIC alike.
 
+mod spec;
 mod structure;
 mod workspace;
 
+pub use spec::{DriveOverride, DriveTerms, FrictionModel, ParameterSpec};
 pub use structure::{Entry, RowsView};
 pub use workspace::RowsWorkspace;
 
 use crate::base::{BaseOptions, BaseParameters, ParameterSet};
 use crate::dynamics::{regressor_into, Coulomb};
 use crate::error::{Error, Result};
-use crate::model::{params::idx, Model, N_STD};
-use serde::{Deserialize, Serialize};
-
-/// Friction model of every joint.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum FrictionModel {
-    /// `Fv qd + Fc sign(qd)` (plus `OFF` when an offset is identified).
-    Symmetric,
-    /// `Fv+ qd O+ + Fc+ O+ + Fv- qd O- - Fc- O-`, `O± = (1 ± sign(qd)) / 2`.
-    Asymmetric,
-    /// No friction parameters.
-    None,
-}
-
-/// What the parameter vector holds besides the rigid base parameters.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ParameterSpec {
-    pub friction: FrictionModel,
-    /// An offset per joint.
-    pub offset: bool,
-}
+use crate::model::{params::idx, Model, N_INERTIAL, N_STD};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Column {
@@ -46,6 +29,9 @@ enum Column {
     FcPos(usize),
     FvNeg(usize),
     FcNeg(usize),
+    /// A coupled motor's viscous and Coulomb friction (index into the coupled motors).
+    MotorFv(usize),
+    MotorFc(usize),
 }
 
 /// Columns of the observation matrix and the names of the parameters they multiply.
@@ -59,67 +45,124 @@ pub struct ParameterModel {
     pub names: Vec<String>,
     /// The entries of the observation rows that can be non-zero at all, row by row.
     pub structure: Vec<Entry>,
+    /// Known standard parameters (column, value): not identified, their torque subtracted.
+    known: Vec<(usize, f64)>,
+    /// The joints each coupled motor turns with, and their coefficients.
+    motors: Vec<Vec<(usize, f64)>>,
 }
 
 impl ParameterModel {
     /// The parameterisation of `model` with the given friction model and offsets, base
     /// parameters by the default [`BaseOptions`].
     pub fn new(model: &Model, friction: FrictionModel, offset: bool) -> Result<ParameterModel> {
-        Self::with_spec(model, &ParameterSpec { friction, offset }, &BaseOptions::default())
+        Self::with_spec(model, &ParameterSpec::new(friction, offset), &BaseOptions::default())
     }
 
-    /// The parameterisation of `model` per `spec`, the rigid base parameters computed with
-    /// `base` (its parameter set is the rigid one: inertial parameters and `Ia`).
+    /// The parameterisation of `model` per `spec`, the rigid base parameters (inertial
+    /// parameters, the chosen rotor inertias, coupled motors' `Iam`, known ones left out)
+    /// computed with `base`.
     pub fn with_spec(model: &Model, spec: &ParameterSpec, base: &BaseOptions) -> Result<ParameterModel> {
-        let rigid = BaseParameters::compute(model, &BaseOptions { set: ParameterSet::Rigid, ..*base })?;
         let n = model.dof();
+        let known = spec.known_columns(model)?;
+        let drive: Vec<DriveTerms> = (0..n).map(|j| spec.drive_of(j)).collect();
+        let is_known = |c: usize| known.iter().any(|(k, _)| *k == c);
+        let motors: Vec<Vec<(usize, f64)>> = model.coupled_motors().iter().map(|m| m.coefficients.clone()).collect();
+        let motor_row = |k: usize| model.coupled_motors()[k].motor;
+        let candidates: Vec<usize> = (0..model.n_std())
+            .filter(|&c| ParameterSet::Rigid.includes(model, c) && !is_known(c))
+            .filter(|&c| {
+                let (j, ia) = if c < N_STD * n { (c / N_STD, c % N_STD == idx::IA) } else { (motor_row((c - N_STD * n) / 3), true) };
+                !ia || drive[j].ia
+            })
+            .collect();
+        let rigid = BaseParameters::compute_on(model, &BaseOptions { set: ParameterSet::Rigid, ..*base }, &candidates)?;
         let mut columns = Vec::new();
         let mut names = Vec::new();
         for j in 0..n {
             for (i, &c) in rigid.independent.iter().enumerate() {
-                if c / N_STD == j {
+                let owner = if c < N_STD * n { c / N_STD } else { motor_row((c - N_STD * n) / 3) };
+                if owner == j {
                     columns.push(Column::Rigid(i));
                     names.push(rigid.names[i].clone());
                 }
             }
+            let std = |k: usize| N_STD * j + k;
             let j1 = j + 1;
+            let mut push = |col: Column, name: String| {
+                columns.push(col);
+                names.push(name);
+            };
             match spec.friction {
                 FrictionModel::Symmetric => {
-                    columns.extend([Column::Fv(j), Column::Fc(j)]);
-                    names.extend([format!("Fv{j1}"), format!("Fc{j1}")]);
+                    if drive[j].fv && !is_known(std(idx::FV)) {
+                        push(Column::Fv(j), format!("Fv{j1}"));
+                    }
+                    if drive[j].fc && !is_known(std(idx::FC)) {
+                        push(Column::Fc(j), format!("Fc{j1}"));
+                    }
                 }
                 FrictionModel::Asymmetric => {
-                    columns.extend([Column::FvPos(j), Column::FcPos(j), Column::FvNeg(j), Column::FcNeg(j)]);
-                    names.extend([format!("Fv{j1}+"), format!("Fc{j1}+"), format!("Fv{j1}-"), format!("Fc{j1}-")]);
+                    // The published order of the asymmetric model: Fv+, Fc+, Fv-, Fc-.
+                    for (sign, pos, neg) in [("+", Column::FvPos(j), Column::FcPos(j)), ("-", Column::FvNeg(j), Column::FcNeg(j))] {
+                        if drive[j].fv {
+                            push(pos, format!("Fv{j1}{sign}"));
+                        }
+                        if drive[j].fc {
+                            push(neg, format!("Fc{j1}{sign}"));
+                        }
+                    }
                 }
                 FrictionModel::None => {}
             }
-            if spec.offset {
-                columns.push(Column::Off(j));
-                names.push(format!("OFF{j1}"));
+            if drive[j].off && !is_known(std(idx::OFF)) {
+                push(Column::Off(j), format!("OFF{j1}"));
+            }
+            for (k, m) in model.coupled_motors().iter().enumerate().filter(|(_, m)| m.motor == j) {
+                let c = N_STD * n + 3 * k;
+                if drive[j].fv && spec.friction != FrictionModel::None && !is_known(c + 1) {
+                    push(Column::MotorFv(k), format!("Fvm{}", m.motor + 1));
+                }
+                if drive[j].fc && spec.friction != FrictionModel::None && !is_known(c + 2) {
+                    push(Column::MotorFc(k), format!("Fcm{}", m.motor + 1));
+                }
             }
         }
-        let structure = Self::structure_of(model, &rigid, &columns);
-        Ok(ParameterModel { n, rigid, friction: spec.friction, offset: spec.offset, columns, names, structure })
+        let offset = drive.iter().any(|d| d.off);
+        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors };
+        pm.structure = pm.structure_of(model);
+        Ok(pm)
     }
 
-    /// The joint whose link or drive a column belongs to.
-    fn owner(rigid: &BaseParameters, col: &Column) -> usize {
+    /// The joints whose torque a column can reach: the owner's inertial parameters reach
+    /// it and its ancestors, drive terms the owner only, a coupled motor's terms the joints it
+    /// turns with.
+    fn rows_of(&self, model: &Model, col: &Column) -> Vec<usize> {
+        let n = self.n;
+        let ancestors_and = |j: usize| (0..n).filter(|&i| i == j || model.descendants(i).contains(&j)).collect::<Vec<_>>();
+        let motor_rows = |k: usize| self.motors[k].iter().map(|(j, _)| *j).collect::<Vec<_>>();
         match *col {
-            Column::Rigid(i) => rigid.independent[i] / N_STD,
-            Column::Fv(j) | Column::Fc(j) | Column::Off(j) | Column::FvPos(j) | Column::FcPos(j) | Column::FvNeg(j) | Column::FcNeg(j) => j,
+            Column::Rigid(i) => {
+                let c = self.rigid.independent[i];
+                if c >= N_STD * n {
+                    motor_rows((c - N_STD * n) / 3)
+                } else if c % N_STD < N_INERTIAL {
+                    ancestors_and(c / N_STD)
+                } else {
+                    vec![c / N_STD]
+                }
+            }
+            Column::MotorFv(k) | Column::MotorFc(k) => motor_rows(k),
+            Column::Fv(j) | Column::Fc(j) | Column::Off(j) | Column::FvPos(j) | Column::FcPos(j) | Column::FvNeg(j) | Column::FcNeg(j) => vec![j],
         }
     }
 
-    /// Structural non-zeros from the tree: the torque of joint `i` sees the inertial
-    /// parameters of `i` and of its descendants, and the drive terms of `i` only.
-    fn structure_of(model: &Model, rigid: &BaseParameters, columns: &[Column]) -> Vec<Entry> {
+    /// Structural non-zeros from the tree, row by row.
+    fn structure_of(&self, model: &Model) -> Vec<Entry> {
+        let rows: Vec<Vec<usize>> = self.columns.iter().map(|c| self.rows_of(model, c)).collect();
         let mut entries = Vec::new();
-        for i in 0..model.dof() {
-            for (c, col) in columns.iter().enumerate() {
-                let j = Self::owner(rigid, col);
-                let inertial = matches!(col, Column::Rigid(k) if rigid.independent[*k] % N_STD < crate::model::N_INERTIAL);
-                if j == i || (inertial && model.descendants(i).contains(&j)) {
+        for i in 0..self.n {
+            for (c, r) in rows.iter().enumerate() {
+                if r.contains(&i) {
                     entries.push(Entry { row: i, col: c });
                 }
             }
@@ -134,6 +177,10 @@ impl ParameterModel {
     pub fn is_empty(&self) -> bool {
         self.columns.is_empty()
     }
+    /// The known standard parameters `(column, value)`.
+    pub fn known(&self) -> &[(usize, f64)] {
+        &self.known
+    }
 
     /// A workspace for [`rows_into`](Self::rows_into) on `model`.
     pub fn workspace(&self, model: &Model) -> RowsWorkspace {
@@ -141,24 +188,28 @@ impl ParameterModel {
     }
 
     /// Observation rows at one state, row-major `n x len()`, Coulomb per `coulomb` (the
-    /// asymmetric columns always use `sign`). Allocates nothing.
+    /// asymmetric columns always use `sign`); the known parameters' torque is left in
+    /// [`RowsWorkspace::known_torque`]. Allocates nothing.
     #[allow(clippy::too_many_arguments)]
     pub fn rows_into(&self, model: &Model, ws: &mut RowsWorkspace, q: &[f64], qd: &[f64], qdd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
         let (n, p) = (self.n, self.columns.len());
         regressor_into(model, &mut ws.data, q, qd, qdd, coulomb, &mut ws.standard);
-        let std_rows = RowsView::new(&ws.standard, N_STD * n);
+        let std_rows = RowsView::new(&ws.standard, model.n_std());
         out.fill(0.0);
         let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
+        let pos = |j: usize| 0.5 * (1.0 + sign(j));
+        let neg = |j: usize| 0.5 * (1.0 - sign(j));
+        let motor_std = |k: usize| N_STD * n + 3 * k;
         for (c, col) in self.columns.iter().enumerate() {
-            let pos = |j: usize| 0.5 * (1.0 + sign(j));
-            let neg = |j: usize| 0.5 * (1.0 - sign(j));
-            match *col {
-                Column::Rigid(i) => {
-                    let sc = self.rigid.independent[i];
-                    for r in 0..n {
-                        out[r * p + c] = std_rows.get(Entry { row: r, col: sc });
-                    }
+            let mut copy_std = |sc: usize| {
+                for r in 0..n {
+                    out[r * p + c] = std_rows.get(Entry { row: r, col: sc });
                 }
+            };
+            match *col {
+                Column::Rigid(i) => copy_std(self.rigid.independent[i]),
+                Column::MotorFv(k) => copy_std(motor_std(k) + 1),
+                Column::MotorFc(k) => copy_std(motor_std(k) + 2),
                 Column::Fv(j) => out[j * p + c] = qd[j],
                 Column::Fc(j) => out[j * p + c] = coulomb.eval(qd[j]),
                 Column::Off(j) => out[j * p + c] = 1.0,
@@ -168,12 +219,18 @@ impl ParameterModel {
                 Column::FcNeg(j) => out[j * p + c] = sign(j) * neg(j),
             }
         }
+        if !self.known.is_empty() {
+            for r in 0..n {
+                ws.known[r] = self.known.iter().map(|(c, v)| std_rows.get(Entry { row: r, col: *c }) * v).sum();
+            }
+        }
     }
 
     /// The true values of these parameters for a model (its base and friction values).
     pub fn values_of(&self, model: &Model) -> Vec<f64> {
         let chi = model.standard_parameters();
         let base = self.rigid.base_values(&chi);
+        let n = self.n;
         let p = |j: usize, k: usize| model.joint(j).params.0[k];
         self.columns
             .iter()
@@ -182,37 +239,68 @@ impl ParameterModel {
                 Column::Fv(j) | Column::FvPos(j) | Column::FvNeg(j) => p(j, idx::FV),
                 Column::Fc(j) | Column::FcPos(j) | Column::FcNeg(j) => p(j, idx::FC),
                 Column::Off(j) => p(j, idx::OFF),
+                Column::MotorFv(k) => chi[N_STD * n + 3 * k + 1],
+                Column::MotorFc(k) => chi[N_STD * n + 3 * k + 2],
             })
             .collect()
     }
 
-    /// A model carrying identified values: base values on the base columns (regrouped
-    /// parameters zero), friction and offset per joint. Asymmetric friction does not fit the
-    /// model format and is refused.
-    pub fn to_model(&self, model: &Model, values: &[f64]) -> Result<Model> {
+    /// Standard parameters that reproduce `values` (`W_st chi_st = W chi`): friction, offsets
+    /// and known parameters set, every regrouped or unidentified standard parameter kept at
+    /// its `prior` value, and each base value carried by its own standard parameter
+    /// (`chi_i = chi_b,i - sum_k beta_ik prior_k`). Asymmetric friction does not fit the
+    /// standard set and is refused.
+    pub fn to_standard(&self, values: &[f64], prior: &[f64]) -> Result<Vec<f64>> {
         if self.friction == FrictionModel::Asymmetric {
             return Err(Error::setting(
                 "estimation.friction",
                 "asymmetric friction (Fv+, Fc+, Fv-, Fc-) cannot be written to a model file; use `symmetric`",
             ));
         }
+        let n = self.n;
+        let mut chi = prior.to_vec();
+        for (c, v) in &self.known {
+            chi[*c] = *v;
+        }
         let mut rigid = vec![0.0; self.rigid.rank()];
-        let mut chi = vec![0.0; model.n_std()];
         for (col, v) in self.columns.iter().zip(values) {
             match *col {
                 Column::Rigid(i) => rigid[i] = *v,
                 Column::Fv(j) => chi[j * N_STD + idx::FV] = *v,
                 Column::Fc(j) => chi[j * N_STD + idx::FC] = *v,
                 Column::Off(j) => chi[j * N_STD + idx::OFF] = *v,
+                Column::MotorFv(k) => chi[N_STD * n + 3 * k + 1] = *v,
+                Column::MotorFc(k) => chi[N_STD * n + 3 * k + 2] = *v,
                 _ => unreachable!("asymmetric columns refused above"),
             }
         }
-        let std_rigid = self.rigid.standard_from_base(&rigid);
-        for (c, v) in std_rigid.iter().enumerate() {
-            if c % N_STD <= idx::IA {
-                chi[c] = *v;
-            }
+        let regrouped = self.rigid.base_values(&chi);
+        for (i, &c) in self.rigid.independent.iter().enumerate() {
+            chi[c] += rigid[i] - regrouped[i];
         }
-        model.with_standard_parameters(&chi)
+        Ok(chi)
+    }
+
+    /// A model carrying identified values with every regrouped standard parameter at zero
+    /// (the controller's model in IDIM-ILIC: nothing but the identified values).
+    pub fn to_model(&self, model: &Model, values: &[f64]) -> Result<Model> {
+        model.with_standard_parameters(&self.to_standard(values, &vec![0.0; model.n_std()])?)
+    }
+
+    /// A model carrying identified values, the regrouped standard parameters at `model`'s
+    /// own (prior) values.
+    pub fn to_model_with_prior(&self, model: &Model, values: &[f64]) -> Result<Model> {
+        model.with_standard_parameters(&self.to_standard(values, &model.standard_parameters())?)
+    }
+
+    /// For each rigid base parameter: its name, the standard parameter that carries its value
+    /// in [`to_standard`](Self::to_standard), and the regrouped ones (kept at their prior).
+    pub fn carriers(&self, model: &Model) -> Vec<(String, String, Vec<String>)> {
+        (0..self.rigid.rank())
+            .map(|i| {
+                let dep = (0..self.rigid.dependent.len()).filter(|&k| self.rigid.beta[(i, k)] != 0.0).map(|k| model.standard_name(self.rigid.dependent[k])).collect();
+                (self.rigid.names[i].clone(), model.standard_name(self.rigid.independent[i]), dep)
+            })
+            .collect()
     }
 }

@@ -77,22 +77,21 @@ pub fn plot_panels(path: &Path, t: &[f64], panels: &[Panel], width: u32) -> Resu
     }
 }
 
-/// Measured and estimated torque and their difference, one panel per joint.
+/// Measured and estimated torque and their difference, one panel per joint (of the first
+/// experiment).
 pub fn plot_identification(path: &Path, id: &Identification, n: usize) -> Result<()> {
     let obs = &id.observation;
-    let m = obs.t.len();
     let y: Vec<f64> = obs.y.iter().copied().collect();
     let err: Vec<f64> = y.iter().zip(&id.estimate).map(|(a, b)| a - b).collect();
     let panels: Vec<Panel> = (0..n)
-        .map(|j| Panel {
-            title: format!("joint {}: measured and estimated torque (IDIM-LS)", j + 1),
-            y_label: "torque".into(),
-            series: vec![
-                ("measured Y", &y[j * m..(j + 1) * m], BLUE),
-                ("estimated W chi", &id.estimate[j * m..(j + 1) * m], RED),
-                ("error", &err[j * m..(j + 1) * m], BLACK),
-            ],
+        .map(|j| {
+            let r = obs.rows_of(0, j);
+            Panel {
+                title: format!("joint {}: measured and estimated torque (IDIM-LS)", j + 1),
+                y_label: "torque".into(),
+                series: vec![("measured Y", &y[r.clone()], BLUE), ("estimated W chi", &id.estimate[r.clone()], RED), ("error", &err[r], BLACK)],
+            }
         })
         .collect();
-    plot_panels(path, &obs.t, &panels, 1000)
+    plot_panels(path, &obs.experiments[0].t, &panels, 1000)
 }

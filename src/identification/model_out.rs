@@ -1,0 +1,79 @@
+//! The identified robot as a model file (TOML or URDF): standard parameters that reproduce
+//! the identified torques (`W_st chi_st = W_b chi_b`), each base value carried by its own
+//! standard parameter and the regrouped ones left at the input model's (prior) values, with
+//! notes saying so, and saying which bodies are not physically consistent.
+
+use super::IdentifyRun;
+use crate::base::format_sig;
+use crate::error::{Error, Result};
+use crate::model::{params::idx, Model};
+use crate::spatial::BodyInertia;
+use std::path::Path;
+
+/// The identified model and what a reader of its file must know.
+#[derive(Debug, Clone)]
+pub struct IdentifiedModel {
+    pub model: Model,
+    pub notes: Vec<String>,
+}
+
+/// The model of an IDIM-LS run. Parameters the data did not excite keep the input model's
+/// values.
+pub fn identified_model(run: &IdentifyRun) -> Result<IdentifiedModel> {
+    let (model, pm, s) = (&run.model, &run.parameters, &run.identification.solution);
+    let prior = pm.values_of(model);
+    let values: Vec<f64> = (0..pm.len()).map(|i| if s.excited[i] { s.values[i] } else { prior[i] }).collect();
+    let out = pm.to_model_with_prior(model, &values)?;
+    let sources: Vec<String> = run.experiments.iter().map(|e| e.display()).collect();
+    let mut notes = vec![format!("{}: parameters identified by IDIM-LS from {}", model.name, sources.join(", "))];
+    notes.push("Each base parameter's value is carried by its first standard parameter; the parameters regrouped into it keep the input model's values:".into());
+    for (name, carrier, regrouped) in pm.carriers(model) {
+        let i = pm.names.iter().position(|n| *n == name).expect("a rigid base parameter is identified");
+        let tail = if regrouped.is_empty() { String::new() } else { format!("; kept: {}", regrouped.join(", ")) };
+        notes.push(format!("  {name} = {} carried by {carrier}{tail}", format_sig(values[i], 6)));
+    }
+    let unexcited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| pm.names[i].as_str()).collect();
+    if !unexcited.is_empty() {
+        notes.push(format!("Not excited by the data, kept at the input model's values: {}", unexcited.join(", ")));
+    }
+    notes.extend(consistency_notes(&out));
+    Ok(IdentifiedModel { model: out, notes })
+}
+
+/// One note per body that no mass distribution can realise, and per negative drive term.
+pub fn consistency_notes(model: &Model) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let p = &joint.params.0;
+        let margin = BodyInertia::from_khalil(&p[..10]).consistency_margin();
+        if margin < 0.0 {
+            notes.push(format!(
+                "NOT PHYSICALLY CONSISTENT: body of joint {} (`{}`): smallest eigenvalue of its pseudo-inertia {} (a least-squares fit is free to leave the physical set; the torques are reproduced, the body is not a real one)",
+                j + 1,
+                joint.name,
+                format_sig(margin, 4)
+            ));
+        }
+        for (k, name) in [(idx::IA, "Ia"), (idx::FV, "Fv"), (idx::FC, "Fc")] {
+            if p[k] < 0.0 {
+                notes.push(format!("NOT PHYSICALLY CONSISTENT: {name}{} = {} is negative", j + 1, format_sig(p[k], 6)));
+            }
+        }
+    }
+    notes
+}
+
+/// Write an identified model as TOML or URDF (by the file's extension), its notes as
+/// comments.
+pub fn write_model(path: &Path, m: &IdentifiedModel) -> Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    let text = match ext.as_deref() {
+        Some("urdf") => crate::model::urdf::urdf_with_parameters(&m.model, &m.notes)?,
+        Some("toml") => {
+            let head: String = m.notes.iter().map(|n| format!("# {n}\n")).collect();
+            head + &crate::model::model_to_toml_string(&m.model)?
+        }
+        _ => return Err(Error::setting("--write-model", format!("{}: use a .toml or .urdf file name", path.display()))),
+    };
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
