@@ -75,5 +75,15 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Loading a URDF (parse, tree, frames, merged inertias) against parsing it alone with
+/// urdf-rs, in the same run.
+fn urdf(c: &mut Criterion) {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tx40/tx40.urdf")).unwrap();
+    let mut g = c.benchmark_group("urdf_tx40");
+    g.bench_function("load_model", |b| b.iter(|| black_box(idim::model::urdf::model_from_urdf_str(&text).unwrap().dof())));
+    g.bench_function("parse_only_baseline", |b| b.iter(|| black_box(urdf_rs::read_from_string(&text).unwrap().joints.len())));
+    g.finish();
+}
+
+criterion_group!(benches, bench, urdf);
 criterion_main!(benches);

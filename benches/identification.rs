@@ -61,5 +61,22 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The real TX40 log (45 000 rows, two files, motor side, coupled wrist) end to end, against
+/// reading its two CSV files alone in the same run (the I/O floor).
+fn tx40_real(c: &mut Criterion) {
+    let cfg = IdentifyConfig::load(root().join("examples/tx40/identify-real.toml")).unwrap();
+    let mut g = c.benchmark_group("idim_ls_tx40_real");
+    g.sample_size(10);
+    g.bench_function("end_to_end", |b| b.iter(|| run(&cfg).unwrap().identification.fit.relative_error_pct));
+    g.bench_function("read_csv_only_baseline", |b| {
+        b.iter(|| {
+            let p = idim::io::Table::read_csv(&cfg.data[0].positions).unwrap();
+            let t = idim::io::Table::read_csv(&cfg.data[0].torques).unwrap();
+            p.rows() + t.rows()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, tx40_real);
 criterion_main!(benches);

@@ -242,3 +242,23 @@ fn hold_midpoint_removes_the_half_period_bias_of_a_digital_controllers_log() {
     let predicted = 200.0 * 1e-3 / (2.0 * 95.0);
     assert!(plain > predicted && plain - mid > 0.5 * predicted && mid > 0.0, "M bias: {plain:.2e} at t_k, {mid:.2e} at t_k + T/2");
 }
+
+#[test]
+fn known_parameters_are_subtracted_and_the_rest_still_identified_exactly() {
+    // The 6-joint arm from exact derivatives, with Fv1 and the mass of link 6 given: their
+    // torque leaves Y, their columns leave W, and the other parameters come out exact.
+    let mut cfg = IdentifyConfig::load(example("seed3_dof6/identify-logged.toml")).unwrap();
+    let model = cfg.model.load().unwrap();
+    let (fv1, m6) = (model.joint(0).params.0[11], model.joint(5).params.0[9]);
+    cfg.parameters.known = vec![("Fv1".into(), fv1), ("M6".into(), m6)];
+    let r = idim::identification::run(&cfg).unwrap();
+    let truth = r.parameters.values_of(&model);
+    assert!(!r.parameters.names.iter().any(|n| n == "Fv1"));
+    for (i, (v, t)) in r.identification.solution.values.iter().zip(&truth).enumerate() {
+        let err = if *t == 0.0 { v.abs() } else { ((v - t) / t).abs() };
+        assert!(err < 1e-6, "{}: {v} vs {t}", r.parameters.names[i]);
+    }
+    // A wrong known value is not absorbed silently: the fit degrades.
+    cfg.parameters.known = vec![("Fv1".into(), fv1 + 1.0)];
+    assert!(idim::identification::run(&cfg).unwrap().identification.fit.relative_error_pct > 1e-3);
+}

@@ -1,18 +1,25 @@
-//! `idim model show`: the model, its standard parameters and its base parameters.
+//! `idim model show`: the model, its standard parameters, the physical consistency of each
+//! body, and its base parameters.
 
 use idim::base::{format_sig, BaseOptions, BaseParameters};
 use idim::error::Result;
-use idim::model::{JointType, N_STD, STD_NAMES};
+use idim::model::{JointType, Model, N_STD, STD_NAMES};
+use idim::spatial::BodyInertia;
 use serde_json::json;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct ShowArgs {
-    /// Model file (TOML), or a built-in example name (tx40, planar2, emps). Default: tx40.
+    /// Model file (TOML or URDF), or a built-in example name (tx40, planar2, emps). Default: tx40.
     pub model: Option<PathBuf>,
     /// Print JSON instead of tables.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Each body's pseudo-inertia smallest eigenvalue (`>= 0`: realisable by a mass density).
+fn consistency(model: &Model) -> Vec<f64> {
+    model.joints().iter().map(|j| BodyInertia::from_khalil(&j.params.0[..10]).consistency_margin()).collect()
 }
 
 pub fn run(args: ShowArgs) -> Result<()> {
@@ -20,25 +27,22 @@ pub fn run(args: ShowArgs) -> Result<()> {
     let base = BaseParameters::compute(&model, &BaseOptions::default())?;
     let chi = model.standard_parameters();
     let values = base.base_values(&chi);
+    let margins = consistency(&model);
     if args.json {
         let joints: Vec<_> = model
             .joints()
             .iter()
-            .map(|j| {
+            .zip(&margins)
+            .map(|(j, m)| {
                 let mdh = j.mdh.map(|m| json!({"alpha": m.alpha, "d": m.d, "theta": m.theta, "r": m.r}));
-                json!({"name": j.name, "type": j.kind, "parent": j.parent.map_or(0, |p| p + 1), "mdh": mdh})
+                json!({"name": j.name, "type": j.kind, "parent": j.parent.map_or(0, |p| p + 1), "mdh": mdh,
+                       "link": j.urdf.as_ref().map(|u| u.link.clone()), "merged_links": j.urdf.as_ref().map(|u| u.merged_links.clone()),
+                       "physically_consistent": *m >= 0.0, "pseudo_inertia_min_eigenvalue": m})
             })
             .collect();
-        let standard: Vec<_> = model
-            .standard_names()
-            .into_iter()
-            .zip(&chi)
-            .map(|(n, v)| json!({"name": n, "value": v}))
-            .collect();
-        let b: Vec<_> = (0..base.rank())
-            .map(|i| json!({"name": base.names[i], "expression": base.expressions[i], "value": values[i]}))
-            .collect();
-        let unid: Vec<String> = base.unidentifiable.iter().map(|&c| idim::model::params::std_column_name(c)).collect();
+        let standard: Vec<_> = model.standard_names().into_iter().zip(&chi).map(|(n, v)| json!({"name": n, "value": v})).collect();
+        let b: Vec<_> = (0..base.rank()).map(|i| json!({"name": base.names[i], "expression": base.expressions[i], "value": values[i]})).collect();
+        let unid: Vec<String> = base.unidentifiable.iter().map(|&c| model.standard_name(c)).collect();
         return super::write_json(
             None,
             &json!({
@@ -48,48 +52,56 @@ pub fn run(args: ShowArgs) -> Result<()> {
             }),
         );
     }
-    let g = model.gravity;
-    println!("Model `{}`: {} joints, gravity ({}, {}, {}) in frame 0", model.name, model.dof(), g.x, g.y, g.z);
-    println!();
-    println!("{:>3}  {:<12} {:<10} {:>6} {:>10} {:>10} {:>10} {:>10}", "j", "name", "type", "a(j)", "alpha", "d", "theta", "r");
-    for (j, joint) in model.joints().iter().enumerate() {
-        let kind = match joint.kind {
-            JointType::Revolute => "revolute",
-            JointType::Prismatic => "prismatic",
-        };
-        let m = joint.mdh.unwrap_or(idim::model::Mdh { alpha: f64::NAN, d: f64::NAN, theta: f64::NAN, r: f64::NAN });
-        println!(
-            "{:>3}  {:<12} {:<10} {:>6} {:>10.5} {:>10.5} {:>10.5} {:>10.5}",
-            j + 1,
-            joint.name,
-            kind,
-            joint.parent.map_or(0, |p| p + 1),
-            m.alpha,
-            m.d,
-            m.theta,
-            m.r
-        );
-    }
+    print_joints(&model, &margins);
     println!();
     println!("Standard parameters (non-zero), SI units at the origin of frame j:");
     for (j, joint) in model.joints().iter().enumerate() {
-        let items: Vec<String> = (0..N_STD)
-            .filter(|&k| joint.params.0[k] != 0.0)
-            .map(|k| format!("{}={}", STD_NAMES[k], format_sig(joint.params.0[k], 6)))
-            .collect();
+        let items: Vec<String> = (0..N_STD).filter(|&k| joint.params.0[k] != 0.0).map(|k| format!("{}={}", STD_NAMES[k], format_sig(joint.params.0[k], 6))).collect();
         println!("  j{}: {}", j + 1, if items.is_empty() { "(none)".into() } else { items.join("  ") });
     }
+    for (k, name) in (N_STD * model.dof()..model.n_std()).map(|c| (c, model.standard_name(c))) {
+        println!("  {name} = {}", format_sig(chi[k], 6));
+    }
     println!();
-    println!(
-        "Base parameters: rank b = {} of {} standard parameters ({} not identifiable at all)",
-        base.rank(),
-        model.n_std(),
-        base.unidentifiable.len()
-    );
+    println!("Base parameters: rank b = {} of {} standard parameters ({} not identifiable at all)", base.rank(), model.n_std(), base.unidentifiable.len());
     let w = base.names.iter().map(|n| n.len()).max().unwrap_or(4).max(4);
     println!("  {:<w$} {:>14}  regrouping", "name", "value");
     for i in 0..base.rank() {
         println!("  {:<w$} {:>14}  {}", base.names[i], format_sig(values[i], 8), base.expressions[i]);
     }
     Ok(())
+}
+
+/// The joint table: name, type, antecedent, MDH values (or the URDF link), and whether the
+/// body is physically consistent.
+fn print_joints(model: &Model, margins: &[f64]) {
+    let g = model.gravity;
+    println!("Model `{}`: {} joints, gravity ({}, {}, {}) in frame 0", model.name, model.dof(), g.x, g.y, g.z);
+    println!();
+    println!("{:>3}  {:<12} {:<10} {:>6} {:>10} {:>10} {:>10} {:>10}  {:<26} body", "j", "name", "type", "a(j)", "alpha", "d", "theta", "r", "URDF link");
+    for (j, joint) in model.joints().iter().enumerate() {
+        let kind = match joint.kind {
+            JointType::Revolute => "revolute",
+            JointType::Prismatic => "prismatic",
+        };
+        let mdh: Vec<String> = match joint.mdh {
+            Some(m) => [m.alpha, m.d, m.theta, m.r].iter().map(|v| format!("{v:.5}")).collect(),
+            None => vec!["-".into(); 4],
+        };
+        let link = joint.urdf.as_ref().map_or("-".to_string(), |u| if u.merged_links.is_empty() { u.link.clone() } else { format!("{} (+{})", u.link, u.merged_links.join(", ")) });
+        let body = if margins[j] >= 0.0 { format!("consistent (min eig {})", format_sig(margins[j], 3)) } else { format!("NOT consistent (min eig {})", format_sig(margins[j], 3)) };
+        println!(
+            "{:>3}  {:<12} {:<10} {:>6} {:>10} {:>10} {:>10} {:>10}  {:<26} {body}",
+            j + 1,
+            joint.name,
+            kind,
+            joint.parent.map_or(0, |p| p + 1),
+            mdh[0],
+            mdh[1],
+            mdh[2],
+            mdh[3],
+            link
+        );
+    }
+    println!("  body: the smallest eigenvalue of the pseudo-inertia [[tr(J)/2 I - J, MS], [MS', M]]; >= 0 when some mass distribution has these inertial parameters");
 }

@@ -2,7 +2,7 @@
 //! paper eq. 7-10, and the identifiability check that keeps unexcited parameters out.
 
 use super::config::SigmaEstimate;
-use crate::linalg::{rank_revealing_qr, triangular_factor, Pivoting, TriangularLs};
+use crate::linalg::{rank_revealing_qr, stacked_factor, triangular_factor, Pivoting, RowBlock, TriangularLs};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
@@ -37,7 +37,16 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
     let mut aug = DMatrix::zeros(w.nrows(), w.ncols() + 1);
     aug.columns_mut(0, w.ncols()).copy_from(w);
     aug.set_column(w.ncols(), y);
-    solve_factored(&triangular_factor(aug), w, y, sigma, rank_tol)
+    solve_factored(&triangular_factor(aug), w, y, None, sigma, rank_tol)
+}
+
+/// [`solve`] for a system whose non-zero entries lie in `blocks` of rows and columns (the
+/// rows of each joint of each experiment), factored block by block; rows not `used` are zero
+/// and do not count in the statistics.
+pub fn solve_blocks(w: &DMatrix<f64>, y: &DVector<f64>, blocks: &[RowBlock], used: &[bool], sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    check_finite(w, y)?;
+    let r_aug = stacked_factor(w, Some(y), blocks);
+    solve_factored(&r_aug, w, y, Some(used), sigma, rank_tol)
 }
 
 fn check_finite(w: &DMatrix<f64>, y: &DVector<f64>) -> Result<()> {
@@ -56,12 +65,14 @@ fn check_finite(w: &DMatrix<f64>, y: &DVector<f64>) -> Result<()> {
 /// again when columns are dropped: `||y - W_c chi|| = ||r_y - R_c chi||`.
 pub fn solve_reduced(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
     check_finite(w, y)?;
-    solve_factored(r_aug, w, y, sigma, rank_tol)
+    solve_factored(r_aug, w, y, None, sigma, rank_tol)
 }
 
-/// [`solve_reduced`] on data already checked to be finite.
-fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
-    let (r, p) = w.shape();
+/// [`solve_reduced`] on data already checked to be finite; the statistics over the `used`
+/// rows only (all when `None`).
+fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, used: Option<&[bool]>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    let p = w.ncols();
+    let r = used.map_or(w.nrows(), |u| u.iter().filter(|x| **x).count());
     let rw = r_aug.view((0, 0), (p + 1, p)).into_owned();
     let split = rank_revealing_qr(&rw, rank_tol, rank_tol, Pivoting::Priority);
     let mut cols = split.independent.clone();
@@ -79,11 +90,12 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, sigm
     for (k, &c) in cols.iter().enumerate() {
         resid.axpy(-chi[k], &w.column(c), 1.0);
     }
+    let in_use = |k: usize| used.is_none_or(|u| u[k]);
     let sigma_rho = match sigma {
         SigmaEstimate::Unbiased => (resid.norm_squared() / (r - b) as f64).sqrt(),
         SigmaEstimate::MatlabStd => {
-            let mean = resid.mean();
-            (resid.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (r - 1) as f64).sqrt()
+            let mean = resid.iter().enumerate().filter(|(k, _)| in_use(*k)).map(|(_, e)| e).sum::<f64>() / r as f64;
+            (resid.iter().enumerate().filter(|(k, _)| in_use(*k)).map(|(_, e)| (e - mean).powi(2)).sum::<f64>() / (r - 1) as f64).sqrt()
         }
     };
     // diag((W'W)^-1) = row norms^2 of R^-1.

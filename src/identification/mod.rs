@@ -11,8 +11,8 @@ mod observation;
 pub(crate) use config::check_min_velocity;
 pub use config::{Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, Weighting};
 pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
-pub use ls::{solve, solve_reduced, LsSolution};
-use crate::linalg::condition_number;
+pub use ls::{solve, solve_blocks, solve_reduced, LsSolution};
+use crate::linalg::{condition_number, RowBlock};
 pub use observation::{build_observation, joint_states, ExperimentRows, Observation};
 
 use crate::error::{Error, Result};
@@ -101,22 +101,13 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
     }
 }
 
-/// LS on the rows in use only (rows outside a velocity dead band), the residual given back
-/// at every row (0 at the rows left out).
-fn solve_used(w: &DMatrix<f64>, y: &DVector<f64>, used: &[bool], sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
-    if used.iter().all(|u| *u) {
-        return solve(w, y, sigma, rank_tol);
-    }
-    let rows: Vec<usize> = (0..used.len()).filter(|r| used[*r]).collect();
-    let wu = w.select_rows(rows.iter());
-    let yu = DVector::from_iterator(rows.len(), rows.iter().map(|r| y[*r]));
-    let mut sol = solve(&wu, &yu, sigma, rank_tol)?;
-    let mut residual = vec![0.0; used.len()];
-    for (k, r) in rows.iter().enumerate() {
-        residual[*r] = sol.residual[k];
-    }
-    sol.residual = residual;
-    Ok(sol)
+/// LS on the rows in use (rows in a velocity dead band are zero and not counted), factored
+/// by blocks of rows (each joint of each experiment on its structurally non-zero columns).
+fn solve_used(obs: &Observation, pm: &ParameterModel, w: &DMatrix<f64>, y: &DVector<f64>, est: &Estimation) -> Result<LsSolution> {
+    let n = obs.joint.iter().max().map_or(0, |j| j + 1);
+    let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
+    let blocks: Vec<RowBlock> = (0..obs.experiments.len()).flat_map(|e| (0..n).map(move |j| (e, j))).map(|(e, j)| RowBlock { rows: obs.rows_of(e, j), cols: cols[j].clone() }).collect();
+    solve_blocks(w, y, &blocks, &obs.used, est.sigma, est.rank_tol)
 }
 
 /// IDIM-WLS weights: `1 / sigma_j` per joint from a first pass's residual, with
@@ -144,7 +135,7 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOp
 pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], opts: &IdentifyOptions) -> Result<Identification> {
     let obs = observe(model, pm, logs, &opts.processing)?;
     let est = &opts.estimation;
-    let mut solution = solve_used(&obs.w, &obs.y, &obs.used, est.sigma, est.rank_tol)?;
+    let mut solution = solve_used(&obs, pm, &obs.w, &obs.y, est)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
         let weights = wls_weights(&obs, &solution, model.dof());
         let mut ww = obs.w.clone();
@@ -154,7 +145,7 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
             ww.row_mut(r).scale_mut(g);
             yw[r] *= g;
         }
-        solution = solve_used(&ww, &yw, &obs.used, est.sigma, est.rank_tol)?;
+        solution = solve_used(&obs, pm, &ww, &yw, est)?;
     }
     let fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let estimate = (&obs.w * DVector::from_column_slice(&solution.values)).iter().copied().collect();

@@ -2,7 +2,7 @@
 //! a window solve reads the zero-phase low-passed rows at the kept samples and solves the LS
 //! (eq. 24) by QR with standard deviations.
 
-use crate::linalg::{rank_revealing_qr, triangular_factor, Pivoting};
+use crate::linalg::{rank_revealing_qr, stacked_factor, Pivoting, RowBlock};
 use crate::error::{Error, Result};
 use crate::identification::{solve_reduced, Estimation};
 use crate::parameters::{Entry, ParameterModel, RowsView};
@@ -138,13 +138,13 @@ impl Identifier {
         // Excitation is judged on the window's own, unfiltered rows: the filter carries some of
         // the motion before the window into it, and on noise-free data %sigma alone would then
         // accept estimates from a window with no excitation (a hold).
-        let raw_r = self.stacked_factor(&raw, None, raw_rows.len());
+        let raw_r = stacked_factor(&raw, None, &self.blocks(raw_rows.len()));
         let tol = self.estimation.rank_tol;
         let raw_split = rank_revealing_qr(&raw_r.columns(0, p).into_owned(), tol, tol, Pivoting::Priority);
         if raw_split.independent.is_empty() {
             return Err(Error::numerical("the window excites no parameter (the reference is at rest or constant)"));
         }
-        let r_aug = self.stacked_factor(&w, Some(&y), rows);
+        let r_aug = stacked_factor(&w, Some(&y), &self.blocks(rows));
         let mut sol = solve_reduced(&r_aug, &w, &y, self.estimation.sigma, tol)?;
         for c in raw_split.dependent {
             sol.excited[c] = false;
@@ -154,36 +154,8 @@ impl Identifier {
         Ok(WindowSolution { values: sol.values, std_pct, excited: sol.excited, torque_error_rel: res / y.norm() })
     }
 
-    /// The triangular factor of `[W | y]` (or of `W`) from the QR of each joint's block of
-    /// rows on its structurally non-zero columns, stacked and factored again: the same
-    /// `R' R = W' W` as one QR of the whole, at a fraction of its cost.
-    fn stacked_factor(&self, w: &DMatrix<f64>, y: Option<&DVector<f64>>, rows: usize) -> DMatrix<f64> {
-        let (n, p) = (self.n, self.p);
-        let extra = usize::from(y.is_some());
-        let mut stacked = DMatrix::zeros(0, p + extra);
-        for j in 0..n {
-            let cols: Vec<usize> = self.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect();
-            if cols.is_empty() {
-                continue;
-            }
-            let k = cols.len() + extra;
-            let mut block = DMatrix::zeros(rows, k);
-            for (q, &c) in cols.iter().enumerate() {
-                block.set_column(q, &w.column(c).rows(j * rows, rows));
-            }
-            if let Some(y) = y {
-                block.set_column(cols.len(), &y.rows(j * rows, rows));
-            }
-            let rj = triangular_factor(block);
-            let base = stacked.nrows();
-            stacked = stacked.resize_vertically(base + k, 0.0);
-            for (q, &c) in cols.iter().enumerate() {
-                stacked.view_mut((base, c), (k, 1)).copy_from(&rj.column(q));
-            }
-            if y.is_some() {
-                stacked.view_mut((base, p), (k, 1)).copy_from(&rj.column(cols.len()));
-            }
-        }
-        triangular_factor(stacked)
+    /// Each joint's rows (`rows` per joint) on its structurally non-zero columns.
+    fn blocks(&self, rows: usize) -> Vec<RowBlock> {
+        (0..self.n).map(|j| RowBlock { rows: j * rows..(j + 1) * rows, cols: self.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect() }).collect()
     }
 }

@@ -18,6 +18,46 @@ pub fn triangular_factor(m: DMatrix<f64>) -> DMatrix<f64> {
     }
 }
 
+/// A block of rows of `W` and the only columns that can be non-zero in it.
+#[derive(Debug, Clone)]
+pub struct RowBlock {
+    pub rows: std::ops::Range<usize>,
+    pub cols: Vec<usize>,
+}
+
+/// The triangular factor of `[W | y]` (or of `W`) from the QR of each block of rows on its
+/// non-zero columns, stacked and factored again: the same `R' R = W' W` as one QR of the
+/// whole (rows outside every block must be zero), at a fraction of its cost when the blocks
+/// are sparse (a joint's rows see only its subtree's parameters).
+pub fn stacked_factor(w: &DMatrix<f64>, y: Option<&DVector<f64>>, blocks: &[RowBlock]) -> DMatrix<f64> {
+    let p = w.ncols();
+    let extra = usize::from(y.is_some());
+    let total: usize = blocks.iter().map(|b| (b.cols.len() + extra).min(b.rows.len())).sum();
+    let mut stacked = DMatrix::zeros(total, p + extra);
+    let mut base = 0;
+    for b in blocks.iter().filter(|b| !b.cols.is_empty() && !b.rows.is_empty()) {
+        let k = b.cols.len() + extra;
+        let rows = b.rows.len();
+        let mut block = DMatrix::zeros(rows, k);
+        for (q, &c) in b.cols.iter().enumerate() {
+            block.set_column(q, &w.column(c).rows(b.rows.start, rows));
+        }
+        if let Some(y) = y {
+            block.set_column(b.cols.len(), &y.rows(b.rows.start, rows));
+        }
+        let rj = block.qr().r();
+        let kr = rj.nrows();
+        for (q, &c) in b.cols.iter().enumerate() {
+            stacked.view_mut((base, c), (kr, 1)).copy_from(&rj.column(q));
+        }
+        if y.is_some() {
+            stacked.view_mut((base, p), (kr, 1)).copy_from(&rj.column(b.cols.len()));
+        }
+        base += kr;
+    }
+    triangular_factor(stacked.rows(0, base).into_owned())
+}
+
 /// `min ||y - W_c x||` over the columns `cols` of `W`, from the triangular factor `r_aug` of
 /// `[W | y]` (`p + 1` columns, `y` last): `||y - W_c x|| = ||r_y - R_c x||`, so only the small
 /// system is factored again.

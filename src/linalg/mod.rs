@@ -8,7 +8,7 @@ mod lstsq;
 mod qr;
 
 pub use cholesky::{cholesky_in_place, cholesky_solve, is_positive_definite};
-pub use lstsq::{condition_number, lstsq, triangular_factor, TriangularLs};
+pub use lstsq::{condition_number, lstsq, stacked_factor, triangular_factor, RowBlock, TriangularLs};
 pub use qr::{rank_revealing_qr, ColumnSplit, Pivoting};
 
 /// A numerical failure, in terms of the matrix (the caller names what the matrix is).

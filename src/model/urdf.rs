@@ -168,7 +168,9 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
     }
     add_inertials(&tree, &axes, &mut joints)?;
     let mut model = Model::new(robot.name.clone(), [0.0, 0.0, -9.81], joints)?;
-    model = read_idim_elements(text, model)?;
+    if text.contains("<idim_") {
+        model = read_idim_elements(text, model)?;
+    }
     model.set_urdf_source(text);
     Ok(model)
 }

@@ -119,9 +119,9 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
             let init = |i: usize| std::array::from_fn(|l| zi[i] * x0[l]);
             let rev = pass == 1;
             match m {
-                4 => df2t(&mut ext, &b, &a, std::array::from_fn::<_, 4, _>(init), rev),
-                6 => df2t(&mut ext, &b, &a, std::array::from_fn::<_, 6, _>(init), rev),
-                8 => df2t(&mut ext, &b, &a, std::array::from_fn::<_, 8, _>(init), rev),
+                4 => df2t_fixed::<4>(&mut ext, &b, &a, std::array::from_fn(init), rev),
+                6 => df2t_fixed::<6>(&mut ext, &b, &a, std::array::from_fn(init), rev),
+                8 => df2t_fixed::<8>(&mut ext, &b, &a, std::array::from_fn(init), rev),
                 _ => {
                     for i in 0..m {
                         z[i] = init(i);
@@ -135,6 +135,37 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
         }
     }
     Ok(out)
+}
+
+/// [`df2t`] for a state of `M` entries known at compile time: the state stays in registers
+/// and the loops unroll (the same operations in the same order, so bit-identical).
+fn df2t_fixed<const M: usize>(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64], mut z: [[f64; LANES]; M], reverse: bool) {
+    let b0 = b[0];
+    let bs: [f64; M] = std::array::from_fn(|i| b[i + 1]);
+    let as_: [f64; M] = std::array::from_fn(|i| a[i + 1]);
+    #[inline(always)]
+    fn step<const M: usize>(z: &mut [[f64; LANES]; M], v: &mut [f64; LANES], b0: f64, bs: &[f64; M], as_: &[f64; M]) {
+        let xi = *v;
+        let y: [f64; LANES] = std::array::from_fn(|l| z[0][l] + b0 * xi[l]);
+        for i in 0..M - 1 {
+            for l in 0..LANES {
+                z[i][l] = z[i + 1][l] + xi[l] * bs[i] - y[l] * as_[i];
+            }
+        }
+        for l in 0..LANES {
+            z[M - 1][l] = xi[l] * bs[M - 1] - y[l] * as_[M - 1];
+        }
+        *v = y;
+    }
+    if reverse {
+        for v in ext.iter_mut().rev() {
+            step(&mut z, v, b0, &bs, &as_);
+        }
+    } else {
+        for v in ext.iter_mut() {
+            step(&mut z, v, b0, &bs, &as_);
+        }
+    }
 }
 
 /// One DF2T pass over interleaved lanes (SciPy's operation order, as in [`lfilter`]). The
