@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20);
     g.bench_function("emps_end_to_end", |b| b.iter(|| emps_once(&cfg)));
     let mut nodec = cfg.clone();
-    nodec.options.processing.decimate = 1;
+    nodec.options.processing.decimate = Some(1);
     g.bench_function("emps_baseline_without_decimation", |b| b.iter(|| emps_once(&nodec)));
     let (model, log) = six_joint_log();
     let cfg6 = IdentifyConfig::load(root().join("examples/seed3_dof6/identify.toml")).unwrap();

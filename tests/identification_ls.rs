@@ -167,7 +167,7 @@ fn too_few_rows_and_unexcited_parameters_are_reported() {
     let q: Vec<f64> = t.iter().map(|t| 0.05 * t).collect();
     let tau: Vec<f64> = t.iter().map(|_| 30.0).collect();
     let log = csv_log(&write_csv("ramp.csv", &t, &q, &tau)).unwrap();
-    cfg.options.processing.drop_end = 49;
+    cfg.options.processing.drop_end = Some(49);
     let id = identify(&model, &pm, &log, &cfg.options).unwrap();
     let s = &id.solution;
     assert!(s.rank < 4, "rank {}", s.rank);
@@ -189,7 +189,7 @@ fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
     let log = Log::read(&cfg0.data[0].positions, &cfg0.columns, &cfg0.gains, 1, false).unwrap();
     let all = identify(&model, &pm, &log, &cfg0.options).unwrap();
     let mut cfg = emps_cfg();
-    cfg.options.processing.min_velocity = Some(0.01);
+    cfg.options.processing.min_velocity = Some(0.01.into());
     let band = identify(&model, &pm, &log, &cfg.options).unwrap();
     let obs = &band.observation;
     let used = obs.used.iter().filter(|u| **u).count();
@@ -205,7 +205,7 @@ fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
     // as the rest rows carried sign(qd) of a velocity that is only noise.
     assert!(within_pct(band.solution.values[0], all.solution.values[0], 1.0), "{} vs {}", band.solution.values[0], all.solution.values[0]);
     for (v, word) in [(-1.0, "min_velocity"), (f64::NAN, "min_velocity"), (10.0, "dead band")] {
-        cfg.options.processing.min_velocity = Some(v);
+        cfg.options.processing.min_velocity = Some(v.into());
         let e = identify(&model, &pm, &log, &cfg.options).unwrap_err().to_string();
         assert!(e.contains(word), "{v}: {e}");
     }
@@ -228,10 +228,10 @@ fn hold_midpoint_removes_the_half_period_bias_of_a_digital_controllers_log() {
     let log = simulate(&s).unwrap();
     let model = load_model(example("emps/paper-plant.toml")).unwrap();
     let pm = ParameterModel::new(&model, FrictionModel::Symmetric, false).unwrap();
-    let w = Log { source: "closed loop".into(), t: log.t.clone(), dt: 1e-3, q: log.q.clone(), qd: None, qdd: None, tau: log.tau.clone() };
+    let w = Log { source: "closed loop".into(), t: log.t.clone(), dt: 1e-3, q: log.q.clone(), qd: None, qdd: None, tau: log.tau.clone(), jitter: None };
     let mut cfg = emps_cfg();
     cfg.parameters.drive.off = false;
-    cfg.options.processing.min_velocity = Some(0.02);
+    cfg.options.processing.min_velocity = Some(0.02.into());
     let m_err = |cfg: &IdentifyConfig| (identify(&model, &pm, &w, &cfg.options).unwrap().solution.values[0] - 95.0) / 95.0;
     let plain = m_err(&cfg);
     cfg.options.processing.hold_midpoint = true;

@@ -73,6 +73,11 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "not_excited": not_excited,
         "per_joint": id.fit.per_joint,
         "per_experiment": id.fit.per_experiment,
+        "settings": id.observation.experiments.iter().map(|x| json!({"experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz})).collect::<Vec<_>>(),
+        "torque_delay_s": id.delay.as_ref().map(|d| d.delay_s),
+        "delay_scan": id.delay.as_ref().map(|d| &d.scan),
+        "warnings": id.warnings,
+        "regrouping": pm.rigid.expressions,
         "weighting": format!("{:?}", id.weighting).to_lowercase(),
         "validation": validation.as_ref().map(fit_json),
     });
@@ -83,6 +88,21 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         super::write_json(Some(p), &report)?;
     }
     println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, pm.len(), s.rank);
+    for x in &id.observation.experiments {
+        let derived: Vec<String> = x.settled.choices.iter().filter(|c| c.derived).map(|c| format!("{} = {} ({})", c.key, c.value, c.reason)).collect();
+        if !derived.is_empty() {
+            println!("settings derived from {}:", x.name);
+            for d in derived {
+                println!("  {d}");
+            }
+        }
+    }
+    if let Some(d) = &id.delay {
+        println!("torque delay {:.6} s ({})", d.delay_s, if d.auto { format!("estimated: the least residual over {} delays", d.scan.len()) } else { "set in the config".into() });
+    }
+    for w in &id.warnings {
+        println!("warning: {w}");
+    }
     let w = id.names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
     println!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "σ", "%σ");
     for i in 0..pm.len() {

@@ -52,15 +52,35 @@ pub struct Gains {
 
 /// Where velocities and accelerations come from.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum Derivatives {
     /// Low-pass the positions zero-phase, then central differences (the "band-pass filter").
     Filtered,
     /// Use logged velocity and acceleration columns as they are.
     Logged,
+    /// A logged velocity (column `qd`), low-passed like the positions, and the acceleration
+    /// by central differences of it.
+    LoggedVelocity,
+}
+
+/// A shift of the torque channel against the positions.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum TorqueDelay {
+    /// The torque lags the positions by this many seconds (negative: leads).
+    Seconds(f64),
+    /// `"auto"`: the delay minimising the LS residual over `±torque_delay_max`.
+    Auto(AutoDelay),
+}
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoDelay {
+    Auto,
 }
 
 /// How a log becomes the sampled and filtered system `Y = W chi` ([GJJ] section III).
+/// Settings left out (`None`) are derived from each experiment's data (see `settle`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Processing {
@@ -68,16 +88,15 @@ pub struct Processing {
     pub derivatives: Derivatives,
     /// Butterworth order of the position low-pass. Default 4.
     pub lowpass_order: usize,
-    /// Cut-off of the position low-pass in Hz. Default: a tenth of the sampling rate
-    /// (100 Hz at 1 kHz, as in the EMPS benchmark).
+    /// Cut-off of the position low-pass in Hz. Default: 10 times the excitation band.
     pub lowpass_cutoff: Option<f64>,
-    /// Samples dropped at the start after differentiation. Default 49 (MATLAB benchmark:
-    /// rows 50..N are kept).
-    pub drop_start: usize,
-    /// Samples dropped at the end. Default 0.
-    pub drop_end: usize,
-    /// Parallel decimation factor applied to Y and every column of W. Default 10; 1 = none.
-    pub decimate: usize,
+    /// Samples dropped at the start and the end after differentiation. Default: the
+    /// transients of the filters (MATLAB's EMPS benchmark: 49 and 0).
+    pub drop_start: Option<usize>,
+    pub drop_end: Option<usize>,
+    /// Parallel decimation factor applied to Y and every column of W; 1 = none. Default: the
+    /// largest that keeps the low-pass band (at most 13).
+    pub decimate: Option<usize>,
     /// filtfilt edge padding: `matlab` (3 (nfilt - 1), default) or `scipy` (3 nfilt).
     pub padding: Padding,
     /// Samples kept by decimate: `matlab` (default) or `scipy`.
@@ -85,13 +104,21 @@ pub struct Processing {
     /// Sampling period in s. Default: (t_last - t_first) / (N - 1).
     pub dt: Option<f64>,
     /// Velocity dead band: rows of a joint whose decimated estimated velocity is below this
-    /// (joint units per s) are left out. Default none (every row is used).
-    pub min_velocity: Option<f64>,
+    /// (joint units per s) are left out; 0 = none. Default, when a Coulomb term is identified:
+    /// 2 % of each joint's peak speed.
+    pub min_velocity: Option<DeadBand>,
     /// The logged torque is a zero-order-hold command held over `[t_k, t_k + T]` (a digital
     /// controller's log): the positions are moved to the hold midpoints `t_k + T/2` before
     /// differentiation. Without it, sampling the state at `t_k` biases M by about `Fv T / 2`.
     /// Default false.
     pub hold_midpoint: bool,
+    /// Resample every channel onto a uniform grid at this rate [Hz] (irregular time stamps):
+    /// positions by a natural cubic spline, torques and logged rates linearly.
+    pub resample: Option<f64>,
+    /// Shift of the torque channel against the positions: seconds, or `"auto"`.
+    pub torque_delay: Option<TorqueDelay>,
+    /// The bracket of `torque_delay = "auto"` [s]. Default 0.02.
+    pub torque_delay_max: f64,
 }
 
 impl Default for Processing {
@@ -100,14 +127,17 @@ impl Default for Processing {
             derivatives: Derivatives::Filtered,
             lowpass_order: 4,
             lowpass_cutoff: None,
-            drop_start: 49,
-            drop_end: 0,
-            decimate: 10,
+            drop_start: None,
+            drop_end: None,
+            decimate: None,
             padding: Padding::Matlab,
             decimate_offset: DecimateOffset::Matlab,
             dt: None,
             min_velocity: None,
             hold_midpoint: false,
+            resample: None,
+            torque_delay: None,
+            torque_delay_max: 0.02,
         }
     }
 }
@@ -123,23 +153,64 @@ impl Processing {
                 return Err(Error::setting("processing.lowpass_cutoff", "must be a positive frequency in Hz"));
             }
         }
-        if self.decimate == 0 {
+        if self.decimate == Some(0) {
             return Err(Error::setting("processing.decimate", "must be at least 1"));
         }
-        if let Some(dt) = self.dt {
-            if !(dt > 0.0 && dt.is_finite()) {
-                return Err(Error::setting("processing.dt", "must be positive"));
+        for (key, v) in [("processing.dt", self.dt), ("processing.resample", self.resample)] {
+            if let Some(x) = v {
+                if !(x > 0.0 && x.is_finite()) {
+                    return Err(Error::setting(key, format!("{x}: must be positive and finite")));
+                }
             }
         }
-        check_min_velocity("processing.min_velocity", self.min_velocity)
+        if let Some(TorqueDelay::Seconds(d)) = self.torque_delay {
+            if !d.is_finite() {
+                return Err(Error::setting("processing.torque_delay", format!("{d}: expected seconds or \"auto\"")));
+            }
+        }
+        if !(self.torque_delay_max > 0.0 && self.torque_delay_max.is_finite()) {
+            return Err(Error::setting("processing.torque_delay_max", format!("{}: must be positive", self.torque_delay_max)));
+        }
+        check_min_velocity("processing.min_velocity", self.min_velocity.as_ref())
     }
 }
 
-/// A velocity dead band must be a finite speed >= 0 (`key` names the setting).
-pub(crate) fn check_min_velocity(key: &str, v: Option<f64>) -> Result<()> {
-    match v {
-        Some(v) if !(v >= 0.0 && v.is_finite()) => Err(Error::setting(key, format!("{v}: expected a finite speed >= 0"))),
-        _ => Ok(()),
+/// A velocity dead band: one speed for every joint, or one per joint (joint units per s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DeadBand {
+    All(f64),
+    PerJoint(Vec<f64>),
+}
+
+impl From<f64> for DeadBand {
+    fn from(v: f64) -> Self {
+        DeadBand::All(v)
+    }
+}
+
+impl DeadBand {
+    /// One speed per joint of `n`.
+    pub fn per_joint(&self, n: usize, key: &str) -> Result<Vec<f64>> {
+        match self {
+            DeadBand::All(v) => Ok(vec![*v; n]),
+            DeadBand::PerJoint(v) if v.len() == n => Ok(v.clone()),
+            DeadBand::PerJoint(v) => Err(Error::setting(key, format!("{} speeds for {n} joints", v.len()))),
+        }
+    }
+    fn values(&self) -> &[f64] {
+        match self {
+            DeadBand::All(v) => std::slice::from_ref(v),
+            DeadBand::PerJoint(v) => v,
+        }
+    }
+}
+
+/// A velocity dead band must be finite speeds >= 0 (`key` names the setting).
+pub(crate) fn check_min_velocity(key: &str, v: Option<&DeadBand>) -> Result<()> {
+    match v.and_then(|b| b.values().iter().find(|v| !(**v >= 0.0 && v.is_finite()))) {
+        Some(v) => Err(Error::setting(key, format!("{v}: expected a finite speed >= 0"))),
+        None => Ok(()),
     }
 }
 
@@ -173,12 +244,17 @@ pub struct Estimation {
     /// A parameter is "not excited" by the data when its unit-norm column of W keeps less
     /// than this fraction outside the span of the others.
     pub rank_tol: f64,
+    /// Warn about parameters whose `%sigma` exceeds this, and a condition number above
+    /// `condition_bound`.
+    pub std_pct_bound: f64,
+    pub condition_bound: f64,
 }
 
 impl Default for Estimation {
-    /// IDIM-LS's defaults: MATLAB's `std(e)` (as the EMPS benchmark), OLS, 1e-6.
+    /// IDIM-LS's defaults: MATLAB's `std(e)` (as the EMPS benchmark), OLS, 1e-6; warnings
+    /// above 30 %σ and a condition number of 1e4.
     fn default() -> Self {
-        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-6 }
+        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-6, std_pct_bound: 30.0, condition_bound: 1e4 }
     }
 }
 
@@ -187,6 +263,11 @@ impl Estimation {
     pub fn check(&self, prefix: &str) -> Result<()> {
         if !(self.rank_tol > 0.0 && self.rank_tol < 1.0) {
             return Err(Error::setting(format!("{prefix}.rank_tol"), "must be in (0, 1)"));
+        }
+        for (key, v) in [("std_pct_bound", self.std_pct_bound), ("condition_bound", self.condition_bound)] {
+            if !(v > 0.0) {
+                return Err(Error::setting(format!("{prefix}.{key}"), format!("{v}: must be positive")));
+            }
         }
         Ok(())
     }
@@ -232,12 +313,15 @@ struct EstimationTable {
     weighting: Weighting,
     /// Default 1e-6.
     rank_tol: f64,
+    /// Warning bounds. Defaults 30 and 1e4.
+    std_pct_bound: f64,
+    condition_bound: f64,
 }
 
 impl Default for EstimationTable {
     fn default() -> Self {
         let e = Estimation::default();
-        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol }
+        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound }
     }
 }
 
@@ -429,7 +513,7 @@ impl IdentifyConfig {
         let file: ConfigFile = toml::from_str(text).map_err(|e| Error::File { path: "<config>".into(), message: e.to_string() })?;
         file.processing.check()?;
         let e = &file.estimation;
-        let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol };
+        let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound };
         estimation.check("estimation")?;
         Ok(IdentifyConfig {
             model: file.model.resolved(dir),

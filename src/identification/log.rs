@@ -7,6 +7,7 @@ use super::config::{Columns, Gain, Gains};
 use crate::error::{Error, Result};
 use crate::io::{MatFile, Table};
 use crate::model::Transmission;
+use crate::signal::Jitter;
 use std::path::{Path, PathBuf};
 
 /// A checked log of `n` joints, joint side.
@@ -21,6 +22,8 @@ pub struct Log {
     pub qdd: Option<Vec<Vec<f64>>>,
     /// Joint torques: command times drive gain where gains are given.
     pub tau: Vec<Vec<f64>>,
+    /// The time stamps as logged, when the log was resampled onto a uniform grid.
+    pub jitter: Option<Jitter>,
 }
 
 /// One experiment: the files it is read from and how its samples are timed.
@@ -137,17 +140,20 @@ pub struct LogSpec<'a> {
     pub gains: &'a Gains,
     /// Joints of the model.
     pub n: usize,
-    /// Read logged velocities and accelerations.
-    pub derivatives: bool,
+    /// Read logged velocities, and accelerations.
+    pub velocities: bool,
+    pub accelerations: bool,
     /// The transmission, for logs recorded on the motor side.
     pub motor_side: Option<&'a Transmission>,
+    /// Resample onto a uniform grid at this rate [Hz] (irregular time stamps).
+    pub resample: Option<f64>,
 }
 
 impl Log {
     /// Read a one-file log with a time column for a model of `n` joints; `.mat` files as
     /// MATLAB 5.0, others as CSV.
     pub fn read(path: &Path, columns: &Columns, gains: &Gains, n: usize, want_derivatives: bool) -> Result<Log> {
-        Self::read_experiment(&Experiment::file(path), &LogSpec { columns, gains, n, derivatives: want_derivatives, motor_side: None })
+        Self::read_experiment(&Experiment::file(path), &LogSpec { columns, gains, n, velocities: want_derivatives, accelerations: want_derivatives, motor_side: None, resample: None })
     }
 
     /// Read an experiment: positions and torques (one file or two), timed by a column or by
@@ -161,21 +167,34 @@ impl Log {
         let mut q = pos.columns(&spec.columns.q, "q", n, "q")?;
         let gains = gain_values(spec.gains, torques.mat.as_ref(), n)?;
         let mut tau: Vec<Vec<f64>> = torques.columns(&spec.columns.tau, "tau", n, "tau")?.into_iter().zip(&gains).map(|(v, g)| v.into_iter().map(|x| x * g).collect()).collect();
-        let (mut qd, mut qdd) = if spec.derivatives {
-            (Some(pos.columns(&spec.columns.qd, "qd", n, "qd")?), Some(pos.columns(&spec.columns.qdd, "qdd", n, "qdd")?))
-        } else {
-            (None, None)
-        };
+        let mut qd = spec.velocities.then(|| pos.columns(&spec.columns.qd, "qd", n, "qd")).transpose()?;
+        let mut qdd = spec.accelerations.then(|| pos.columns(&spec.columns.qdd, "qdd", n, "qdd")).transpose()?;
         let rows = q[0].len();
         if tau[0].len() != rows {
             return Err(Error::data(&source, format!("{} has {rows} rows but {} has {}: positions and torques must be sampled together", e.positions.display(), e.torques.display(), tau[0].len())));
         }
-        let t = sample_times(e, &pos, spec.columns, rows)?;
+        let mut t = sample_times(e, &pos, spec.columns, rows)?;
+        let mut jitter = None;
+        if let Some(rate) = spec.resample {
+            let j = crate::signal::jitter(&t, &source)?;
+            if rate > 1.001 / j.mean_step {
+                return Err(Error::setting("processing.resample", format!("{rate} Hz is above the log's own rate ({:.3} Hz, mean step {} s) in {source}: resampling does not add information", 1.0 / j.mean_step, j.mean_step)));
+            }
+            let grid: Vec<f64> = (0..).map(|k| t[0] + k as f64 / rate).take_while(|g| *g <= t[rows - 1] + 1e-12 / rate).collect();
+            let cubic = |x: &mut Vec<Vec<f64>>| x.iter_mut().for_each(|c| *c = crate::signal::spline_at(&t, c, &grid));
+            let linear = |x: &mut Vec<Vec<f64>>| x.iter_mut().for_each(|c| *c = crate::signal::linear_at(&t, c, &grid));
+            cubic(&mut q);
+            linear(&mut tau);
+            qd.as_mut().map(linear);
+            qdd.as_mut().map(linear);
+            t = grid;
+            jitter = Some(j);
+        }
         let dt = check_time(&t, &source)?;
         if let Some(tr) = spec.motor_side {
             to_joint_side(tr, &mut q, &mut tau, qd.as_mut(), qdd.as_mut());
         }
-        Ok(Log { source, t, dt, q, qd, qdd, tau })
+        Ok(Log { source, t, dt, q, qd, qdd, tau, jitter })
     }
 
     pub fn len(&self) -> usize {
@@ -249,11 +268,20 @@ pub fn check_time(t: &[f64], source: &str) -> Result<f64> {
             return Err(Error::data(source, format!("time is not increasing at row {} (t = {} after {})", k + 1, t[k], t[k - 1])));
         }
     }
-    for k in 1..t.len() {
-        let step = t[k] - t[k - 1];
-        if (step - dt).abs() > 1e-3 * dt {
-            return Err(Error::data(source, format!("irregular time stamps at row {}: step {} s against a mean of {} s (resample the log first)", k + 1, step, dt)));
-        }
+    if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) - dt).abs() > 1e-3 * dt) {
+        let j = crate::signal::jitter(t, source)?;
+        return Err(Error::data(
+            source,
+            format!(
+                "irregular time stamps at row {}: step {} s against a mean of {} s; the worst gap is {} s at row {} (step std {:.3e} s): set `[processing] resample = HZ` to interpolate every channel onto a uniform grid",
+                k + 1,
+                t[k] - t[k - 1],
+                dt,
+                j.max_step,
+                j.max_row,
+                j.std_step
+            ),
+        ));
     }
     Ok(dt)
 }

@@ -4,16 +4,20 @@
 
 pub mod config;
 mod log;
+mod delay;
 mod ls;
 pub mod model_out;
 mod observation;
+pub mod settle;
 
 pub(crate) use config::check_min_velocity;
-pub use config::{Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, Weighting};
+pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting};
 pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
 pub use ls::{solve, solve_blocks, solve_reduced, LsSolution};
 use crate::linalg::{condition_number, RowBlock};
-pub use observation::{build_observation, joint_states, ExperimentRows, Observation};
+pub use observation::{build_observation, joint_states, ExperimentRows, Observation, TorqueSampler};
+pub use delay::DelayScan;
+pub use settle::Choice;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -60,6 +64,10 @@ pub struct Identification {
     /// Estimated `W chi` on the decimated rows (for plots).
     pub estimate: Vec<f64>,
     pub weighting: Weighting,
+    /// The torque delay used and, when estimated, the scan.
+    pub delay: Option<DelayScan>,
+    /// What may bias the result: per experiment, then the estimate's.
+    pub warnings: Vec<String>,
 }
 
 /// `100 sqrt(sum e^2 / sum y^2)` over `rows` (0 when `y` is zero there).
@@ -101,13 +109,31 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
     }
 }
 
-/// LS on the rows in use (rows in a velocity dead band are zero and not counted), factored
-/// by blocks of rows (each joint of each experiment on its structurally non-zero columns).
-fn solve_used(obs: &Observation, pm: &ParameterModel, w: &DMatrix<f64>, y: &DVector<f64>, est: &Estimation) -> Result<LsSolution> {
+/// The blocks of rows of an observation: each joint of each experiment on the joint's
+/// structurally non-zero columns.
+fn row_blocks(obs: &Observation, pm: &ParameterModel) -> Vec<RowBlock> {
     let n = obs.joint.iter().max().map_or(0, |j| j + 1);
     let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
-    let blocks: Vec<RowBlock> = (0..obs.experiments.len()).flat_map(|e| (0..n).map(move |j| (e, j))).map(|(e, j)| RowBlock { rows: obs.rows_of(e, j), cols: cols[j].clone() }).collect();
-    solve_blocks(w, y, &blocks, &obs.used, est.sigma, est.rank_tol)
+    (0..obs.experiments.len()).flat_map(|e| (0..n).map(move |j| (e, j))).map(|(e, j)| RowBlock { rows: obs.rows_of(e, j), cols: cols[j].clone() }).collect()
+}
+
+/// LS on the rows in use (rows in a velocity dead band are zero and not counted), factored
+/// by blocks of rows.
+fn solve_used(obs: &Observation, pm: &ParameterModel, w: &DMatrix<f64>, y: &DVector<f64>, est: &Estimation) -> Result<LsSolution> {
+    solve_blocks(w, y, &row_blocks(obs, pm), &obs.used, est.sigma, est.rank_tol)
+}
+
+/// The estimate's warnings: parameters with a large `%sigma`, a large condition number.
+fn estimate_warnings(names: &[String], s: &LsSolution, est: &Estimation) -> Vec<String> {
+    let mut out = Vec::new();
+    let weak: Vec<String> = (0..names.len()).filter_map(|i| s.std_pct(i).filter(|p| *p > est.std_pct_bound).map(|p| format!("{} ({p:.0} %)", names[i]))).collect();
+    if !weak.is_empty() {
+        out.push(format!("{} parameters with %σ above {}: {} (the trajectory excites them weakly; their values are uncertain)", weak.len(), est.std_pct_bound, weak.join(", ")));
+    }
+    if s.condition_number > est.condition_bound {
+        out.push(format!("condition number {:.3e} above {:.0e}: the observation matrix is badly conditioned (a more exciting trajectory would help)", s.condition_number, est.condition_bound));
+    }
+    out
 }
 
 /// IDIM-WLS weights: `1 / sigma_j` per joint from a first pass's residual, with
@@ -133,8 +159,11 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOp
 /// IDIM-LS (or IDIM-WLS) on several experiments: each filtered, differentiated and
 /// decimated on its own, their rows stacked.
 pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], opts: &IdentifyOptions) -> Result<Identification> {
-    let obs = observe(model, pm, logs, &opts.processing)?;
+    let mut obs = observe(model, pm, logs, &opts.processing)?;
     let est = &opts.estimation;
+    let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
+    let blocks = row_blocks(&obs, pm);
+    let delay = delay::align(&mut obs, pm, blocks, &opts.processing, est, shortest)?;
     let mut solution = solve_used(&obs, pm, &obs.w, &obs.y, est)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
         let weights = wls_weights(&obs, &solution, model.dof());
@@ -149,7 +178,9 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
     }
     let fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let estimate = (&obs.w * DVector::from_column_slice(&solution.values)).iter().copied().collect();
-    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting })
+    let mut warnings: Vec<String> = obs.experiments.iter().flat_map(|x| x.warnings.clone()).collect();
+    warnings.extend(estimate_warnings(&pm.names, &solution, est));
+    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings })
 }
 
 /// The stacked observation of several logs (each with its own name).
@@ -171,7 +202,13 @@ pub fn cross_validate_experiments(model: &Model, pm: &ParameterModel, values: &[
     if values.len() != pm.len() {
         return Err(Error::numerical("parameter count does not match the identification model"));
     }
-    let obs = observe(model, pm, logs, processing)?;
+    let mut obs = observe(model, pm, logs, processing)?;
+    if let Some(TorqueDelay::Auto(_)) = processing.torque_delay {
+        return Err(Error::setting("processing.torque_delay", "cross-validation takes the delay of the estimation (an \"auto\" delay is estimated there)"));
+    }
+    let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
+    let blocks = row_blocks(&obs, pm);
+    delay::align(&mut obs, pm, blocks, processing, &Estimation::default(), shortest)?;
     Ok(fit_of(&obs, values, model.dof(), condition_number(&obs.w)))
 }
 
@@ -192,7 +229,16 @@ pub fn read_experiments(cfg: &IdentifyConfig, model: &Model, experiments: &[Expe
         DataSide::Joint => None,
         DataSide::Motor => Some(model.transmission().ok_or_else(|| Error::setting("transmission.data_side", "\"motor\" needs a transmission (in the model, or `ratio` in [transmission])"))?),
     };
-    let spec = LogSpec { columns: &cfg.columns, gains: &cfg.gains, n: model.dof(), derivatives: cfg.options.processing.derivatives == Derivatives::Logged, motor_side };
+    let p = &cfg.options.processing;
+    let spec = LogSpec {
+        columns: &cfg.columns,
+        gains: &cfg.gains,
+        n: model.dof(),
+        velocities: p.derivatives != Derivatives::Filtered,
+        accelerations: p.derivatives == Derivatives::Logged,
+        motor_side,
+        resample: p.resample,
+    };
     experiments
         .iter()
         .map(|e| {
@@ -216,7 +262,19 @@ pub fn run(cfg: &IdentifyConfig) -> Result<IdentifyRun> {
         None
     } else {
         let vlogs = read_experiments(cfg, &model, &cfg.validate)?;
-        Some(cross_validate_experiments(&model, &pm, &identification.solution.values, &vlogs, &cfg.options.processing)?)
+        // The validation data is processed as the estimation's was: its settings (derived
+        // ones included, when the rates agree) and its delay.
+        let mut processing = cfg.options.processing.clone();
+        let st = &identification.observation.experiments[0].settled;
+        if vlogs.iter().all(|l| (l.dt - st.dt).abs() <= 1e-6 * st.dt) {
+            processing.lowpass_cutoff = Some(st.lowpass_cutoff);
+            processing.decimate = Some(st.decimate);
+            processing.drop_start = Some(st.drop_start);
+            processing.drop_end = Some(st.drop_end);
+            processing.min_velocity = Some(DeadBand::PerJoint(st.min_velocity.clone()));
+        }
+        processing.torque_delay = identification.delay.as_ref().map(|d| TorqueDelay::Seconds(d.delay_s));
+        Some(cross_validate_experiments(&model, &pm, &identification.solution.values, &vlogs, &processing)?)
     };
     Ok(IdentifyRun { model, parameters: pm, experiments: cfg.data.clone(), identification, validation })
 }

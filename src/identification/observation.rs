@@ -3,6 +3,7 @@
 //! every column of `W` (section III, after eq. 10).
 
 use super::config::{Derivatives, Processing};
+use super::settle::{settle, Settled};
 use super::log::Log;
 use crate::dynamics::Coulomb;
 use crate::parameters::{ParameterModel, RowsView};
@@ -26,7 +27,7 @@ pub struct Observation {
     pub experiments: Vec<ExperimentRows>,
 }
 
-/// Where an experiment's rows are.
+/// Where an experiment's rows are, and how they were processed.
 #[derive(Debug, Clone)]
 pub struct ExperimentRows {
     pub name: String,
@@ -34,6 +35,51 @@ pub struct ExperimentRows {
     pub t: Vec<f64>,
     /// Its first row.
     pub start: usize,
+    /// The processing settings used, and why.
+    pub settled: Settled,
+    /// The filtered torque at the full rate, for shifting `Y` against `W` (torque delay).
+    pub sampler: Option<TorqueSampler>,
+    /// What may bias this experiment's result.
+    pub warnings: Vec<String>,
+}
+
+/// `Y` of one experiment as a function of a torque delay `d`: the torque filtered zero-phase
+/// by the decimation filter at the full rate, sampled at `t_k + d` (cubic interpolation of a
+/// band-limited signal), minus the known parameters' decimated torque. The filter is linear
+/// and time-invariant, so this is the decimated torque of the shifted log.
+#[derive(Debug, Clone)]
+pub struct TorqueSampler {
+    /// Per joint, over the kept range at period `dt`.
+    filtered: Vec<Vec<f64>>,
+    known: Vec<Vec<f64>>,
+    dt: f64,
+    /// The decimated samples' times from the first kept sample [s].
+    at: Vec<f64>,
+}
+
+impl TorqueSampler {
+    fn new(tau: &[Vec<f64>], known: &[Vec<f64>], range: &std::ops::Range<usize>, st: &Settled, p: &Processing) -> Result<TorqueSampler> {
+        let r = st.decimate;
+        let (start, nout) = crate::signal::decimate_len(range.len(), r, p.decimate_offset);
+        let filter = |x: &[f64]| -> Result<Vec<f64>> { if r > 1 { Ok(crate::signal::decimation_filtfilt(&[x], r, p.padding)?.remove(0)) } else { Ok(x.to_vec()) } };
+        // Filtered over the kept range, as W is (parallel filtering, edges included); a shift
+        // past the range's ends holds its end values.
+        let filtered = tau.iter().map(|t| filter(&t[range.clone()])).collect::<Result<Vec<_>>>()?;
+        let known = known.iter().map(|k| filter(k).map(|f| (0..nout).map(|i| f[start + i * r]).collect())).collect::<Result<Vec<_>>>()?;
+        Ok(TorqueSampler { filtered, known, dt: st.dt, at: (0..nout).map(|i| (start + i * r) as f64 * st.dt).collect() })
+    }
+
+    /// The full-rate sample period [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// `Y` of joint `j` for a delay `d` (the torque lags the positions by `d`).
+    pub fn y(&self, j: usize, d: f64, out: &mut [f64]) {
+        let f = &self.filtered[j];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = crate::signal::uniform_cubic_at(f, self.dt, self.at[k] + d) - self.known.get(j).map_or(0.0, |x| x[k]);
+        }
+    }
 }
 
 impl Observation {
@@ -78,49 +124,60 @@ impl Observation {
     }
 }
 
-/// Positions, velocities and accelerations per the processing settings (full length).
+/// Positions, velocities and accelerations per the processing settings (full length), the
+/// low-pass cut-off derived from the data when the config leaves it out.
 pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>)> {
     let dt = p.dt.unwrap_or(log.dt);
-    match p.derivatives {
-        Derivatives::Logged => {
-            let qd = log.qd.clone().ok_or_else(|| Error::data(&log.source, "no velocity columns"))?;
-            let qdd = log.qdd.clone().ok_or_else(|| Error::data(&log.source, "no acceleration columns"))?;
-            Ok((log.q.clone(), qd, qdd))
+    let fc = if p.derivatives == Derivatives::Logged { 0.0 } else { super::settle::lowpass_cutoff(p, log)? };
+    states_with_cutoff(log, p, dt, fc)
+}
+
+/// [`joint_states`] at a given cut-off `fc` [Hz].
+fn states_with_cutoff(log: &Log, p: &Processing, dt: f64, fc: f64) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let logged = |x: &Option<Vec<Vec<f64>>>, what: &str| x.clone().ok_or_else(|| Error::data(&log.source, format!("no {what} columns")));
+    if p.derivatives == Derivatives::Logged {
+        return Ok((log.q.clone(), logged(&log.qd, "velocity")?, logged(&log.qdd, "acceleration")?));
+    }
+    let wn = fc * 2.0 * dt;
+    if wn >= 1.0 {
+        return Err(Error::setting("processing.lowpass_cutoff", format!("{fc} Hz is not below the Nyquist frequency {} Hz", 0.5 / dt)));
+    }
+    let tf = butter(p.lowpass_order, wn)?;
+    let logged_qd = if p.derivatives == Derivatives::LoggedVelocity { Some(logged(&log.qd, "velocity")?) } else { None };
+    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
+    for (j, qj) in log.q.iter().enumerate() {
+        let mut qf = filtfilt(&tf, qj, p.padding)?;
+        if p.hold_midpoint {
+            // The torque logged at t_k was held over [t_k, t_k + T]: pair it with the
+            // state at t_k + T/2 (linear interpolation, a gain of cos(w T / 2) ~ 1).
+            to_midpoints(&mut qf);
         }
-        Derivatives::Filtered => {
-            let fc = p.lowpass_cutoff.unwrap_or(0.1 / dt);
-            let wn = fc * 2.0 * dt;
-            if wn >= 1.0 {
-                return Err(Error::setting(
-                    "processing.lowpass_cutoff",
-                    format!("{fc} Hz is not below the Nyquist frequency {} Hz", 0.5 / dt),
-                ));
-            }
-            let tf = butter(p.lowpass_order, wn)?;
-            let mut q = Vec::new();
-            let mut qd = Vec::new();
-            let mut qdd = Vec::new();
-            for qj in &log.q {
-                let mut qf = filtfilt(&tf, qj, p.padding)?;
+        let v = match &logged_qd {
+            // A logged velocity through the same low-pass as the positions (aligned with them).
+            Some(l) => {
+                let mut vf = filtfilt(&tf, &l[j], p.padding)?;
                 if p.hold_midpoint {
-                    // The torque logged at t_k was held over [t_k, t_k + T]: pair it with the
-                    // state at t_k + T/2 (linear interpolation, a gain of cos(w T / 2) ~ 1).
-                    for k in 0..qf.len().saturating_sub(1) {
-                        qf[k] = 0.5 * (qf[k] + qf[k + 1]);
-                    }
-                    if let [.., a, b] = qf.as_mut_slice() {
-                        // The last midpoint extrapolated: q_N + (q_N - q_(N-1)) / 2, with *a
-                        // already the midpoint (q_(N-1) + q_N) / 2.
-                        *b = 2.0 * *b - *a;
-                    }
+                    to_midpoints(&mut vf);
                 }
-                let v = central_difference(&qf, dt);
-                qdd.push(central_difference(&v, dt));
-                qd.push(v);
-                q.push(qf);
+                vf
             }
-            Ok((q, qd, qdd))
-        }
+            None => central_difference(&qf, dt),
+        };
+        qdd.push(central_difference(&v, dt));
+        qd.push(v);
+        q.push(qf);
+    }
+    Ok((q, qd, qdd))
+}
+
+/// `x_k <- (x_k + x_(k+1)) / 2`, the last midpoint extrapolated.
+fn to_midpoints(x: &mut [f64]) {
+    for k in 0..x.len().saturating_sub(1) {
+        x[k] = 0.5 * (x[k] + x[k + 1]);
+    }
+    if let [.., a, b] = x {
+        // q_N + (q_N - q_(N-1)) / 2, with *a already the midpoint (q_(N-1) + q_N) / 2.
+        *b = 2.0 * *b - *a;
     }
 }
 
@@ -169,20 +226,26 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> (V
 }
 
 /// The samples kept after dropping the borders.
-fn kept_range(log: &Log, p: &Processing) -> Result<std::ops::Range<usize>> {
+fn kept_range(log: &Log, st: &Settled) -> Result<std::ops::Range<usize>> {
     let total = log.len();
-    if p.drop_start.saturating_add(p.drop_end).saturating_add(2) >= total {
-        return Err(Error::data(&log.source, format!("{total} samples: nothing left after dropping {} + {} border samples", p.drop_start, p.drop_end)));
+    if st.drop_start.saturating_add(st.drop_end).saturating_add(2) >= total {
+        return Err(Error::data(&log.source, format!("{total} samples: nothing left after dropping {} + {} border samples", st.drop_start, st.drop_end)));
     }
-    Ok(p.drop_start..total - p.drop_end)
+    Ok(st.drop_start..total - st.drop_end)
 }
 
-/// Build the decimated observation system of a log.
+/// Build the decimated observation system of a log, every processing setting the config
+/// leaves out derived from the log (recorded in the experiment's `choices`).
 pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing) -> Result<Observation> {
     let (n, np) = (model.dof(), pm.len());
-    super::config::check_min_velocity("processing.min_velocity", p.min_velocity)?;
-    let (q, qd, qdd) = joint_states(log, p)?;
-    let range = kept_range(log, p)?;
+    super::config::check_min_velocity("processing.min_velocity", p.min_velocity.as_ref())?;
+    if let Some(b) = &p.min_velocity {
+        b.per_joint(n, "processing.min_velocity")?;
+    }
+    let mut st = settle(p, log, pm.has_coulomb(), np)?;
+    let (q, qd, qdd) = states_with_cutoff(log, p, st.dt, st.lowpass_cutoff)?;
+    st.settle_dead_band(p, &qd, pm.has_coulomb());
+    let range = kept_range(log, &st)?;
     let (series, known) = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() });
     // Known parameters: their torque is not to be explained by the identified ones.
     let tau: Vec<Vec<f64>> = (0..n)
@@ -195,28 +258,28 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         })
         .collect();
     // Parallel decimation: Y and every non-zero column of W through the same filter.
-    let dec = |xs: &[&[f64]]| crate::signal::decimate_many(xs, p.decimate, p.padding, p.decimate_offset);
+    let r = st.decimate;
+    let dec = |xs: &[&[f64]]| crate::signal::decimate_many(xs, r, p.padding, p.decimate_offset);
     let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
     let nout = t_dec.len();
     let rows_total = n * nout;
     if rows_total <= np {
-        return Err(Error::data(
-            &log.source,
-            format!("{rows_total} rows after decimation by {} for {np} parameters: need more rows than parameters", p.decimate),
-        ));
+        return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
     }
     let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
     inputs.extend(series.iter().map(|s| s.as_slice()));
-    if p.min_velocity.is_some() {
+    let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
+    if dead_band {
         inputs.extend((0..n).map(|j| &qd[j][range.clone()]));
     }
     let outputs = dec(&inputs)?;
+    let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, &range, &st, p)).transpose()?;
     let mut obs = Observation {
         w: DMatrix::zeros(rows_total, np),
         y: DVector::zeros(rows_total),
         joint: (0..rows_total).map(|r| r / nout).collect(),
         used: vec![true; rows_total],
-        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0 }],
+        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &qd, &range), settled: st.clone(), sampler }],
     };
     for j in 0..n {
         for k in 0..nout {
@@ -228,13 +291,68 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
             obs.w[(e.row * nout + k, e.col)] = outputs[n + si][k];
         }
     }
-    if let Some(v_min) = p.min_velocity {
-        obs.apply_dead_band(&outputs[n + pm.structure.len()..], v_min);
+    if dead_band {
+        obs.apply_dead_band(&outputs[n + pm.structure.len()..], &st.min_velocity);
         if obs.used_rows() <= np {
-            return Err(Error::data(&log.source, format!("fewer rows than parameters outside the velocity dead band |qd| < {v_min}")));
+            let shown: Vec<String> = st.min_velocity.iter().map(|v| format!("{v}")).collect();
+            return Err(Error::data(&log.source, format!("fewer rows than parameters outside the velocity dead band |qd| < [{}]", shown.join(", "))));
         }
     }
     Ok(obs)
+}
+
+/// What silently biases an experiment's result: rows at rest with a Coulomb term and no dead
+/// band, a cut-off outside the band between the excitation and the decimation filter,
+/// torque segments flat at their extreme (saturation).
+fn experiment_warnings(log: &Log, p: &Processing, pm: &ParameterModel, st: &Settled, qd: &[Vec<f64>], range: &std::ops::Range<usize>) -> Vec<String> {
+    let mut out = Vec::new();
+    let name = &log.source;
+    if pm.has_coulomb() && st.min_velocity.iter().all(|v| *v == 0.0) {
+        let (mut rest, mut total) = (0usize, 0usize);
+        for v in qd {
+            let mut s: Vec<f64> = v[range.clone()].iter().map(|x| x.abs()).collect();
+            s.sort_by(f64::total_cmp);
+            let peak = s.get(s.len() * 995 / 1000).copied().unwrap_or(0.0);
+            rest += s.iter().filter(|x| **x < 0.02 * peak).count();
+            total += s.len();
+        }
+        let share = 100.0 * rest as f64 / total.max(1) as f64;
+        if share > 1.0 {
+            out.push(format!("{name}: {share:.1} % of the rows are at rest (|qd| < 2 % of the peak speed) while a Coulomb term is identified and no dead band is set: sign(qd) follows noise there and biases Fc (set processing.min_velocity)"));
+        }
+    }
+    let f_exc = st.excitation_hz;
+    if p.derivatives != Derivatives::Logged && st.lowpass_cutoff < 2.0 * f_exc {
+        out.push(format!("{name}: the low-pass cut-off {:.3} Hz is within the excitation band ({f_exc:.3} Hz): its roll-off distorts the motion W is built from, not Y", st.lowpass_cutoff));
+    }
+    let fd = 0.4 / (st.dt * st.decimate as f64);
+    if st.decimate > 1 && fd < 2.0 * f_exc {
+        out.push(format!("{name}: the decimation filter's cut-off {fd:.3} Hz is within the excitation band ({f_exc:.3} Hz): it removes motion from W and Y (decimate less)"));
+    }
+    for (j, t) in log.tau.iter().enumerate() {
+        let peak = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if peak == 0.0 {
+            continue;
+        }
+        let (mut flat, mut run) = (0usize, 0usize);
+        for x in t {
+            if x.abs() == peak {
+                run += 1;
+            } else {
+                if run >= 10 {
+                    flat += run;
+                }
+                run = 0;
+            }
+        }
+        if run >= 10 {
+            flat += run;
+        }
+        if flat as f64 > 1e-3 * t.len() as f64 {
+            out.push(format!("{name}: the torque of joint {} stays at its extreme {peak} for {flat} samples ({:.2} %): a saturated drive's torque is not the torque the model explains", j + 1, 100.0 * flat as f64 / t.len() as f64));
+        }
+    }
+    out
 }
 
 impl Observation {
@@ -242,11 +360,11 @@ impl Observation {
     /// the estimated velocity, while the joint's friction is a static force anywhere in
     /// +-Fc; rows whose (decimated) velocity `qd[j]` is below `v_min` are left out (zeroed,
     /// and not counted in the statistics).
-    fn apply_dead_band(&mut self, qd: &[Vec<f64>], v_min: f64) {
+    fn apply_dead_band(&mut self, qd: &[Vec<f64>], v_min: &[f64]) {
         let nout = self.experiments[0].t.len();
         for (j, v) in qd.iter().enumerate() {
             for k in 0..nout {
-                if v[k].abs() < v_min {
+                if v[k].abs() < v_min[j] {
                     let r = j * nout + k;
                     self.used[r] = false;
                     self.y[r] = 0.0;

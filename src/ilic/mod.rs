@@ -102,6 +102,6 @@ impl Default for IlicSettings {
 impl IlicSettings {
     /// The window solve's estimation options (always OLS).
     pub fn estimation(&self) -> Estimation {
-        Estimation { sigma: self.sigma, weighting: Weighting::Ols, rank_tol: self.rank_tol }
+        Estimation { sigma: self.sigma, weighting: Weighting::Ols, rank_tol: self.rank_tol, ..Estimation::default() }
     }
 }

@@ -66,9 +66,10 @@ fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::
         qd: None,
         qdd: None,
         tau: (0..n).map(|j| log.tau[j][range.clone()].to_vec()).collect(),
+        jitter: None,
     };
     let opts = IdentifyOptions {
-        processing: Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: 25, drop_end: 25, decimate: 10, min_velocity: Some(v_min), hold_midpoint: true, ..Processing::default() },
+        processing: Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: Some(25), drop_end: Some(25), decimate: Some(10), min_velocity: Some(v_min.into()), hold_midpoint: true, ..Processing::default() },
         estimation: Estimation { sigma: SigmaEstimate::Unbiased, ..Estimation::default() },
     };
     let id = identify(plant, pm, &w, &opts).ok()?;
@@ -134,7 +135,7 @@ pub fn run_ilic_on(s: &Scenario, plant: &Model, formulation: Option<Formulation>
     sim.run(|_, _| {})?;
     let (recorder, log) = sim.into_parts();
     // Checked here: the IDIM-LS windows report a failed solve as "not solved", not an error.
-    crate::identification::check_min_velocity("ilic.ls_min_velocity", set.ls_min_velocity)?;
+    crate::identification::check_min_velocity("ilic.ls_min_velocity", set.ls_min_velocity.map(Into::into).as_ref())?;
     let v_min = set.ls_min_velocity.unwrap_or_else(|| 0.1 * log.qdr.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs())));
     let windows = recorder
         .windows

@@ -177,6 +177,10 @@ impl ParameterModel {
     pub fn is_empty(&self) -> bool {
         self.columns.is_empty()
     }
+    /// Whether a Coulomb friction term is identified (a velocity dead band then matters).
+    pub fn has_coulomb(&self) -> bool {
+        self.columns.iter().any(|c| matches!(c, Column::Fc(_) | Column::FcPos(_) | Column::FcNeg(_) | Column::MotorFc(_)))
+    }
     /// The known standard parameters `(column, value)`.
     pub fn known(&self) -> &[(usize, f64)] {
         &self.known

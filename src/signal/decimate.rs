@@ -1,7 +1,7 @@
 //! Down-sampling after an anti-aliasing low-pass (MATLAB `decimate`), the "parallel
 //! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
 
-use super::{cheby1, filtfilt, filtfilt_many, Padding};
+use super::{cheby1, cheby1_sos, filtfilt_many, sosfiltfilt_many, Padding};
 use crate::error::{Error, Result};
 
 /// Which samples are kept after filtering.
@@ -33,11 +33,15 @@ pub fn decimate(x: &[f64], r: usize, padding: Padding, offset: DecimateOffset) -
     if r == 1 {
         return Ok(x.to_vec());
     }
-    let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
-    let y = filtfilt(&tf, x, padding)?;
+    let y = decimation_filtfilt(&[x], r, padding)?.pop().expect("one signal");
     let (start, _) = decimate_len(x.len(), r, offset);
     Ok(y[start..].iter().step_by(r).copied().collect())
 }
+
+/// Above this factor the decimation filter runs as second-order sections: in transfer-function
+/// form its poles, crowded near `z = 1`, leave the unit circle by round-off (max |pole| 1.006
+/// at r = 100). Up to it, MATLAB's transfer-function form and digits.
+pub const SOS_ABOVE: usize = 13;
 
 /// [`decimate`] of several signals of equal length at once (vectorised across signals).
 pub fn decimate_many(xs: &[&[f64]], r: usize, padding: Padding, offset: DecimateOffset) -> Result<Vec<Vec<f64>>> {
@@ -47,8 +51,17 @@ pub fn decimate_many(xs: &[&[f64]], r: usize, padding: Padding, offset: Decimate
     if r == 1 {
         return Ok(xs.iter().map(|x| x.to_vec()).collect());
     }
-    let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
-    let ys = filtfilt_many(&tf, xs, padding)?;
+    let ys = decimation_filtfilt(xs, r, padding)?;
     let (start, _) = decimate_len(xs.first().map_or(0, |x| x.len()), r, offset);
     Ok(ys.into_iter().map(|y| y[start..].iter().step_by(r).copied().collect()).collect())
+}
+
+/// The anti-aliasing filter of `decimate(x, r)` applied zero-phase (MATLAB's transfer
+/// function up to [`SOS_ABOVE`], second-order sections above).
+pub fn decimation_filtfilt(xs: &[&[f64]], r: usize, padding: Padding) -> Result<Vec<Vec<f64>>> {
+    if r > SOS_ABOVE {
+        sosfiltfilt_many(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, xs, padding)
+    } else {
+        filtfilt_many(&cheby1(8, 0.05, 0.8 / r as f64)?, xs, padding)
+    }
 }

@@ -113,6 +113,48 @@ pub fn butter(order: usize, wn: f64) -> Result<TransferFunction> {
     Ok(lowpass_from_prototype(poles, 1.0, wn))
 }
 
+/// Second-order sections of a low-pass from analog prototype `poles` (no finite zeros),
+/// cut-off `wn`, DC gain `dc`: each section of unit DC gain, `dc` in the first. Conjugate
+/// poles pair into a section, a real pole makes a first-order one.
+fn sos_from_prototype(poles: &[Complex<f64>], dc: f64, wn: f64) -> Vec<Biquad> {
+    let fs2 = 4.0;
+    let warped = fs2 * (PI * wn / 2.0).tan();
+    let digital = |p: &Complex<f64>| (p * warped + fs2) / (-(p * warped) + fs2);
+    let mut sections = Vec::new();
+    for p in poles.iter().filter(|p| p.im > 1e-12) {
+        let pd = digital(p);
+        let (a1, a2) = (-2.0 * pd.re, pd.norm_sqr());
+        let g = (1.0 + a1 + a2) / 4.0;
+        sections.push([g, 2.0 * g, g, 1.0, a1, a2]);
+    }
+    for p in poles.iter().filter(|p| p.im.abs() <= 1e-12) {
+        let pd = digital(p).re;
+        let g = (1.0 - pd) / 2.0;
+        sections.push([g, g, 0.0, 1.0, -pd, 0.0]);
+    }
+    if let Some(first) = sections.first_mut() {
+        for c in first.iter_mut().take(3) {
+            *c *= dc;
+        }
+    }
+    sections
+}
+
+/// [`cheby1`] as second-order sections (stable at any cut-off, where the transfer function's
+/// coefficients lose the poles near `z = 1` to round-off).
+pub fn cheby1_sos(order: usize, rp: f64, wn: f64) -> Result<Vec<Biquad>> {
+    check(order, wn)?;
+    if !(rp > 0.0 && rp.is_finite()) {
+        return Err(Error::setting("ripple", format!("{rp} dB must be positive")));
+    }
+    let n = order as f64;
+    let eps = (10f64.powf(0.1 * rp) - 1.0).sqrt();
+    let mu = (1.0 / eps).asinh() / n;
+    let poles: Vec<Complex<f64>> = (0..order).map(|k| -(Complex::new(mu, PI * (-(n) + 1.0 + 2.0 * k as f64) / (2.0 * n))).sinh()).collect();
+    let dc = if order % 2 == 0 { 1.0 / (1.0 + eps * eps).sqrt() } else { 1.0 };
+    Ok(sos_from_prototype(&poles, dc, wn))
+}
+
 /// Chebyshev type I low-pass of `order`, pass-band ripple `rp` dB, cut-off `wn` (the edge of
 /// the pass band, normalised to Nyquist).
 pub fn cheby1(order: usize, rp: f64, wn: f64) -> Result<TransferFunction> {

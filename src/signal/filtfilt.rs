@@ -1,6 +1,6 @@
 //! Zero-phase filtering (forward-backward), with MATLAB's or SciPy's edge handling.
 
-use super::TransferFunction;
+use super::{Biquad, TransferFunction};
 use crate::error::{Error, Result};
 
 /// Length of the odd reflection added at each end before filtering.
@@ -195,5 +195,80 @@ fn df2t<Z: AsMut<[[f64; LANES]]>>(ext: &mut [[f64; LANES]], b: &[f64], a: &[f64]
         ext.iter_mut().rev().for_each(&mut step);
     } else {
         ext.iter_mut().for_each(&mut step);
+    }
+}
+
+/// Zero-phase filtering through second-order sections (SciPy's `sosfiltfilt`): odd reflection
+/// of `3 (nfilt - 1)` samples (`Padding::Matlab`, `nfilt = 2 sections + 1`) or `3 nfilt`, each
+/// pass through the cascade from its steady state for the first sample. Signals of equal
+/// length, four at a time side by side.
+pub fn sosfiltfilt_many(sections: &[Biquad], xs: &[&[f64]], padding: Padding) -> Result<Vec<Vec<f64>>> {
+    let Some(first) = xs.first() else { return Ok(Vec::new()) };
+    let n = first.len();
+    if xs.iter().any(|x| x.len() != n) {
+        return Err(Error::numerical("sosfiltfilt_many: signals of different lengths"));
+    }
+    let nfilt = 2 * sections.len() + 1;
+    let pad = match padding {
+        Padding::Matlab => 3 * (nfilt - 1),
+        Padding::Scipy => 3 * nfilt,
+    };
+    if n <= pad {
+        return Err(Error::numerical(format!("filtfilt needs more than {pad} samples (the edge padding), got {n}")));
+    }
+    let sec: Vec<Biquad> = sections.iter().map(|q| [q[0] / q[3], q[1] / q[3], q[2] / q[3], 1.0, q[4] / q[3], q[5] / q[3]]).collect();
+    // Steady state per unit input of each section, and the level reaching it.
+    let zi: Vec<[f64; 2]> = sec.iter().map(|&[b0, b1, b2, _, a1, a2]| {
+        let g = (b0 + b1 + b2) / (1.0 + a1 + a2);
+        [b1 + b2 - g * (a1 + a2), b2 - g * a2]
+    }).collect();
+    let level: Vec<f64> = (0..sec.len()).map(|k| sec[..k].iter().map(|q| (q[0] + q[1] + q[2]) / (1.0 + q[4] + q[5])).product()).collect();
+    let len = n + 2 * pad;
+    let mut out = Vec::with_capacity(xs.len());
+    let mut ext = vec![[0.0f64; LANES]; len];
+    for chunk in xs.chunks(LANES) {
+        for (lane, x) in chunk.iter().enumerate() {
+            for i in 0..pad {
+                ext[i][lane] = 2.0 * x[0] - x[pad - i];
+                ext[pad + n + i][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
+            }
+            for k in 0..n {
+                ext[pad + k][lane] = x[k];
+            }
+        }
+        for pass in 0..2 {
+            let x0 = if pass == 0 { ext[0] } else { ext[len - 1] };
+            for (k, q) in sec.iter().enumerate() {
+                let z: [[f64; LANES]; 2] = [std::array::from_fn(|l| zi[k][0] * level[k] * x0[l]), std::array::from_fn(|l| zi[k][1] * level[k] * x0[l])];
+                section_pass(&mut ext, q, z, pass == 1);
+            }
+        }
+        for lane in 0..chunk.len() {
+            out.push((0..n).map(|k| ext[pad + k][lane]).collect());
+        }
+    }
+    Ok(out)
+}
+
+/// One second-order section over interleaved lanes, direct form II transposed.
+fn section_pass(ext: &mut [[f64; LANES]], q: &Biquad, mut z: [[f64; LANES]; 2], reverse: bool) {
+    let [b0, b1, b2, _, a1, a2] = *q;
+    let mut step = |v: &mut [f64; LANES]| {
+        for l in 0..LANES {
+            let xi = v[l];
+            let y = z[0][l] + b0 * xi;
+            z[0][l] = z[1][l] + xi * b1 - y * a1;
+            z[1][l] = xi * b2 - y * a2;
+            v[l] = y;
+        }
+    };
+    if reverse {
+        for v in ext.iter_mut().rev() {
+            step(v);
+        }
+    } else {
+        for v in ext.iter_mut() {
+            step(v);
+        }
     }
 }
