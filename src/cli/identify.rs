@@ -24,6 +24,9 @@ pub struct IdentifyArgs {
     /// Plot measured and estimated torque and the error (PNG or SVG by extension).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Write a self-contained HTML report, DIR/index.html.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
     /// Write the identified model (TOML, or URDF for a model read from one), by extension.
     #[arg(long)]
     pub write_model: Option<PathBuf>,
@@ -144,6 +147,13 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         for note in m.notes.iter().filter(|n| n.starts_with("NOT PHYSICALLY")) {
             println!("  {note}");
         }
+    }
+    if let Some(dir) = &args.report {
+        std::fs::create_dir_all(dir).map_err(|e| idim::Error::io(dir, e))?;
+        let page = idim::report::html::identification_page(&run, &format!("IDIM-LS: {}", args.config.display()))?;
+        let path = dir.join("index.html");
+        std::fs::write(&path, page).map_err(|e| idim::Error::io(&path, e))?;
+        println!("report written to {}", path.display());
     }
     if let Some(p) = &args.plot {
         idim::report::plot_identification(p, &id, n)?;

@@ -145,6 +145,9 @@ pub fn run(args: IlicArgs) -> Result<()> {
         &[Panel { title: format!("identified {} per window", main.names[0]), y_label: main.names[0].clone(), series: vec![("IDIM-ILIC", &ilic[..], RED), ("IDIM-LS", &ls[..], BLUE), ("truth", &truth[..], BLACK)] }],
         900,
     )?;
+    let runs: Vec<&IlicRun> = std::iter::once(&main).chain(other.as_ref()).collect();
+    let page = idim::report::html::ilic_page(&runs, "IDIM-ILIC")?;
+    std::fs::write(dir.join("index.html"), page).map_err(|e| Error::io(dir.join("index.html"), e))?;
     println!("report written to {}", dir.display());
     Ok(())
 }

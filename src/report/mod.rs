@@ -1,5 +1,8 @@
-//! Reports: plots of identification (and later simulation) results, PNG or SVG by the
-//! file extension, drawn with plotters.
+//! Reports: plots of identification and IDIM-ILIC results (PNG or SVG by the file
+//! extension, drawn with plotters), and self-contained HTML pages (inline SVG, no network,
+//! no external script) an engineer reads instead of the terminal.
+
+pub mod html;
 
 use crate::error::{Error, Result};
 use crate::identification::Identification;
@@ -65,6 +68,14 @@ where
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// Stacked panels as an SVG document in a string (for inline use in a page).
+pub fn panels_svg(t: &[f64], panels: &[Panel], width: u32) -> Result<String> {
+    let height = 220 * panels.len().max(1) as u32;
+    let mut out = String::new();
+    draw_panels(SVGBackend::with_string(&mut out, (width, height)).into_drawing_area(), t, panels)?;
+    Ok(out)
 }
 
 /// Draw stacked panels to a PNG or SVG file (chosen by extension).

@@ -1,0 +1,210 @@
+//! Self-contained HTML pages: the identification report (`idim identify --report DIR`) and
+//! the IDIM-ILIC report (`idim ilic --report DIR`). Charts are inline SVG; a few lines of
+//! script make tables sortable and mark the page as rendered (`data-ready`), which the
+//! browser test checks.
+
+use super::{panels_svg, Panel};
+use crate::base::format_sig;
+use crate::error::Result;
+use crate::identification::IdentifyRun;
+use crate::ilic::IlicRun;
+use plotters::style::{BLACK, BLUE, RED};
+use std::fmt::Write as _;
+
+/// `&`, `<`, `>`, `"` escaped.
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100px;color:#222}h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ccc}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}th{background:#f3f3f3;cursor:pointer}td.l,th.l{text-align:left}.warn{background:#fff4e0;border-left:4px solid #e69500;padding:.4em .8em;margin:.3em 0}.ok{color:#2a7a2a}.bad{color:#b00020}code{background:#f3f3f3;padding:0 .2em}";
+
+const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(h,i){h.addEventListener('click',function(){var t=h.closest('table'),rows=Array.from(t.querySelectorAll('tr')).slice(1),asc=h.dataset.asc!=='1';h.dataset.asc=asc?'1':'0';rows.sort(function(a,b){var x=a.children[i].textContent,y=b.children[i].textContent,nx=parseFloat(x),ny=parseFloat(y);var c=(isNaN(nx)||isNaN(ny))?x.localeCompare(y):nx-ny;return asc?c:-c;});rows.forEach(function(r){t.appendChild(r);});});});document.body.dataset.ready='1';";
+
+fn page(title: &str, body: &str) -> String {
+    format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body data-ready=\"0\">\n{body}\n<script>{SCRIPT}</script></body></html>\n", escape(title))
+}
+
+/// A vertical bar chart of `values` (capped at `cap`) labelled by `names`, inline SVG.
+fn bar_chart(names: &[String], values: &[Option<f64>], cap: f64, unit: &str) -> String {
+    let (w, h, left, bottom) = (1000.0, 260.0, 50.0, 70.0);
+    let n = names.len().max(1) as f64;
+    let bw = (w - left - 10.0) / n;
+    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">");
+    let y = |v: f64| (h - bottom) * (1.0 - v.min(cap) / cap);
+    for tick in [0.0, 0.25, 0.5, 0.75, 1.0] {
+        let yy = y(tick * cap);
+        let _ = write!(s, "<line x1=\"{left}\" y1=\"{yy:.1}\" x2=\"{w}\" y2=\"{yy:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{}{unit}</text>", left - 4.0, yy + 3.0, format_sig(tick * cap, 3));
+    }
+    for (i, (name, v)) in names.iter().zip(values).enumerate() {
+        let x = left + i as f64 * bw;
+        if let Some(v) = v {
+            let color = if *v > cap { "#b00020" } else if *v > 10.0 { "#e69500" } else { "#2a7a9a" };
+            let _ = write!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{color}\"><title>{}: {}{unit}</title></rect>", x + 1.0, y(*v), (bw - 2.0).max(1.0), (h - bottom) - y(*v), escape(name), format_sig(*v, 3));
+        }
+        let _ = write!(s, "<text transform=\"translate({:.1},{:.1}) rotate(-60)\" font-size=\"9\" text-anchor=\"end\">{}</text>", x + bw / 2.0 + 3.0, h - bottom + 8.0, escape(name));
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// A histogram of `x` in `bins` bins, inline SVG.
+fn histogram(x: &[f64], bins: usize) -> String {
+    let (w, h) = (600.0, 220.0);
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">");
+    if !(hi > lo) {
+        s.push_str("<text x=\"10\" y=\"20\">no spread</text></svg>");
+        return s;
+    }
+    let mut count = vec![0usize; bins];
+    for v in x {
+        count[(((v - lo) / (hi - lo) * bins as f64) as usize).min(bins - 1)] += 1;
+    }
+    let peak = *count.iter().max().unwrap_or(&1) as f64;
+    let bw = (w - 20.0) / bins as f64;
+    for (i, c) in count.iter().enumerate() {
+        let bh = (h - 40.0) * *c as f64 / peak;
+        let _ = write!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{bh:.1}\" fill=\"#2a7a9a\"><title>{}</title></rect>", 10.0 + i as f64 * bw, h - 30.0 - bh, bw - 1.0, c);
+    }
+    let _ = write!(s, "<text x=\"10\" y=\"{}\" font-size=\"11\">{}</text><text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"end\">{}</text><text x=\"{}\" y=\"{}\" font-size=\"11\" text-anchor=\"middle\">0</text>", h - 12.0, format_sig(lo, 3), w - 10.0, h - 12.0, format_sig(hi, 3), 10.0 + (w - 20.0) * (-lo / (hi - lo)), h - 12.0);
+    s.push_str("</svg>");
+    s
+}
+
+/// At most `max` evenly spaced samples of `x` (for plots of long logs).
+fn thin(x: &[f64], max: usize) -> Vec<f64> {
+    let step = x.len().div_ceil(max).max(1);
+    x.iter().step_by(step).copied().collect()
+}
+
+fn table(head: &[&str], rows: &[Vec<String>], sortable: bool) -> String {
+    let mut s = format!("<table{}><tr>", if sortable { " class=\"sortable\"" } else { "" });
+    for (i, h) in head.iter().enumerate() {
+        let _ = write!(s, "<th{}>{}</th>", if i == 0 { " class=\"l\"" } else { "" }, escape(h));
+    }
+    s.push_str("</tr>");
+    for r in rows {
+        s.push_str("<tr>");
+        for (i, c) in r.iter().enumerate() {
+            let _ = write!(s, "<td{}>{}</td>", if i == 0 || c.parse::<f64>().is_err() { " class=\"l\"" } else { "" }, escape(c));
+        }
+        s.push_str("</tr>");
+    }
+    s.push_str("</table>");
+    s
+}
+
+/// The identification report of an IDIM-LS run.
+pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
+    let (id, pm, s) = (&run.identification, &run.parameters, &run.identification.solution);
+    let mut b = String::new();
+    let _ = write!(b, "<h1>{}</h1><p>Model <code>{}</code> ({} joints), {} base parameters (rank {}), {} rows after decimation. Relative torque error <b>{:.3} %</b>, condition number {}.</p>",
+        escape(title), escape(&run.model.name), run.model.dof(), pm.len(), s.rank, id.fit.rows, id.fit.relative_error_pct, format_sig(s.condition_number, 4));
+    summary_tables(&mut b, run);
+    b.push_str("<h2>Settings used, and why</h2>");
+    for x in &id.observation.experiments {
+        let rows: Vec<Vec<String>> = x.settled.choices.iter().map(|c| vec![c.key.clone(), c.value.clone(), if c.derived { "derived".into() } else { "config".into() }, c.reason.clone()]).collect();
+        let _ = write!(b, "<p>{} (excitation band {} Hz)</p>{}", escape(&x.name), format_sig(x.settled.excitation_hz, 4), table(&["setting", "value", "from", "why"], &rows, false));
+    }
+    b.push_str("<h2>Warnings</h2>");
+    if id.warnings.is_empty() {
+        b.push_str("<p class=\"ok\">None.</p>");
+    }
+    for w in &id.warnings {
+        let _ = write!(b, "<div class=\"warn\">{}</div>", escape(w));
+    }
+    b.push_str("<h2>Base parameters</h2>");
+    let rows: Vec<Vec<String>> = (0..pm.len())
+        .map(|i| if s.excited[i] { vec![id.names[i].clone(), format_sig(s.values[i], 8), format_sig(s.std[i], 4), s.std_pct(i).map_or("-".into(), |p| format!("{p:.3}"))] } else { vec![id.names[i].clone(), "not excited".into(), "-".into(), "-".into()] })
+        .collect();
+    b.push_str(&table(&["parameter", "value", "σ", "%σ"], &rows, true));
+    let pct: Vec<Option<f64>> = (0..pm.len()).map(|i| s.std_pct(i)).collect();
+    let _ = write!(b, "<p>%σ of each parameter ([GJJ] eq. 10), capped at 100 %:</p>{}", bar_chart(&id.names, &pct, 100.0, "%"));
+    b.push_str("<h2>Regrouping relations</h2><ul>");
+    for e in &pm.rigid.expressions {
+        let _ = write!(b, "<li><code>{}</code></li>", escape(e));
+    }
+    b.push_str("</ul>");
+    torque_section(&mut b, run)?;
+    let resid: Vec<f64> = s.residual.iter().zip(&id.observation.used).filter(|(_, u)| **u).map(|(e, _)| *e).collect();
+    let _ = write!(b, "<h2>Residual</h2><p>Histogram of <code>Y - W chi</code> over the rows used (σ<sub>ρ</sub> = {}):</p>{}", format_sig(s.sigma_rho, 4), histogram(&resid, 40));
+    if let Some(d) = &id.delay {
+        let _ = write!(b, "<h2>Torque delay</h2><p>{} s ({}).</p>", format_sig(d.delay_s, 5), if d.auto { "estimated: the least residual" } else { "set in the config" });
+        if !d.scan.is_empty() {
+            let x: Vec<f64> = d.scan.iter().map(|p| 1e3 * p.0).collect();
+            let y: Vec<f64> = d.scan.iter().map(|p| p.1).collect();
+            b.push_str(&panels_svg(&x, &[Panel { title: "relative error against the torque delay [ms]".into(), y_label: "error [%]".into(), series: vec![("relative error", &y[..], BLUE)] }], 900)?);
+        }
+    }
+    Ok(page(title, &b))
+}
+
+/// Errors per joint, per experiment, and the validation.
+fn summary_tables(b: &mut String, run: &IdentifyRun) {
+    let id = &run.identification;
+    let joints: Vec<Vec<String>> = id.fit.per_joint.iter().map(|j| vec![format!("joint {}", j.joint), format!("{:.3}", j.relative_error_pct), format_sig(j.rms, 4)]).collect();
+    b.push_str("<h2>Errors</h2>");
+    b.push_str(&table(&["joint", "relative error [%]", "rms"], &joints, false));
+    let mut exps: Vec<Vec<String>> = id.fit.per_experiment.iter().map(|e| vec![e.name.clone(), "estimation".into(), format!("{:.3}", e.relative_error_pct), e.rows.to_string()]).collect();
+    if let Some(v) = &run.validation {
+        exps.extend(v.per_experiment.iter().map(|e| vec![e.name.clone(), "validation".into(), format!("{:.3}", e.relative_error_pct), e.rows.to_string()]));
+        exps.push(vec!["all validation".into(), "validation".into(), format!("{:.3}", v.relative_error_pct), v.rows.to_string()]);
+    }
+    b.push_str(&table(&["experiment", "role", "relative error [%]", "rows"], &exps, false));
+}
+
+/// Measured and predicted torque and the residual over time, per joint of each experiment.
+fn torque_section(b: &mut String, run: &IdentifyRun) -> Result<()> {
+    let id = &run.identification;
+    let obs = &id.observation;
+    let y: Vec<f64> = obs.y.iter().copied().collect();
+    b.push_str("<h2>Measured and predicted torque</h2>");
+    for (e, x) in obs.experiments.iter().enumerate() {
+        let t = thin(&x.t, 1500);
+        let mut series = Vec::new();
+        for j in 0..run.model.dof() {
+            let r = obs.rows_of(e, j);
+            let (m, p): (Vec<f64>, Vec<f64>) = (thin(&y[r.clone()], 1500), thin(&id.estimate[r.clone()], 1500));
+            let res: Vec<f64> = m.iter().zip(&p).map(|(a, b)| a - b).collect();
+            series.push((m, p, res));
+        }
+        let panels: Vec<Panel> = series.iter().enumerate().map(|(j, (m, p, r))| Panel { title: format!("{}: joint {}", x.name, j + 1), y_label: "torque".into(), series: vec![("measured Y", &m[..], BLUE), ("predicted W chi", &p[..], RED), ("residual", &r[..], BLACK)] }).collect();
+        b.push_str(&panels_svg(&t, &panels, 1000)?);
+    }
+    Ok(())
+}
+
+/// The IDIM-ILIC report: the windows' table, the parameters per window against the truth,
+/// the tracking error.
+pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
+    let mut b = format!("<h1>{}</h1>", escape(title));
+    for r in runs {
+        let _ = write!(b, "<h2>{:?} formulation</h2><p>{} windows, {:.2} s of computation.</p>", r.formulation, r.windows.len(), r.elapsed_s);
+        let mut head: Vec<String> = vec!["k".into(), "t_end [s]".into()];
+        for n in &r.names {
+            head.extend([n.clone(), format!("%σ {n}")]);
+        }
+        head.extend(["tracking".into(), "torque error [%]".into()]);
+        let rows: Vec<Vec<String>> = r
+            .windows
+            .iter()
+            .map(|w| {
+                let mut row = vec![w.k.to_string(), format!("{:.2}", w.t_end)];
+                for i in 0..r.names.len() {
+                    row.extend([format_sig(w.chi[i], 6), w.std_pct[i].map_or("-".into(), |p| format!("{p:.3}"))]);
+                }
+                row.extend([format_sig(w.tracking_error_rel, 3), w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.3}", 100.0 * e))]);
+                row
+            })
+            .collect();
+        let head_ref: Vec<&str> = head.iter().map(|s| s.as_str()).collect();
+        b.push_str(&table(&head_ref, &rows, true));
+        let t: Vec<f64> = r.windows.iter().map(|w| w.t_end).collect();
+        let rel: Vec<Vec<f64>> = (0..r.names.len().min(6)).map(|i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs() } else { 0.0 }).collect()).collect();
+        let panels: Vec<Panel> = rel.iter().enumerate().map(|(i, v)| Panel { title: format!("{}: chi_hat - truth [% of truth]", r.names[i]), y_label: "%".into(), series: vec![("IDIM-ILIC", &v[..], RED)] }).collect();
+        b.push_str(&panels_svg(&t, &panels, 1000)?);
+        let track: Vec<f64> = r.windows.iter().map(|w| w.tracking_error_rel.max(1e-300).log10()).collect();
+        b.push_str(&panels_svg(&t, &[Panel { title: "log10 tracking error ||e|| / ||q - mean(q)|| per window".into(), y_label: "log10".into(), series: vec![("tracking", &track[..], BLACK)] }], 1000)?);
+    }
+    Ok(page(title, &b))
+}

@@ -1,0 +1,83 @@
+//! The HTML reports in a real browser: headless Chromium renders the EMPS, TX40 and IDIM-ILIC
+//! pages; the check fails on a page whose script did not run to its end (a JavaScript error)
+//! or a blank screenshot. Without a Chromium the test says so and passes, unless
+//! `IDIM_REQUIRE_BROWSER` is set (as `.ci/run` does after installing it).
+
+mod common;
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn chromium() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("IDIM_CHROMIUM") {
+        return Some(PathBuf::from(p));
+    }
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome"].iter().map(PathBuf::from).find(|p| p.exists())
+}
+
+fn browser(bin: &Path, profile: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(bin)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--enable-logging=stderr", "--v=0"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .output()
+        .expect("chromium runs")
+}
+
+fn check_page(bin: &Path, page: &Path, name: &str) {
+    let dir = page.parent().unwrap();
+    let url = format!("file://{}", page.display());
+    let dom = browser(bin, &dir.join("profile-dom"), &["--dump-dom", &url]);
+    let (out, err) = (String::from_utf8_lossy(&dom.stdout), String::from_utf8_lossy(&dom.stderr));
+    assert!(out.contains("data-ready=\"1\""), "{name}: the page's script did not finish (a JavaScript error?): {err}");
+    assert!(!err.contains("Uncaught"), "{name}: JavaScript error: {err}");
+    let png = dir.join("page.png");
+    let shot = browser(bin, &dir.join("profile-shot"), &["--window-size=1280,3000", &format!("--screenshot={}", png.display()), &url]);
+    assert!(png.exists(), "{name}: no screenshot: {}", String::from_utf8_lossy(&shot.stderr));
+    let img = image::open(&png).unwrap().to_rgb8();
+    let (mut colors, mut ink) = (std::collections::HashSet::new(), 0usize);
+    for p in img.pixels().step_by(7) {
+        colors.insert(p.0);
+        if p.0 != [255, 255, 255] {
+            ink += 1;
+        }
+    }
+    let share = ink as f64 / (img.pixels().len() / 7) as f64;
+    eprintln!("{name}: {} colours, {:.1} % ink", colors.len(), 100.0 * share);
+    assert!(colors.len() > 20 && share > 0.02, "{name}: a blank page ({} colours, {share} ink)", colors.len());
+}
+
+#[test]
+fn reports_render_in_a_real_browser() {
+    let Some(bin) = chromium() else {
+        assert!(std::env::var_os("IDIM_REQUIRE_BROWSER").is_none(), "IDIM_REQUIRE_BROWSER is set but no Chromium was found");
+        eprintln!("no Chromium here: the browser check is skipped");
+        return;
+    };
+    let root = std::env::temp_dir().join(format!("idim-report-{}", std::process::id()));
+    for (name, args) in [("emps", vec!["identify", "emps/identify.toml"]), ("tx40", vec!["identify", "tx40/identify-real.toml"])] {
+        let dir = root.join(name);
+        let cfg = example(args[1]).display().to_string();
+        let (code, _, err) = idim_cli(&[args[0], &cfg, "--report", &dir.display().to_string()]);
+        assert_eq!(code, 0, "{err}");
+        check_page(&bin, &dir.join("index.html"), name);
+    }
+    let dir = root.join("ilic");
+    let (code, _, err) = idim_cli(&["ilic", "--report", &dir.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    check_page(&bin, &dir.join("index.html"), "ilic");
+}
+
+#[test]
+fn reports_are_self_contained() {
+    let dir = std::env::temp_dir().join(format!("idim-report-sc-{}", std::process::id()));
+    let (code, _, err) = idim_cli(&["identify", &example("emps/identify.toml").display().to_string(), "--report", &dir.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for remote in ["src=\"http", "href=\"http", "<link", "<script src", "@import"] {
+        assert!(!html.contains(remote), "a network resource: {remote}");
+    }
+    for needle in ["Settings used", "Warnings", "Base parameters", "Regrouping relations", "Measured and predicted torque", "Residual", "<svg", "M1R"] {
+        assert!(html.contains(needle), "{needle}");
+    }
+}
