@@ -76,7 +76,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "not_excited": not_excited,
         "per_joint": id.fit.per_joint,
         "per_experiment": id.fit.per_experiment,
-        "settings": id.observation.experiments.iter().map(|x| json!({"experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz})).collect::<Vec<_>>(),
+        "settings": id.observation.experiments.iter().map(|x| json!({"experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz, "jitter": x.jitter})).collect::<Vec<_>>(),
         "torque_delay_s": id.delay.as_ref().map(|d| d.delay_s),
         "delay_scan": id.delay.as_ref().map(|d| &d.scan),
         "warnings": id.warnings,
@@ -92,6 +92,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, pm.len(), s.rank);
     for x in &id.observation.experiments {
+        if let Some(j) = &x.jitter {
+            println!("{} resampled: its time stamps had a mean step of {:.6e} s (std {:.3e} s, smallest {:.6e} s, worst gap {:.6e} s at row {})", x.name, j.mean_step, j.std_step, j.min_step, j.max_step, j.max_row);
+        }
         let derived: Vec<String> = x.settled.choices.iter().filter(|c| c.derived).map(|c| format!("{} = {} ({})", c.key, c.value, c.reason)).collect();
         if !derived.is_empty() {
             println!("settings derived from {}:", x.name);

@@ -41,6 +41,8 @@ pub struct ExperimentRows {
     pub sampler: Option<TorqueSampler>,
     /// What may bias this experiment's result.
     pub warnings: Vec<String>,
+    /// The time stamps as logged, when the log was resampled.
+    pub jitter: Option<crate::signal::Jitter>,
 }
 
 /// `Y` of one experiment as a function of a torque delay `d`: the torque filtered zero-phase
@@ -279,7 +281,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         y: DVector::zeros(rows_total),
         joint: (0..rows_total).map(|r| r / nout).collect(),
         used: vec![true; rows_total],
-        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &qd, &range), settled: st.clone(), sampler }],
+        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &qd, &range), settled: st.clone(), sampler, jitter: log.jitter }],
     };
     for j in 0..n {
         for k in 0..nout {

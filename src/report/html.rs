@@ -104,7 +104,8 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
     b.push_str("<h2>Settings used, and why</h2>");
     for x in &id.observation.experiments {
         let rows: Vec<Vec<String>> = x.settled.choices.iter().map(|c| vec![c.key.clone(), c.value.clone(), if c.derived { "derived".into() } else { "config".into() }, c.reason.clone()]).collect();
-        let _ = write!(b, "<p>{} (excitation band {} Hz)</p>{}", escape(&x.name), format_sig(x.settled.excitation_hz, 4), table(&["setting", "value", "from", "why"], &rows, false));
+        let jitter = x.jitter.map_or(String::new(), |j| format!("; resampled from time stamps with a mean step of {} s (std {} s, worst gap {} s at row {})", format_sig(j.mean_step, 5), format_sig(j.std_step, 3), format_sig(j.max_step, 5), j.max_row));
+        let _ = write!(b, "<p>{} (excitation band {} Hz{jitter})</p>{}", escape(&x.name), format_sig(x.settled.excitation_hz, 4), table(&["setting", "value", "from", "why"], &rows, false));
     }
     b.push_str("<h2>Warnings</h2>");
     if id.warnings.is_empty() {
