@@ -262,3 +262,96 @@ fn known_parameters_are_subtracted_and_the_rest_still_identified_exactly() {
     cfg.parameters.known = vec![("Fv1".into(), fv1 + 1.0)];
     assert!(idim::identification::run(&cfg).unwrap().identification.fit.relative_error_pct > 1e-3);
 }
+
+#[test]
+fn collinear_columns_on_this_log_are_reported_with_the_combination_they_are_confounded_with() {
+    // An exponential motion: qdd = a qd, so the mass and viscous columns are collinear; the
+    // velocity never changes sign, so the Coulomb and offset columns are too. Before, M1R came
+    // out at -0.21 with %σ 11.6 from the differentiation's round-off.
+    let model = load_model(example("emps/model.toml")).unwrap();
+    let pm = ParameterModel::new(&model, FrictionModel::Symmetric, true).unwrap();
+    let a = 0.5;
+    let t: Vec<f64> = (0..4000).map(|k| k as f64 * 1e-3).collect();
+    let q: Vec<f64> = t.iter().map(|t| 0.01 * (a * t).exp()).collect();
+    let tau: Vec<f64> = t.iter().map(|t| 95.0 * 0.01 * a * a * (a * t).exp() + 200.0 * 0.01 * a * (a * t).exp() + 20.0 - 3.0).collect();
+    let log = csv_log(&write_csv("exp.csv", &t, &q, &tau)).unwrap();
+    let mut cfg = emps_cfg();
+    cfg.options.processing.drop_end = Some(49);
+    let id = identify(&model, &pm, &log, &cfg.options).unwrap();
+    let s = &id.solution;
+    assert_eq!(s.rank, 2, "two combinations are identifiable");
+    assert_eq!(s.confounded.len(), 2, "{:?}", s.confounded);
+    for (d, with) in &s.confounded {
+        assert_eq!(with.len(), 1, "{}: {with:?}", id.names[*d]);
+        let (k, c) = with[0];
+        // The kept parameter estimates its own value plus c times the confounded one.
+        let truth = [95.0, 200.0, 20.0, -3.0];
+        let expected = truth[k] + c * truth[*d];
+        assert!((s.values[k] - expected).abs() < 1e-2 * expected.abs(), "{}: {} vs {expected} ({} + {c} {})", id.names[k], s.values[k], id.names[k], id.names[*d]);
+    }
+    let (code, out, err) = idim_cli(&["identify", &{
+        let p = std::env::temp_dir().join(format!("idim-exp-{}.toml", std::process::id()));
+        std::fs::write(&p, format!("model = \"{}\"\ndata = \"{}\"\n[columns]\nq = [\"q1\"]\ntau = [\"tau1\"]\n[processing]\nlowpass_cutoff = 100.0\ndrop_start = 49\ndrop_end = 49\ndecimate = 10\nmin_velocity = 0.0\n", example("emps/model.toml").display(), std::env::temp_dir().join(format!("idim-id-{}", std::process::id())).join("exp.csv").display())).unwrap();
+        p.display().to_string()
+    }]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("is confounded with other parameters on this log") && out.contains("estimates"), "{out}");
+}
+
+#[test]
+fn wls_weights_every_row_outside_the_dead_band() {
+    // Rows left out by the dead band used to shift the weighting loop, leaving the last rows of
+    // the stacked system (joint 6's) unweighted.
+    let mut cfg = IdentifyConfig::load(example("seed3_dof6/identify.toml")).unwrap();
+    cfg.options.processing.min_velocity = Some(0.05.into());
+    let r = idim::identification::run(&cfg).unwrap();
+    let truth = r.parameters.values_of(&r.model);
+    for (i, n) in r.parameters.names.iter().enumerate() {
+        if n.starts_with("Fv") || n.starts_with("Fc") {
+            let (v, t) = (r.identification.solution.values[i], truth[i]);
+            assert!(((v - t) / t).abs() < 0.02, "{n}: {v} vs {t}");
+        }
+    }
+    let obs = &r.identification.observation;
+    assert!(obs.used.iter().filter(|u| !**u).count() > 0, "the dead band leaves rows out");
+}
+
+#[test]
+fn decimation_by_100_and_more_stays_stable() {
+    // In transfer-function form the order-8 Chebyshev filter's poles left the unit circle near
+    // r = 100: M 86.5 at r = 100, M1R -1423 (error norm 6.5e122) at r = 150.
+    let model = load_model(example("emps/model.toml")).unwrap();
+    let pm = ParameterModel::new(&model, FrictionModel::Symmetric, true).unwrap();
+    let cfg0 = emps_cfg();
+    let log = Log::read(&cfg0.data[0].positions, &cfg0.columns, &cfg0.gains, 1, false).unwrap();
+    for r in [100, 150] {
+        let mut cfg = emps_cfg();
+        cfg.options.processing.decimate = Some(r);
+        let id = identify(&model, &pm, &log, &cfg.options).unwrap();
+        let m = id.solution.values[0];
+        eprintln!("decimate {r}: M1R {m:.3}, relative error {:.3} %", id.fit.relative_error_pct);
+        assert!((m - 95.1).abs() < 0.02 * 95.1 && id.fit.relative_error_pct < 6.0 && id.fit.error_norm.is_finite(), "r = {r}: M1R {m}");
+    }
+}
+
+#[test]
+fn the_filters_end_transient_is_dropped_by_default() {
+    // A simulated planar2 log with a 20 Hz cut-off: with drop_end = 0 (the old default) the
+    // end transient of filtfilt gave ZZ1R = 0.155 (truth 0.594) at %σ 3.6.
+    use idim::simulation::{simulate, Scenario};
+    let log = simulate(&Scenario::load(example("planar2/scenario.toml")).unwrap()).unwrap();
+    let dir = std::env::temp_dir().join(format!("idim-p2-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    log.to_table("planar2").write_csv(dir.join("p2.csv")).unwrap();
+    let text = format!("model = \"{}\"\ndata = \"p2.csv\"\n[processing]\nlowpass_cutoff = 20.0\n", example("planar2/model.toml").display());
+    let r = idim::identification::run(&IdentifyConfig::parse(&text, &dir).unwrap()).unwrap();
+    let i = r.parameters.names.iter().position(|n| n == "ZZ1R").unwrap();
+    let (v, t) = (r.identification.solution.values[i], r.parameters.values_of(&r.model)[i]);
+    assert!(((v - t) / t).abs() < 0.01, "ZZ1R {v} vs {t}");
+    let mut old = IdentifyConfig::parse(&text, &dir).unwrap();
+    old.options.processing.drop_start = Some(49);
+    old.options.processing.drop_end = Some(0);
+    old.options.processing.decimate = Some(10);
+    let v_old = idim::identification::run(&old).unwrap().identification.solution.values[i];
+    assert!(((v_old - t) / t).abs() > 0.3, "the old settings are what failed: {v_old}");
+}

@@ -39,6 +39,18 @@ fn fit_json(f: &Fit) -> serde_json::Value {
     })
 }
 
+/// "M1R is confounded on this log: its column is 0.5 x Fv1's, so Fv1 estimates Fv1 + 0.5 M1R".
+fn confounded_lines(names: &[String], s: &idim::identification::LsSolution) -> Vec<String> {
+    s.confounded
+        .iter()
+        .map(|(d, with)| {
+            let combo: Vec<String> = with.iter().map(|(k, c)| format!("{} x {}", format_sig(*c, 4), names[*k])).collect();
+            let est: Vec<String> = with.iter().map(|(k, c)| format!("{} estimates {} + {} {}", names[*k], names[*k], format_sig(*c, 4), names[*d])).collect();
+            format!("{} is confounded with other parameters on this log: its column is {} (so {})", names[*d], combo.join(" + "), est.join("; "))
+        })
+        .collect()
+}
+
 pub fn run(args: IdentifyArgs) -> Result<()> {
     let mut cfg = IdentifyConfig::load(&args.config)?;
     if let Some(d) = &args.data {
@@ -74,6 +86,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "rows": id.fit.rows,
         "rank": s.rank,
         "not_excited": not_excited,
+        "confounded": s.confounded.iter().map(|(d, with)| json!({"name": id.names[*d], "with": with.iter().map(|(k, c)| json!({"name": id.names[*k], "coefficient": c})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
         "per_joint": id.fit.per_joint,
         "per_experiment": id.fit.per_experiment,
         "settings": id.observation.experiments.iter().map(|x| json!({"experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz, "jitter": x.jitter})).collect::<Vec<_>>(),
@@ -121,6 +134,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     if !not_excited.is_empty() {
         println!("  not excited by this trajectory (not estimated): {}", not_excited.join(", "));
+    }
+    for line in confounded_lines(&id.names, s) {
+        println!("  {line}");
     }
     println!("condition number {:.4}", s.condition_number);
     println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", id.fit.relative_error_pct, id.fit.error_norm, id.fit.residual_std);

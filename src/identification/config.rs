@@ -251,10 +251,12 @@ pub struct Estimation {
 }
 
 impl Default for Estimation {
-    /// IDIM-LS's defaults: MATLAB's `std(e)` (as the EMPS benchmark), OLS, 1e-6; warnings
-    /// above 30 %σ and a condition number of 1e4.
+    /// IDIM-LS's defaults: MATLAB's `std(e)` (as the EMPS benchmark), OLS; a parameter whose
+    /// unit-norm column keeps less than 1e-3 outside the others' span is confounded on this
+    /// log (real logs keep 0.04 to 0.4: NOTES.md, "Rank decisions"); warnings above 30 %σ
+    /// and a condition number of 1e4.
     fn default() -> Self {
-        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-6, std_pct_bound: 30.0, condition_bound: 1e4 }
+        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-3, std_pct_bound: 30.0, condition_bound: 1e4 }
     }
 }
 
@@ -311,7 +313,7 @@ struct EstimationTable {
     sigma: SigmaEstimate,
     /// Default `ols`; `wls` for several joints.
     weighting: Weighting,
-    /// Default 1e-6.
+    /// Default 1e-3.
     rank_tol: f64,
     /// Warning bounds. Defaults 30 and 1e4.
     std_pct_bound: f64,

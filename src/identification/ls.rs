@@ -22,6 +22,10 @@ pub struct LsSolution {
     /// Condition number of the columns of `W` used (`sigma_max / sigma_min`).
     pub condition_number: f64,
     pub rank: usize,
+    /// For each parameter not excited on this data whose column is not zero: its column as a
+    /// combination of the excited ones, `w_d = sum_k c_k w_k` (so each of those estimates
+    /// `chi_k + c_k chi_d`): the data-dependent regrouping.
+    pub confounded: Vec<(usize, Vec<(usize, f64)>)>,
 }
 
 impl LsSolution {
@@ -68,6 +72,25 @@ pub fn solve_reduced(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, s
     solve_factored(r_aug, w, y, None, sigma, rank_tol)
 }
 
+/// The dependent (non-zero) columns of the factor `r` as combinations of the columns `cols`.
+fn confounding(r: &DMatrix<f64>, cols: &[usize], dependent: &[usize], residual: &[f64]) -> Vec<(usize, Vec<(usize, f64)>)> {
+    let norms: Vec<f64> = (0..r.ncols()).map(|c| r.column(c).norm()).collect();
+    let max = norms.iter().cloned().fold(0.0, f64::max);
+    let ri = r.select_columns(cols);
+    let mut out = Vec::new();
+    for &d in dependent {
+        if norms[d] <= 1e-10 * max || residual[d] >= 1.0 {
+            continue;
+        }
+        let Ok(c) = crate::linalg::lstsq(&ri, &DMatrix::from_column_slice(r.nrows(), 1, r.column(d).as_slice())) else { continue };
+        // Terms that carry at least 1e-3 of the column.
+        let mut terms: Vec<(usize, f64)> = cols.iter().enumerate().map(|(k, &i)| (i, c[k])).filter(|(i, v)| (v * norms[*i]).abs() > 1e-3 * norms[d]).collect();
+        terms.sort_by(|a, b| (b.1 * norms[b.0]).abs().total_cmp(&(a.1 * norms[a.0]).abs()));
+        out.push((d, terms));
+    }
+    out
+}
+
 /// [`solve_reduced`] on data already checked to be finite; the statistics over the `used`
 /// rows only (all when `None`).
 fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, used: Option<&[bool]>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
@@ -112,6 +135,7 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, used
     if values.iter().chain(&std).any(|v| !v.is_finite()) || !condition_number.is_finite() {
         return Err(Error::numerical("least squares produced a non-finite value (rank-deficient data?)"));
     }
-    Ok(LsSolution { values, std, excited, residual: resid.iter().copied().collect(), sigma_rho, condition_number, rank: b })
+    let confounded = confounding(&rw, &cols, &split.dependent, &split.residual);
+    Ok(LsSolution { values, std, excited, residual: resid.iter().copied().collect(), sigma_rho, condition_number, rank: b, confounded })
 }
 
