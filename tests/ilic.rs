@@ -239,3 +239,24 @@ fn tx40_converges_from_rotor_inertias_only_within_four_windows() {
     // The tracking error falls by more than 1e4 from chi^0 to chi^4.
     assert!(r.windows[0].tracking_error_rel > 1e4 * r.windows[4].tracking_error_rel, "{:?}", r.windows.iter().map(|w| w.tracking_error_rel).collect::<Vec<_>>());
 }
+
+#[test]
+fn drive_saturation_leaves_clipped_samples_out_and_no_wild_update_reaches_the_controller() {
+    // The realistic EMPS with its drive limited to 3 V (105 N): every acceleration of the
+    // cycle is clipped. Before, Fv went to 1.6e5, then 1.2e6 (truth 203) at %σ 7 to 10, and
+    // the tracking error grew a thousand times.
+    let text = std::fs::read_to_string(example("emps/ilic-twin.toml")).unwrap().replace("saturation = [10.0]", "saturation = [3.0]");
+    let s = Scenario::parse(&text, &example("emps")).unwrap();
+    let r = run_ilic(&s, None).unwrap();
+    let w = &r.windows;
+    for win in w {
+        for (i, (c, t)) in win.chi.iter().zip(&win.truth).enumerate().take(3) {
+            // Either never updated (the initial value) or near the truth.
+            let off = ((c - t) / t).abs();
+            assert!(off < 0.06 || (i == 0 && *c == 100.0) || *c == r.chi0[i], "window {}: {} = {c} against {t}", win.k, r.names[i]);
+        }
+    }
+    let (first, last) = (w[0].tracking_error_rel, w[w.len() - 1].tracking_error_rel);
+    eprintln!("tracking {first:.3e} -> {last:.3e}; refused: {:?}", r.refused);
+    assert!(last < 2.0 * first, "the loop does not get worse: {first} -> {last}");
+}

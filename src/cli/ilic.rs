@@ -78,6 +78,9 @@ fn table(r: &IlicRun) -> String {
         let terr = w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.2}%", 100.0 * e));
         let _ = writeln!(s, "{row} {upd} | {:.2e} | {terr} | {ls} |", w.tracking_error_rel);
     }
+    if !r.refused.is_empty() {
+        let _ = writeln!(s, "\nUpdates refused (parameters kept): {}", r.refused.join("; "));
+    }
     if !r.failures.is_empty() {
         let _ = writeln!(s, "\nWindows not solved (parameters kept): {}", r.failures.join("; "));
     }

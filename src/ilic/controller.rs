@@ -2,7 +2,7 @@
 //! period with the applied torque and the reference's hold rows, and the essential-parameter
 //! update when a window ends.
 
-use super::{select_essential, CoulombColumn, Formulation, HoldAverager, Identifier, WindowSchedule};
+use super::{select_essential, CoulombColumn, Formulation, Guard, HoldAverager, Identifier, WindowSchedule};
 use crate::control::{Controller, Ctc};
 use crate::dynamics::{mass_matrix, Coulomb, Data};
 use crate::error::Result;
@@ -31,10 +31,12 @@ pub struct WindowRecord {
     pub torque_error_rel: Option<f64>,
     /// Why the window could not be solved (the controller kept its parameters).
     pub error: Option<String>,
+    /// Why a solved window's update was refused (the trust region).
+    pub refused: Option<String>,
 }
 
 /// How an [`IlicController`] identifies (a scenario's `[ilic]` table, in samples).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct IlicOptions {
     pub formulation: Formulation,
     /// Coulomb column of the identification regressor.
@@ -54,6 +56,12 @@ pub struct IlicOptions {
     pub rest_mask: bool,
     /// The window solve's `sigma_rho` and rank tolerance.
     pub estimation: Estimation,
+    /// The drive's torque limit per joint (empty: none): clipped samples, and the
+    /// `settle_samples` after them, are left out of the window.
+    pub torque_limit: Vec<f64>,
+    pub settle_samples: usize,
+    /// The trust region of an update (see [`Guard`](super::Guard)).
+    pub trust: f64,
 }
 
 /// CTC plus online identification. The run history is the caller's: [`update`](Self::update)
@@ -63,6 +71,7 @@ pub struct IlicController {
     hold: HoldAverager,
     ident: Identifier,
     schedule: WindowSchedule,
+    guard: Guard,
     options: IlicOptions,
     /// The structure the controller's models are built on, and its parameterisation.
     model: Model,
@@ -88,7 +97,8 @@ impl IlicController {
     pub fn new(ctc: Ctc, model: &Model, trajectory: Box<dyn Trajectory>, options: &IlicOptions) -> Result<IlicController> {
         let pm = ctc.parameter_model().clone();
         let n = model.dof();
-        let o = *options;
+        let o = options.clone();
+        let limit = if o.torque_limit.is_empty() { vec![f64::INFINITY; n] } else { o.torque_limit.clone() };
         let ident = Identifier::new(&pm, n, o.window, o.dt, o.lowpass, o.keep, o.estimation)?;
         let coulomb = match o.column {
             CoulombColumn::Atan => Coulomb::Smooth { alpha: o.alpha },
@@ -98,6 +108,7 @@ impl IlicController {
             hold: HoldAverager::new(model, &pm, trajectory, o.formulation, coulomb, o.dt),
             ident,
             schedule: WindowSchedule::new(o.window, o.update_every),
+            guard: Guard::new(limit, o.settle_samples, o.trust),
             options: o,
             ctl_model: pm.to_model(model, ctc.parameters())?,
             data: Data::new(model),
@@ -155,17 +166,23 @@ impl IlicController {
         self.solved += 1;
         let chi = self.ctc.parameters().to_vec();
         let p = chi.len();
-        let mut record = WindowRecord { k: self.solved, start: end - window, end, estimate: chi.clone(), std_pct: vec![None; p], updated: vec![false; p], chi, torque_error_rel: None, error: None };
+        let mut record = WindowRecord { k: self.solved, start: end - window, end, estimate: chi.clone(), std_pct: vec![None; p], updated: vec![false; p], chi, torque_error_rel: None, error: None, refused: None };
         match self.ident.solve() {
             Ok(sol) => {
                 let states = self.window_positions(end);
                 let (model, pm) = (&self.model, &self.pm);
                 let e = select_essential(&record.chi, &sol, self.options.sigma_max, |chi| inertia_is_positive(model, pm, chi, &states));
-                self.ctc.set_parameters(&e.chi);
-                if let Ok(m) = self.pm.to_model(&self.model, &e.chi) {
-                    self.ctl_model = m;
+                let refused = self.guard.refuse(&record.chi, &e.chi);
+                if refused.is_none() {
+                    self.ctc.set_parameters(&e.chi);
+                    if let Ok(m) = self.pm.to_model(&self.model, &e.chi) {
+                        self.ctl_model = m;
+                    }
+                    record.updated = e.updated;
+                    record.chi = e.chi;
                 }
-                record = WindowRecord { estimate: sol.values, std_pct: sol.std_pct, updated: e.updated, chi: e.chi, torque_error_rel: Some(sol.torque_error_rel), ..record };
+                self.guard.remember(sol.factor);
+                record = WindowRecord { estimate: sol.values, std_pct: sol.std_pct, torque_error_rel: Some(sol.torque_error_rel), refused, ..record };
             }
             Err(e) => record.error = Some(format!("window ending at t = {:.3} s: {e}", end as f64 * self.options.dt)),
         }
@@ -228,6 +245,12 @@ impl IlicController {
         self.y.copy_from_slice(tau);
         if self.options.rest_mask {
             self.mask_rest();
+        }
+        if self.guard.leave_out(k, tau) {
+            // A clipped command (or the settling after one): the torque applied is not the
+            // one the reference's regressor explains.
+            self.y.fill(0.0);
+            self.hold.rows_mut().fill(0.0);
         }
         self.ident.push(&self.y, self.hold.rows());
         if self.schedule.advance() {

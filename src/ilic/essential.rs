@@ -50,7 +50,7 @@ mod tests {
     use super::*;
 
     fn solution(values: &[f64], std_pct: &[Option<f64>]) -> WindowSolution {
-        WindowSolution { values: values.to_vec(), std_pct: std_pct.to_vec(), excited: std_pct.iter().map(|s| s.is_some()).collect(), torque_error_rel: 0.0 }
+        WindowSolution { values: values.to_vec(), std_pct: std_pct.to_vec(), excited: std_pct.iter().map(|s| s.is_some()).collect(), torque_error_rel: 0.0, factor: nalgebra::DMatrix::zeros(0, 0) }
     }
 
     #[test]

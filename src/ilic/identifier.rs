@@ -17,6 +17,9 @@ pub struct WindowSolution {
     pub excited: Vec<bool>,
     /// `||Y - W chi|| / ||Y||` on the filtered rows.
     pub torque_error_rel: f64,
+    /// The triangular factor of the window's `[W | Y]` (`(p + 1) x (p + 1)`): the residual of
+    /// any `chi` on this window is `||R [chi; -1]||`.
+    pub factor: DMatrix<f64>,
 }
 
 pub struct Identifier {
@@ -151,7 +154,7 @@ impl Identifier {
         }
         let std_pct = (0..p).map(|i| sol.std_pct(i)).collect();
         let res: f64 = sol.residual.iter().map(|e| e * e).sum::<f64>().sqrt();
-        Ok(WindowSolution { values: sol.values, std_pct, excited: sol.excited, torque_error_rel: res / y.norm() })
+        Ok(WindowSolution { values: sol.values, std_pct, excited: sol.excited, torque_error_rel: res / y.norm(), factor: r_aug })
     }
 
     /// Each joint's rows (`rows` per joint) on its structurally non-zero columns.

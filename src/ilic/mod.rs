@@ -5,6 +5,7 @@
 
 mod controller;
 mod essential;
+mod guard;
 mod hold;
 mod identifier;
 mod run;
@@ -13,6 +14,7 @@ mod sweep;
 
 pub use controller::{IlicController, IlicOptions, WindowRecord};
 pub use essential::{select_essential, Essential};
+pub use guard::Guard;
 pub use hold::HoldAverager;
 pub use identifier::{Identifier, WindowSolution};
 pub use run::{run_ilic, run_ilic_on, IlicRun, WindowReport};
@@ -78,6 +80,9 @@ pub struct IlicSettings {
     /// Rank tolerance of the window solve: a parameter is not excited by a window when its
     /// unit-norm column keeps less than this outside the span of the others. Default 1e-6.
     pub rank_tol: f64,
+    /// Trust region of an update: refused when its parameters predict the previous window's
+    /// torque with a relative error above this (and above twice the current ones'). Default 0.5.
+    pub trust: f64,
 }
 
 impl Default for IlicSettings {
@@ -95,6 +100,7 @@ impl Default for IlicSettings {
             ls_min_velocity: None,
             sigma: SigmaEstimate::Unbiased,
             rank_tol: 1e-6,
+            trust: 0.5,
         }
     }
 }

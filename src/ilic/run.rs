@@ -37,6 +37,8 @@ pub struct IlicRun {
     pub windows: Vec<WindowReport>,
     pub log: SimLog,
     pub failures: Vec<String>,
+    /// Updates the trust region refused.
+    pub refused: Vec<String>,
     /// Wall-clock time of the run.
     pub elapsed_s: f64,
 }
@@ -120,7 +122,14 @@ fn controller(s: &Scenario, plant: &Model, set: &IlicSettings, formulation: Form
     let rest_mask = set.rest_mask.unwrap_or(formulation == Formulation::Improved && column == CoulombColumn::Sign);
     let estimation = set.estimation();
     estimation.check("ilic")?;
-    let options = IlicOptions { formulation, column, alpha: *alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation };
+    let sensors = s.sensors.resolve(plant)?;
+    let torque_limit: Vec<f64> = sensors.gain.iter().zip(&sensors.saturation).map(|(g, u)| (g * u).abs()).collect();
+    // The CTC's closed loop settles in about 4 / (xi omega).
+    let settle_samples = (4.0 / (xi * omega) / dt).ceil() as usize;
+    if !(set.trust > 0.0 && set.trust.is_finite()) {
+        return Err(Error::setting("ilic.trust", format!("{}: must be positive", set.trust)));
+    }
+    let options = IlicOptions { formulation, column, alpha: *alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation, torque_limit, settle_samples, trust: set.trust };
     Ok((IlicController::new(ctc, plant, trajectory, &options)?, pm, chi0))
 }
 
@@ -159,6 +168,7 @@ pub fn run_ilic_on(s: &Scenario, plant: &Model, formulation: Option<Formulation>
         chi0,
         windows,
         failures: recorder.windows.iter().filter_map(|w| w.error.clone()).collect(),
+        refused: recorder.windows.iter().filter_map(|w| w.refused.as_ref().map(|r| format!("window {}: {r}", w.k))).collect(),
         log,
         elapsed_s: start.elapsed().as_secs_f64(),
     })
