@@ -6,7 +6,7 @@ pub use crate::linalg::Pivoting;
 
 use crate::dynamics::{regressor_into, Coulomb, Data};
 use crate::error::{Error, Result};
-use crate::linalg::{lstsq, rank_revealing_qr};
+use crate::linalg::{lstsq, priority_split, rank_revealing_qr};
 use crate::model::{params, JointType, Model, N_INERTIAL, N_STD};
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
@@ -93,6 +93,7 @@ impl BaseParameters {
     /// The base parameters of the standard columns `candidates` (increasing); the other
     /// standard parameters are left out (unidentifiable here: not estimated, or known).
     pub fn compute_on(model: &Model, opts: &BaseOptions, candidates: &[usize]) -> Result<BaseParameters> {
+        check_size(model, opts, candidates.len())?;
         let w = random_observation(model, opts, candidates);
         let ns = model.n_std();
         let names: Vec<String> = candidates.iter().map(|&c| model.standard_name(c)).collect();
@@ -123,20 +124,29 @@ impl BaseParameters {
         tol: f64,
         pivoting: Pivoting,
     ) -> Result<BaseParameters> {
-        let split = rank_revealing_qr(w, tol, 1e-10, pivoting);
-        if split.independent.is_empty() {
-            return Err(Error::numerical(
-                "the observation matrix is zero: no parameter is excited",
-            ));
+        let norms: Vec<f64> = (0..w.ncols()).map(|c| w.column(c).norm()).collect();
+        let (independent, dependent, mut beta) = match pivoting {
+            // Blocks of 32 columns: matrix products that pay their packing, short in-block passes.
+            Pivoting::Priority => {
+                let s = priority_split(w, tol, 1e-10, 32);
+                (s.independent, s.dependent, s.beta)
+            }
+            Pivoting::LargestNorm => {
+                let split = rank_revealing_qr(w, tol, 1e-10, pivoting);
+                let mut independent = split.independent.clone();
+                independent.sort_unstable();
+                let mut dependent = split.dependent.clone();
+                dependent.sort_unstable();
+                let beta = lstsq(&w.select_columns(&independent), &w.select_columns(&dependent)).map_err(|e| Error::numerical(format!("base columns: {e}")))?;
+                (independent, dependent, beta)
+            }
+        };
+        if independent.is_empty() {
+            return Err(Error::numerical("the observation matrix is zero: no parameter is excited"));
         }
-        let mut independent = split.independent.clone();
-        independent.sort_unstable();
-        let mut dependent = split.dependent.clone();
-        dependent.sort_unstable();
-        let w1 = w.select_columns(&independent);
-        let w2 = w.select_columns(&dependent);
-        let mut beta = lstsq(&w1, &w2).map_err(|e| Error::numerical(format!("base columns: {e}")))?;
-        let unidentifiable = clean_round_off(&mut beta, &w1, &w2, &dependent);
+        let n1: Vec<f64> = independent.iter().map(|&c| norms[c]).collect();
+        let n2: Vec<f64> = dependent.iter().map(|&c| norms[c]).collect();
+        let unidentifiable = clean_round_off(&mut beta, &n1, &n2, &dependent);
         let (out_names, expressions) = regrouping(&beta, &independent, &dependent, names);
         Ok(BaseParameters {
             n_std: w.ncols(),
@@ -201,12 +211,38 @@ impl BaseParameters {
     }
 }
 
+/// The random states stacked: `opts.states`, or for large models as few as the rank needs.
+fn state_count(model: &Model, opts: &BaseOptions, candidates: usize) -> usize {
+    let (n, ns) = (model.dof(), model.n_std());
+    // Large models: a few rows per column, not 60 states per joint.
+    if opts.states * n * candidates > 1_000_000 { (3 * ns).div_ceil(n) } else { opts.states }.max(ns / n + 10)
+}
+
+/// Refuse, with the estimate, a model whose base parameters would not finish in seconds or
+/// fit in memory: the rank decision costs about `8 rows kept cols` operations and three
+/// `rows x cols` matrices.
+fn check_size(model: &Model, opts: &BaseOptions, candidates: usize) -> Result<()> {
+    let rows = (state_count(model, opts, candidates) * model.dof()) as f64;
+    let cols = candidates as f64;
+    let ops = 8.0 * rows * (cols / 4.0) * cols;
+    let bytes = 3.0 * 8.0 * rows * cols;
+    if ops > 2e11 || bytes > 1.5e9 {
+        return Err(Error::model(format!(
+            "{} joints ({} standard parameters): the base parameters would take about {ops:.1e} operations (minutes) and {:.1} GB; idim computes them for models up to about 200 joints",
+            model.dof(),
+            candidates,
+            bytes / 1e9
+        )));
+    }
+    Ok(())
+}
+
 /// The standard regressor's `candidates` columns stacked over random states (seeded): joint
 /// positions inside finite limits, velocities in (-2, 2), accelerations in (-5, 5).
 fn random_observation(model: &Model, opts: &BaseOptions, candidates: &[usize]) -> DMatrix<f64> {
     let n = model.dof();
     let ns = model.n_std();
-    let states = opts.states.max(ns / n + 10);
+    let states = state_count(model, opts, candidates.len());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
     let mut data = Data::new(model);
     let mut w = DMatrix::zeros(states * n, candidates.len());
@@ -237,11 +273,9 @@ fn random_observation(model: &Model, opts: &BaseOptions, candidates: &[usize]) -
 }
 
 /// Clean round-off from `beta`: drop negligible couplings, snap near-integers (1, -1, 2 ...).
-/// Dependent columns that are zero on the states (`w2`) are unidentifiable; returned.
-fn clean_round_off(beta: &mut DMatrix<f64>, w1: &DMatrix<f64>, w2: &DMatrix<f64>, dependent: &[usize]) -> Vec<usize> {
-    let n1: Vec<f64> = (0..w1.ncols()).map(|c| w1.column(c).norm()).collect();
-    let n2: Vec<f64> = (0..w2.ncols()).map(|c| w2.column(c).norm()).collect();
-    let max_norm = n1.iter().chain(&n2).cloned().fold(0.0, f64::max);
+/// Dependent columns that are zero on the states (norms `n2`) are unidentifiable; returned.
+fn clean_round_off(beta: &mut DMatrix<f64>, n1: &[f64], n2: &[f64], dependent: &[usize]) -> Vec<usize> {
+    let max_norm = n1.iter().chain(n2).cloned().fold(0.0, f64::max);
     let mut unidentifiable = Vec::new();
     for k in 0..beta.ncols() {
         if n2[k] <= 1e-10 * max_norm {

@@ -39,6 +39,11 @@ fn fit_json(f: &Fit) -> serde_json::Value {
     })
 }
 
+/// A percentage, or why there is none (a zero torque on those rows).
+fn pct(x: f64) -> String {
+    if x.is_finite() { format!("{x:.4} %") } else { "undefined (the torque is zero on these rows)".into() }
+}
+
 /// "M1R is confounded on this log: its column is 0.5 x Fv1's, so Fv1 estimates Fv1 + 0.5 M1R".
 fn confounded_lines(names: &[String], s: &idim::identification::LsSolution) -> Vec<String> {
     s.confounded
@@ -142,12 +147,12 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", id.fit.relative_error_pct, id.fit.error_norm, id.fit.residual_std);
     if n > 1 {
         for j in &id.fit.per_joint {
-            println!("  joint {}: relative error {:.4} %, rms {:.4}", j.joint, j.relative_error_pct, j.rms);
+            println!("  joint {}: relative error {}, rms {:.4}", j.joint, pct(j.relative_error_pct), j.rms);
         }
     }
     if id.fit.per_experiment.len() > 1 {
         for e in &id.fit.per_experiment {
-            println!("  experiment {}: relative error {:.4} % ({} rows)", e.name, e.relative_error_pct, e.rows);
+            println!("  experiment {}: relative error {} ({} rows)", e.name, pct(e.relative_error_pct), e.rows);
         }
     }
     if let Some(f) = validation {
@@ -155,7 +160,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         println!("cross-validation on {v}: relative error {:.4} %, condition number {:.4}, error norm {:.4}", f.relative_error_pct, f.condition_number, f.error_norm);
         if f.per_experiment.len() > 1 {
             for e in &f.per_experiment {
-                println!("  experiment {}: relative error {:.4} %", e.name, e.relative_error_pct);
+                println!("  experiment {}: relative error {}", e.name, pct(e.relative_error_pct));
             }
         }
     }

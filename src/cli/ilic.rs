@@ -76,7 +76,8 @@ fn table(r: &IlicRun) -> String {
         let upd: String = w.updated.iter().map(|u| if *u { 'y' } else { 'n' }).collect();
         let ls = w.idim_ls.as_ref().map_or("-".into(), |v| v.iter().map(|(x, _)| format!("{x:.3}")).collect::<Vec<_>>().join(" "));
         let terr = w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.2}%", 100.0 * e));
-        let _ = writeln!(s, "{row} {upd} | {:.2e} | {terr} | {ls} |", w.tracking_error_rel);
+        let track = if w.tracking_error_rel.is_finite() { format!("{:.2e}", w.tracking_error_rel) } else { "undefined (no motion)".into() };
+        let _ = writeln!(s, "{row} {upd} | {track} | {terr} | {ls} |");
     }
     if !r.refused.is_empty() {
         let _ = writeln!(s, "\nUpdates refused (parameters kept): {}", r.refused.join("; "));

@@ -60,7 +60,7 @@ pub fn run(args: PredictArgs) -> Result<()> {
         t.write_csv(out)?;
     }
     let errors = traj.tau.as_ref().map(|meas| {
-        let per: Vec<f64> = (0..n).map(|j| rel_error(&meas[j], &pred[j])).collect();
+        let per: Vec<Option<f64>> = (0..n).map(|j| rel_error(&meas[j], &pred[j])).collect();
         let all = rel_error(&meas.concat(), &pred.concat());
         (per, all)
     });
@@ -74,10 +74,11 @@ pub fn run(args: PredictArgs) -> Result<()> {
     println!("{} samples, {} joints", traj.len(), n);
     if let Some((per, all)) = errors {
         println!("relative error ||tau - tau_pred|| / ||tau||:");
+        let show = |e: &Option<f64>| e.map_or("undefined (the logged torque is zero, the prediction is not)".to_string(), |e| format!("{e:.3e}"));
         for (j, e) in per.iter().enumerate() {
-            println!("  joint {}: {:.3e}", j + 1, e);
+            println!("  joint {}: {}", j + 1, show(e));
         }
-        println!("  overall: {all:.3e}");
+        println!("  overall: {}", show(&all));
     } else {
         println!("no tau1..tau{n} columns: nothing to compare with");
     }
@@ -87,13 +88,13 @@ pub fn run(args: PredictArgs) -> Result<()> {
     Ok(())
 }
 
-/// `||a - b|| / ||a||` (0 when both are zero).
-pub(crate) fn rel_error(reference: &[f64], estimate: &[f64]) -> f64 {
+/// `||a - b|| / ||a||`; `None` (undefined) when the reference is zero and the estimate not.
+pub(crate) fn rel_error(reference: &[f64], estimate: &[f64]) -> Option<f64> {
     let num: f64 = reference.iter().zip(estimate).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
     let den: f64 = reference.iter().map(|a| a * a).sum::<f64>().sqrt();
     if den == 0.0 {
-        if num == 0.0 { 0.0 } else { f64::INFINITY }
+        (num == 0.0).then_some(0.0)
     } else {
-        num / den
+        Some(num / den)
     }
 }

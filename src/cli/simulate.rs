@@ -41,9 +41,10 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     for j in 0..n {
         let e: Vec<f64> = log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| a - b).collect();
         let mean = log.q[j].iter().sum::<f64>() / log.q[j].len() as f64;
-        let rel = (e.iter().map(|x| x * x).sum::<f64>() / log.q[j].iter().map(|x| (x - mean).powi(2)).sum::<f64>()).sqrt();
+        let spread = log.q[j].iter().map(|x| (x - mean).powi(2)).sum::<f64>();
         let emax = e.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        println!("  joint {}: tracking error max {:.3e}, ||e|| / ||q - mean(q)|| = {:.3e}", j + 1, emax, rel);
+        let rel = if spread > 0.0 { format!("{:.3e}", (e.iter().map(|x| x * x).sum::<f64>() / spread).sqrt()) } else { "undefined (the joint does not move)".into() };
+        println!("  joint {}: tracking error max {:.3e}, ||e|| / ||q - mean(q)|| = {rel}", j + 1, emax);
     }
     if let Some(p) = &args.output {
         log.to_table(&p.display().to_string()).write_csv(p)?;

@@ -93,7 +93,11 @@ impl DataFile {
     /// A finite column by name; a missing one lists those present.
     fn column(&self, name: &str) -> Result<Vec<f64>> {
         let what = if self.mat.is_some() { "variable" } else { "column" };
-        self.table.column(name).map_err(|_| Error::data(&self.source, format!("missing {what} `{name}` (present: {})", self.table.names.join(", "))))?;
+        if let Some(why) = self.mat.as_ref().filter(|_| !self.table.has(name)).and_then(|m| m.shape_problem(name)) {
+            return Err(Error::data(&self.source, why));
+        }
+        let present: Vec<String> = self.table.names.iter().map(|n| crate::io::printable(n)).collect();
+        self.table.column(name).map_err(|_| Error::data(&self.source, format!("missing {what} `{}` (present: {})", crate::io::printable(name), present.join(", "))))?;
         self.table.check_finite(name)?;
         Ok(self.table.column(name)?.to_vec())
     }

@@ -70,14 +70,21 @@ pub struct Identification {
     pub warnings: Vec<String>,
 }
 
-/// `100 sqrt(sum e^2 / sum y^2)` over `rows` (0 when `y` is zero there).
+/// `100 sqrt(sum e^2 / sum y^2)` over `rows`: 0 when both are zero there, NaN (undefined,
+/// printed as such) when only `y` is.
 fn relative_pct(e: &DVector<f64>, y: &DVector<f64>, rows: impl Iterator<Item = usize>) -> f64 {
     let (mut en, mut yn) = (0.0, 0.0);
     for r in rows {
         en += e[r] * e[r];
         yn += y[r] * y[r];
     }
-    if yn > 0.0 { 100.0 * (en / yn).sqrt() } else { 0.0 }
+    if yn > 0.0 {
+        100.0 * (en / yn).sqrt()
+    } else if en == 0.0 {
+        0.0
+    } else {
+        f64::NAN
+    }
 }
 
 fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
@@ -160,6 +167,7 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOp
 /// decimated on its own, their rows stacked.
 pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], opts: &IdentifyOptions) -> Result<Identification> {
     let mut obs = observe(model, pm, logs, &opts.processing)?;
+    check_torque(&obs)?;
     let est = &opts.estimation;
     let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
     let blocks = row_blocks(&obs, pm);
@@ -181,6 +189,15 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
     let mut warnings: Vec<String> = obs.experiments.iter().flat_map(|x| x.warnings.clone()).collect();
     warnings.extend(estimate_warnings(&pm.names, &solution, est));
     Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings })
+}
+
+/// A zero torque on every row used leaves the relative error undefined (and nothing to fit).
+fn check_torque(obs: &Observation) -> Result<()> {
+    if obs.y.norm() == 0.0 {
+        let names: Vec<&str> = obs.experiments.iter().map(|x| x.name.as_str()).collect();
+        return Err(Error::data(names.join(", "), "the torque is zero on every row used: there is nothing to identify and the relative error is undefined"));
+    }
+    Ok(())
 }
 
 /// The stacked observation of several logs (each with its own name).
@@ -209,6 +226,7 @@ pub fn cross_validate_experiments(model: &Model, pm: &ParameterModel, values: &[
     let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
     let blocks = row_blocks(&obs, pm);
     delay::align(&mut obs, pm, blocks, processing, &Estimation::default(), shortest)?;
+    check_torque(&obs)?;
     Ok(fit_of(&obs, values, model.dof(), condition_number(&obs.w)))
 }
 

@@ -106,6 +106,32 @@ impl Default for IlicSettings {
 }
 
 impl IlicSettings {
+    /// Check every setting at the controller rate `rate` [Hz] (`ilic.*` keys in the errors).
+    pub fn check(&self, rate: f64) -> crate::Result<()> {
+        use crate::Error;
+        let positive = |key: &str, v: f64| if v > 0.0 && v.is_finite() { Ok(()) } else { Err(Error::setting(format!("ilic.{key}"), format!("{v}: must be positive and finite"))) };
+        for (key, v) in [("sigma_max", Some(self.sigma_max)), ("lowpass", Some(self.lowpass)), ("keep_every", Some(self.keep_every)), ("t_obs", self.t_obs), ("update_rate", self.update_rate), ("trust", Some(self.trust))] {
+            if let Some(v) = v {
+                positive(key, v)?;
+            }
+        }
+        if let Some(t) = self.t_obs {
+            // The window's samples are kept (their filter state and kept rows): bounded.
+            if t * rate > 1e8 {
+                return Err(Error::setting("ilic.t_obs", format!("{t} s at {rate} Hz is {:.1e} samples a window (at most 1e8)", t * rate)));
+            }
+            if t / self.keep_every > 1e6 {
+                return Err(Error::setting("ilic.t_obs", format!("{t} s keeps {:.1e} rows a window every {} s (at most 1e6)", t / self.keep_every, self.keep_every)));
+            }
+        }
+        if let Some(f) = self.update_rate {
+            if f > rate {
+                return Err(Error::setting("ilic.update_rate", format!("{f} Hz is faster than the controller ({rate} Hz)")));
+            }
+        }
+        self.estimation().check("ilic")
+    }
+
     /// The window solve's estimation options (always OLS).
     pub fn estimation(&self) -> Estimation {
         Estimation { sigma: self.sigma, weighting: Weighting::Ols, rank_tol: self.rank_tol, ..Estimation::default() }

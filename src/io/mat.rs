@@ -25,6 +25,10 @@ pub struct MatFile {
     pub vars: Vec<MatVar>,
 }
 
+/// The most a MAT-file's compressed elements may inflate to, together (1 GiB): a real log of
+/// 45 000 rows and 12 channels holds 4 MB; a crafted 1 MB file reached 1.1 GB.
+pub const MAX_INFLATED: usize = 1 << 30;
+
 const MI_INT8: u32 = 1;
 const MI_UINT8: u32 = 2;
 const MI_INT16: u32 = 3;
@@ -160,7 +164,8 @@ impl MatFile {
             b"MI" => true,
             _ => return Err(err("bad endian indicator in the MAT-file header".into())),
         };
-        let mut vars = Vec::new();
+        let mut vars: Vec<MatVar> = Vec::new();
+        let mut total_inflated = 0usize;
         let mut c = Cursor { buf: bytes, pos: 128, swap };
         while c.pos + 8 <= bytes.len() {
             let (kind, size, small) = c.tag().ok_or_else(|| err("truncated data element".into()))?;
@@ -169,9 +174,15 @@ impl MatFile {
             let inflated;
             let (kind, body) = if kind == MI_COMPRESSED {
                 let mut out = Vec::new();
+                let room = MAX_INFLATED.saturating_sub(total_inflated);
                 flate2::read::ZlibDecoder::new(body)
+                    .take(room as u64 + 1)
                     .read_to_end(&mut out)
                     .map_err(|e| err(format!("corrupt compressed element: {e}")))?;
+                if out.len() > room {
+                    return Err(err(format!("compressed data inflates past {} MB: refused (a bound against files built to exhaust memory)", MAX_INFLATED >> 20)));
+                }
+                total_inflated += out.len();
                 inflated = out;
                 let mut inner = Cursor { buf: &inflated, pos: 0, swap };
                 let (k, s, sm) = inner.tag().ok_or_else(|| err("empty compressed element".into()))?;
@@ -181,6 +192,9 @@ impl MatFile {
             };
             if kind == MI_MATRIX {
                 if let Some(v) = matrix(body, swap).map_err(err)? {
+                    if vars.iter().any(|x| x.name == v.name) {
+                        return Err(err(format!("two variables are named `{}`", super::printable(&v.name))));
+                    }
                     vars.push(v);
                 }
             }
@@ -191,9 +205,18 @@ impl MatFile {
     /// A variable by name, or an error listing the variables present.
     pub fn var(&self, name: &str) -> Result<&MatVar> {
         self.vars.iter().find(|v| v.name == name).ok_or_else(|| {
-            let names: Vec<&str> = self.vars.iter().map(|v| v.name.as_str()).collect();
-            Error::data(&self.source, format!("missing variable `{name}` (variables present: {})", names.join(", ")))
+            let names: Vec<String> = self.vars.iter().map(|v| super::printable(&v.name)).collect();
+            Error::data(&self.source, format!("missing variable `{}` (variables present: {})", super::printable(name), names.join(", ")))
         })
+    }
+
+    /// Why variable `name` is not a column of [`to_table`](Self::to_table) (wrong shape or
+    /// length), or `None` when it is absent.
+    pub fn shape_problem(&self, name: &str) -> Option<String> {
+        let v = self.vars.iter().find(|v| v.name == name)?;
+        let t = self.to_table();
+        let dims: Vec<String> = v.dims.iter().map(|d| d.to_string()).collect();
+        Some(format!("variable `{}` is {}, expected a vector of {} samples like the other signals", super::printable(name), dims.join("x"), t.rows()))
     }
 
     /// A scalar variable.

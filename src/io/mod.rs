@@ -7,3 +7,13 @@ mod trajectory;
 pub use mat::{MatFile, MatVar};
 pub use table::Table;
 pub use trajectory::JointTrajectory;
+
+/// A name read from a file as it may be printed: control characters and escape sequences
+/// shown escaped (`\u{1b}`), not sent to the terminal.
+pub fn printable(name: &str) -> String {
+    if name.chars().any(|c| c.is_control()) {
+        name.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
+    } else {
+        name.to_string()
+    }
+}

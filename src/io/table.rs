@@ -41,8 +41,8 @@ impl Table {
                 &self.source,
                 format!(
                     "missing column `{}` (columns present: {})",
-                    name,
-                    self.names.join(", ")
+                    super::printable(name),
+                    self.names.iter().map(|n| super::printable(n)).collect::<Vec<_>>().join(", ")
                 ),
             )),
         }
@@ -80,9 +80,10 @@ impl Table {
         if names.is_empty() || names.iter().all(|n| n.is_empty()) {
             return Err(err("no header row".into()));
         }
-        for (i, n) in names.iter().enumerate() {
-            if names[..i].contains(n) {
-                return Err(err(format!("column `{n}` appears twice in the header")));
+        let mut seen = std::collections::HashSet::with_capacity(names.len());
+        for n in &names {
+            if !seen.insert(n.as_str()) {
+                return Err(err(format!("column `{}` appears twice in the header", super::printable(n))));
             }
         }
         let mut columns = vec![Vec::new(); names.len()];

@@ -13,7 +13,7 @@ use std::path::Path;
 struct ModelFile {
     name: String,
     #[serde(default = "default_gravity")]
-    gravity: [f64; 3],
+    gravity: Vec<f64>,
     #[serde(default)]
     joint: Vec<JointFile>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -82,8 +82,8 @@ impl TransmissionFile {
     }
 }
 
-fn default_gravity() -> [f64; 3] {
-    [0.0, 0.0, -9.81]
+fn default_gravity() -> Vec<f64> {
+    vec![0.0, 0.0, -9.81]
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -222,11 +222,14 @@ pub fn model_from_toml_str(text: &str) -> Result<Model> {
         path: "<model>".into(),
         message: e.to_string(),
     })?;
+    if file.gravity.len() != 3 {
+        return Err(Error::model(format!("field `gravity`: {} components, expected 3 (x, y, z in frame 0)", file.gravity.len())));
+    }
     if !file.gravity.iter().all(|g| g.is_finite()) {
         return Err(Error::model("field `gravity`: NaN or infinite component"));
     }
     let joints = file.joint.iter().enumerate().map(|(j, jf)| joint_from_file(j, jf)).collect::<Result<Vec<_>>>()?;
-    let model = Model::new(file.name, file.gravity, joints)?;
+    let model = Model::new(file.name, [file.gravity[0], file.gravity[1], file.gravity[2]], joints)?;
     match &file.transmission {
         Some(t) => t.apply(&model, "transmission"),
         None => Ok(model),
@@ -336,7 +339,7 @@ pub fn model_to_toml_string(model: &Model) -> Result<String> {
     }
     let file = ModelFile {
         name: model.name.clone(),
-        gravity: model.gravity.into(),
+        gravity: model.gravity.iter().copied().collect(),
         joint: joints,
         transmission: model.transmission().map(TransmissionFile::of),
     };

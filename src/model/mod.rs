@@ -127,6 +127,10 @@ pub fn mdh_placement(m: &Mdh) -> Placement {
     Placement { rot, pos }
 }
 
+/// The largest model accepted (its tree's bookkeeping grows as `n^2`; the base parameters
+/// refuse above about 200 joints by their own estimate).
+pub const MAX_JOINTS: usize = 1000;
+
 /// An immutable robot model: a tree of joints in topological order (`a(j) < j`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
@@ -147,6 +151,9 @@ impl Model {
     pub fn new(name: impl Into<String>, gravity: [f64; 3], joints: Vec<Joint>) -> Result<Model> {
         if joints.is_empty() {
             return Err(Error::model("the model has zero joints; at least one is needed"));
+        }
+        if joints.len() > MAX_JOINTS {
+            return Err(Error::model(format!("{} joints: idim supports models of up to {MAX_JOINTS} joints", joints.len())));
         }
         if gravity.iter().any(|g| !g.is_finite()) {
             return Err(Error::model("`gravity` has a non-finite component"));

@@ -78,6 +78,8 @@ impl<C: Controller> Simulation<C> {
         let dt = 1.0 / s.rate;
         let trajectory = s.trajectory(plant)?;
         let duration = s.duration.or(trajectory.period()).ok_or_else(|| Error::setting("duration", "needed for a trajectory without a period"))?;
+        s.check_work(duration)?;
+        check_plant(plant)?;
         let steps = (duration / dt).round() as usize;
         let plant_state = initial_plant(s, plant, trajectory.as_ref())?;
         let mut events = s.events.clone();
@@ -173,6 +175,31 @@ impl<C: Controller> Simulation<C> {
     pub fn into_parts(self) -> (C, SimLog) {
         (self.controller, self.log)
     }
+}
+
+/// A simulated plant must be a physical robot: every body realisable by a mass distribution
+/// (pseudo-inertia positive semi-definite: mass >= 0, the triangle inequalities) and no
+/// negative rotor inertia or friction.
+fn check_plant(plant: &Model) -> Result<()> {
+    for (j, joint) in plant.joints().iter().enumerate() {
+        let p = &joint.params.0;
+        let body = crate::spatial::BodyInertia::from_khalil(&p[..10]);
+        let scale = p[..10].iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let margin = body.consistency_margin();
+        if margin < -1e-9 * scale {
+            return Err(Error::model(format!(
+                "joint {} (`{}`): its body is not physically consistent (smallest eigenvalue of the pseudo-inertia {margin:.3e}: a negative mass, or principal inertias breaking the triangle inequality); a simulated plant must be a real robot",
+                j + 1,
+                joint.name
+            )));
+        }
+        for (k, name) in [(crate::model::params::idx::IA, "Ia"), (crate::model::params::idx::FV, "Fv"), (crate::model::params::idx::FC, "Fc")] {
+            if p[k] < 0.0 {
+                return Err(Error::model(format!("joint {} (`{}`): {name} = {} is negative; a simulated plant must be a real robot", j + 1, joint.name, p[k])));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The plant at the start: on the reference (its position and velocity), or at `q0` at rest.

@@ -161,6 +161,36 @@ pub struct Scenario {
     pub limit_margin: f64,
 }
 
+/// The fastest controller accepted [Hz], and the most RK4 steps per period.
+pub const MAX_RATE: f64 = 1e6;
+pub const MAX_SUBSTEPS: usize = 10_000;
+
+impl TrajectorySpec {
+    /// Settings a trajectory's constructor does not see.
+    fn check(&self) -> Result<()> {
+        match self {
+            TrajectorySpec::Fourier { period, harmonics, fraction, .. } => {
+                if !(*period > 0.0 && period.is_finite()) {
+                    return Err(Error::setting("trajectory.period", format!("{period}: must be a positive duration")));
+                }
+                if !(1..=1000).contains(harmonics) {
+                    return Err(Error::setting("trajectory.harmonics", format!("{harmonics}: expected 1..=1000")));
+                }
+                if !(*fraction > 0.0 && *fraction <= 1.0) {
+                    return Err(Error::setting("trajectory.fraction", format!("{fraction}: expected a fraction of the limits in (0, 1]")));
+                }
+            }
+            TrajectorySpec::Trapezoidal { start, cycle, .. } => {
+                if !start.is_finite() || cycle.is_some_and(|c| !(c > 0.0 && c < 1e7)) {
+                    return Err(Error::setting("trajectory", "start must be finite and cycle a positive duration"));
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
 fn d_rate() -> f64 {
     1000.0
 }
@@ -200,18 +230,55 @@ impl Scenario {
     }
 
     pub fn check(&self) -> Result<()> {
-        if !(self.rate > 0.0 && self.rate.is_finite()) {
-            return Err(Error::setting("rate", "must be a positive frequency"));
+        if !(self.rate > 0.0 && self.rate <= MAX_RATE) {
+            return Err(Error::setting("rate", format!("{}: expected a controller rate in (0, {MAX_RATE}] Hz", self.rate)));
+        }
+        if !(1..=MAX_SUBSTEPS).contains(&self.substeps) {
+            return Err(Error::setting("substeps", format!("{}: expected 1..={MAX_SUBSTEPS} RK4 steps per period", self.substeps)));
         }
         if let Some(d) = self.duration {
             if !(d > 0.0 && d.is_finite()) {
                 return Err(Error::setting("duration", "must be positive"));
             }
+            self.check_work(d)?;
         }
-        for e in &self.events {
-            if e.joint == 0 || !(e.t >= 0.0) || !e.mass.is_finite() {
-                return Err(Error::setting("event", "needs t >= 0, a joint from 1 and a finite mass"));
+        for (key, v) in [("hold_after", self.hold_after), ("limit_margin", Some(self.limit_margin))] {
+            if let Some(v) = v {
+                if !(v >= 0.0 && v.is_finite()) {
+                    return Err(Error::setting(key, format!("{v}: must be finite and >= 0")));
+                }
             }
+        }
+        if let Some(q) = &self.q0 {
+            if q.iter().any(|v| !v.is_finite()) {
+                return Err(Error::setting("q0", "NaN or infinite position"));
+            }
+        }
+        for (i, e) in self.events.iter().enumerate() {
+            let finite = e.mass.is_finite() && e.first_moment.iter().chain(&e.inertia).all(|v| v.is_finite());
+            if e.joint == 0 || !(e.t >= 0.0 && e.t.is_finite()) || !finite {
+                return Err(Error::setting(format!("event[{i}]"), "needs a finite t >= 0, a joint from 1 and finite mass, first moment and inertia"));
+            }
+        }
+        self.trajectory.check()?;
+        if let Some(i) = &self.ilic {
+            i.check(self.rate)?;
+        }
+        Ok(())
+    }
+
+    /// Refuse a run that cannot finish: more than 1e8 controller periods or 2e9 plant steps.
+    pub fn check_work(&self, duration: f64) -> Result<()> {
+        let periods = duration * self.rate;
+        let steps = periods * self.substeps as f64;
+        if periods < 1.0 {
+            return Err(Error::setting("rate", format!("{} Hz over {duration} s: not one controller period runs", self.rate)));
+        }
+        if periods > 1e8 || steps > 2e9 {
+            return Err(Error::setting(
+                "duration",
+                format!("{duration} s at {} Hz with {} sub-steps: {periods:.2e} periods and {steps:.2e} plant steps (hours of computation; the limits are 1e8 and 2e9)", self.rate, self.substeps),
+            ));
         }
         Ok(())
     }

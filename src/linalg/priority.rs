@@ -1,0 +1,133 @@
+//! The priority-order rank decision of the base parameters on large observation matrices,
+//! by blocks of columns: each block is orthogonalised against the basis kept so far by two
+//! passes of classical Gram-Schmidt written as matrix products ("twice is enough"), then
+//! column by column inside the block. The same decisions as [`rank_revealing_qr`]
+//! (`Pivoting::Priority`) at the speed of matrix products, and the regrouping coefficients
+//! from the triangular factor without a second QR.
+//!
+//! [`rank_revealing_qr`]: super::rank_revealing_qr
+
+use nalgebra::DMatrix;
+
+/// The columns kept (independent) and regrouped (dependent), in priority order, with
+/// `beta` such that `W[:, dependent] = W[:, independent] beta` (unscaled columns).
+#[derive(Debug, Clone)]
+pub struct PrioritySplit {
+    pub independent: Vec<usize>,
+    pub dependent: Vec<usize>,
+    /// Residual norm of each column, relative to its own norm, when it was examined.
+    pub residual: Vec<f64>,
+    /// `b x d`, columns in the order of `dependent`, rows in the order of `independent`.
+    pub beta: DMatrix<f64>,
+}
+
+/// `x . y` in four independent sums (vectorisable).
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xa, xr) = x.split_at(x.len() / 4 * 4);
+    let (ya, yr) = y.split_at(xa.len());
+    for (a, b) in xa.chunks_exact(4).zip(ya.chunks_exact(4)) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    acc.iter().sum::<f64>() + xr.iter().zip(yr).map(|(a, b)| a * b).sum::<f64>()
+}
+
+/// Split the columns of `w` in priority order: a unit-norm column is dependent when the part
+/// of it orthogonal to the columns kept before it has norm below `tol` (columns of norm below
+/// `zero_tol` times the largest are zero and always dependent). `block` columns at a time.
+pub fn priority_split(w: &DMatrix<f64>, tol: f64, zero_tol: f64, block: usize) -> PrioritySplit {
+    let (rows, cols) = w.shape();
+    let norms: Vec<f64> = (0..cols).map(|c| w.column(c).norm()).collect();
+    let max_norm = norms.iter().cloned().fold(0.0, f64::max);
+    let zero = |c: usize| !(norms[c] > zero_tol * max_norm && norms[c] > 0.0);
+    // The orthonormal basis kept so far (its first `kept` columns), and the coefficients of
+    // every dependent column on it when examined.
+    let mut q = DMatrix::<f64>::zeros(rows, rows.min(cols));
+    // Its transpose, kept beside it so that `Q' C` is a plain matrix product (nalgebra's
+    // `tr_mul` runs column dot products, ten times slower here).
+    let mut qt = DMatrix::<f64>::zeros(rows.min(cols), rows);
+    let mut kept = 0usize;
+    let mut coef: Vec<Vec<f64>> = vec![Vec::new(); cols];
+    let (mut independent, mut dependent) = (Vec::new(), Vec::new());
+    let mut residual = vec![0.0; cols];
+    // The kept columns' coefficients on the basis: R[i][j] = r_kept[j][i] (upper triangle).
+    let mut r_kept: Vec<Vec<f64>> = Vec::new();
+    for b0 in (0..cols).step_by(block.max(1)) {
+        let b1 = (b0 + block.max(1)).min(cols);
+        let mut c = DMatrix::<f64>::zeros(rows, b1 - b0);
+        for (k, col) in (b0..b1).enumerate() {
+            if !zero(col) {
+                c.set_column(k, &(w.column(col) / norms[col]));
+            }
+        }
+        // Two passes against the kept basis: C <- C - Q (Q' C).
+        let before = kept;
+        let mut proj = DMatrix::<f64>::zeros(before, b1 - b0);
+        if before > 0 {
+            let qk = q.columns(0, before);
+            let qtk = qt.rows(0, before);
+            for _ in 0..2 {
+                let p = &qtk * &c;
+                c -= &qk * &p;
+                proj += p;
+            }
+        }
+        for (k, col) in (b0..b1).enumerate() {
+            let mut v: Vec<f64> = c.column(k).iter().copied().collect();
+            let mut pc: Vec<f64> = proj.column(k).iter().copied().collect();
+            pc.resize(kept, 0.0);
+            // Inside the block: against the columns of it kept so far (twice).
+            for _ in 0..2 {
+                for i in before..kept {
+                    let qi = &q.as_slice()[i * rows..(i + 1) * rows];
+                    let d = dot(qi, &v);
+                    for (x, y) in v.iter_mut().zip(qi) {
+                        *x -= d * y;
+                    }
+                    pc[i] += d;
+                }
+            }
+            let r = dot(&v, &v).sqrt();
+            residual[col] = if zero(col) { 0.0 } else { r };
+            if !zero(col) && r > tol && kept < q.ncols() {
+                for (i, (dst, x)) in q.as_mut_slice()[kept * rows..(kept + 1) * rows].iter_mut().zip(&v).enumerate() {
+                    *dst = x / r;
+                    qt[(kept, i)] = x / r;
+                }
+                kept += 1;
+                pc.push(r);
+                r_kept.push(pc);
+                independent.push(col);
+            } else {
+                coef[col] = pc;
+                dependent.push(col);
+            }
+        }
+    }
+    let b = independent.len();
+    // beta = D1^-1 R^-1 C diag(|w_d|) (unscaled), one triangular solve for all of them.
+    let mut r = DMatrix::zeros(b, b);
+    for (j, rj) in r_kept.iter().enumerate() {
+        for (i, v) in rj.iter().enumerate() {
+            r[(i, j)] = *v;
+        }
+    }
+    let mut c = DMatrix::zeros(b, dependent.len());
+    for (k, &d) in dependent.iter().enumerate() {
+        if !zero(d) {
+            for (i, v) in coef[d].iter().enumerate() {
+                c[(i, k)] = *v;
+            }
+        }
+    }
+    let mut beta = r.solve_upper_triangular(&c).unwrap_or_else(|| DMatrix::zeros(b, dependent.len()));
+    for (k, &d) in dependent.iter().enumerate() {
+        for i in 0..b {
+            beta[(i, k)] *= norms[d] / norms[independent[i]];
+        }
+    }
+    PrioritySplit { independent, dependent, residual, beta }
+}
