@@ -39,6 +39,8 @@ pub mod base;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod identification;
 pub mod ilic;
 pub mod io;

@@ -1,0 +1,1 @@
+<robot name="r"><link name="b"/><link name="l"/><joint name="j" type="revolute"><parent link="l"/><child link="b"/></joint><joint name="k" type="revolute"><parent link="b"/><child link="l"/></joint></robot>

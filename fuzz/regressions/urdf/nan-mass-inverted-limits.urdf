@@ -1,0 +1,1 @@
+<robot name="r"><link name="b"/><link name="l"><inertial><mass value="nan"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link><joint name="j" type="prismatic"><parent link="b"/><child link="l"/><limit lower="1" upper="-1" effort="1" velocity="1"/></joint></robot>

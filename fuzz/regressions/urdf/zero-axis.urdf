@@ -1,0 +1,1 @@
+<robot name="r"><link name="b"/><link name="l"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link><joint name="j" type="revolute"><parent link="b"/><child link="l"/><axis xyz="0 0 0"/></joint></robot>

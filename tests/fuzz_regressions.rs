@@ -1,0 +1,43 @@
+//! The fuzz targets' regression corpus (`fuzz/regressions/<target>/`: the inputs of the
+//! hostile-input campaign and every crash a fuzzer found) run on stable as ordinary tests:
+//! each must come back (an error is fine), never panic.
+
+use std::path::Path;
+
+fn run(target: &str, f: fn(&[u8])) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions").join(target);
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let outcome = std::panic::catch_unwind(|| f(&bytes));
+        assert!(outcome.is_ok(), "{}: panicked", path.display());
+        n += 1;
+    }
+    assert!(n > 0, "{target}: an empty corpus");
+}
+
+#[test]
+fn mat_reader_regressions() {
+    run("mat", idim::fuzzing::mat);
+}
+
+#[test]
+fn model_toml_reader_regressions() {
+    run("model_toml", idim::fuzzing::model_toml);
+}
+
+#[test]
+fn urdf_reader_regressions() {
+    run("urdf", idim::fuzzing::urdf);
+}
+
+#[test]
+fn csv_reader_regressions() {
+    run("csv", idim::fuzzing::csv);
+}
+
+#[test]
+fn config_and_scenario_regressions() {
+    run("config", idim::fuzzing::config);
+}
