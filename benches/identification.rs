@@ -78,5 +78,31 @@ fn tx40_real(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, tx40_real);
+/// Physically consistent IDIM-LS on the real TX40 log: the consistent solve from the
+/// triangular factor of `[W | Y]` (the anchor: cvxpy + Clarabel from the reduced form,
+/// 43-77 ms on 84-91 standard parameters) against the unconstrained LS from the same factor,
+/// and the whole consistent identification against the unconstrained one, in the same run.
+fn tx40_consistent(c: &mut Criterion) {
+    let plain = IdentifyConfig::load(root().join("examples/tx40/identify-real.toml")).unwrap();
+    let mut cons = plain.clone();
+    cons.options.estimation.consistency = idim::consistency::ConsistencyMode::Lmi;
+    let r = run(&plain).unwrap();
+    let (model, pm, id) = (&r.model, &r.parameters, &r.identification);
+    let obs = &id.observation;
+    let mut aug = nalgebra::DMatrix::zeros(obs.w.nrows(), obs.w.ncols() + 1);
+    aug.columns_mut(0, obs.w.ncols()).copy_from(&obs.w);
+    aug.set_column(obs.w.ncols(), &obs.y);
+    let factor = idim::linalg::triangular_factor(aug);
+    let prior = idim::consistency::prior_of(model, pm);
+    let settings = idim::consistency::Consistency::default();
+    let mut g = c.benchmark_group("consistency_tx40_real");
+    g.sample_size(10);
+    g.bench_function("consistent_solve_from_factor", |b| b.iter(|| idim::consistency::solve(model, pm, &factor, &id.solution.values, &prior, &settings, None).unwrap().relative_error_pct));
+    g.bench_function("ls_from_factor_baseline", |b| b.iter(|| solve_reduced(&factor, &obs.w, &obs.y, plain.options.estimation.sigma, plain.options.estimation.rank_tol).unwrap().rank));
+    g.bench_function("consistent_identification", |b| b.iter(|| run(&cons).unwrap().identification.fit.relative_error_pct));
+    g.bench_function("unconstrained_identification_baseline", |b| b.iter(|| run(&plain).unwrap().identification.fit.relative_error_pct));
+    g.finish();
+}
+
+criterion_group!(benches, bench, tx40_real, tx40_consistent);
 criterion_main!(benches);

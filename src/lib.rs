@@ -36,6 +36,7 @@
 //!   Nonlinear System Identification Benchmarks, 2019 (the EMPS data and MATLAB results).
 
 pub mod base;
+pub mod consistency;
 pub mod control;
 pub mod dynamics;
 pub mod error;

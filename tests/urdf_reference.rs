@@ -10,11 +10,15 @@ use idim::model::{load_model, Model, N_STD};
 use idim::spatial::{BodyInertia, Placement};
 use nalgebra::{Matrix3, Vector3};
 
+/// The rigid bodies only (what Pinocchio reads of a URDF): no friction, rotor inertia,
+/// offset or coupled motors.
 fn frictionless(m: &Model) -> Model {
+    let m = m.with_transmission(None).unwrap();
     let mut chi = m.standard_parameters();
     for j in 0..m.dof() {
-        chi[N_STD * j + 11] = 0.0;
-        chi[N_STD * j + 12] = 0.0;
+        for k in 10..N_STD {
+            chi[N_STD * j + k] = 0.0;
+        }
     }
     m.with_standard_parameters(&chi).unwrap()
 }
@@ -70,6 +74,14 @@ fn check(name: &str) {
 #[test]
 fn tx40_urdf_agrees_with_pinocchio() {
     check("tx40");
+}
+
+#[test]
+fn the_consistent_tx40_written_by_identify_loads_in_pinocchio_with_the_same_dynamics() {
+    // tests/data/urdf/tx40_consistent.urdf is `idim identify
+    // examples/tx40/identify-real-consistent.toml --write-model` (the consistency test checks
+    // that the same run still writes it).
+    check("tx40_consistent");
 }
 
 #[test]

@@ -101,6 +101,21 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "regrouping": pm.rigid.expressions,
         "weighting": format!("{:?}", id.weighting).to_lowercase(),
         "validation": validation.as_ref().map(fit_json),
+        "consistent": id.consistent.as_ref().map(|c| json!({
+            "parameters": (0..pm.len()).map(|i| json!({"name": id.names[i], "value": c.values[i]})).collect::<Vec<_>>(),
+            "standard": model.standard_names().iter().zip(&c.standard).map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
+            "relative_error_pct": c.relative_error_pct,
+            "unconstrained_error_pct": c.unconstrained_error_pct,
+            "best_consistent_error_pct": c.best_consistent_error_pct,
+            "prior_weight": c.prior_weight,
+            "weight_reason": c.weight_reason,
+            "bodies": c.bodies,
+            "drive_divergence": c.drive_divergence,
+            "undetermined": c.undetermined,
+            "active_bounds": c.active_bounds,
+            "notes": c.notes,
+        })),
+        "unconstrained_fit": id.unconstrained_fit.as_ref().map(fit_json),
     });
     if let Some(p) = &args.json {
         if p.as_os_str() == "-" {
@@ -144,6 +159,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         println!("  {line}");
     }
     println!("condition number {:.4}", s.condition_number);
+    if let Some(c) = &id.consistent {
+        print_consistent(&id.names, c);
+    }
     println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", id.fit.relative_error_pct, id.fit.error_norm, id.fit.residual_std);
     if n > 1 {
         for j in &id.fit.per_joint {
@@ -184,4 +202,29 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         println!("plot written to {}", p.display());
     }
     Ok(())
+}
+
+/// The consistent estimate: values beside the LS ones, bodies, what the prior decided.
+fn print_consistent(names: &[String], c: &idim::consistency::ConsistentSolution) {
+    println!("physically consistent estimate (every body's pseudo-inertia positive definite, rotor inertias and friction positive):");
+    println!("  relative error {:.4} % (least squares {:.4} %, best consistent fit {:.4} %)", c.relative_error_pct, c.unconstrained_error_pct, c.best_consistent_error_pct);
+    println!("  prior weight {:.3e}: {}", c.prior_weight, c.weight_reason);
+    let w = names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
+    for (n, v) in names.iter().zip(&c.values) {
+        println!("  {n:<w$} {:>14}", format_sig(*v, 8));
+    }
+    println!("  {:<8} {:<16} {:>10} {:>30} {:>11} {:>10}", "body", "link", "mass [kg]", "centre of mass [m]", "margin", "divergence");
+    for b in &c.bodies {
+        let com = format!("({:.4}, {:.4}, {:.4})", b.com[0], b.com[1], b.com[2]);
+        println!("  {:<8} {:<16} {:>10.4} {:>30} {:>11.3e} {:>10.4}", b.joint, idim::io::printable(&b.name), b.mass, com, b.margin, b.divergence);
+    }
+    if !c.undetermined.is_empty() {
+        println!("  set by the prior, not the data ({}): {}", c.undetermined.len(), c.undetermined.join(", "));
+    }
+    for b in &c.active_bounds {
+        println!("  bound reached: {b}");
+    }
+    for n in &c.notes {
+        println!("  note: {n}");
+    }
 }

@@ -5,6 +5,7 @@
 
 use super::log::{display_name, DataSide, Experiment};
 use crate::base::{BaseOptions, Pivoting};
+use crate::consistency::{Consistency, ConsistencyMode};
 use crate::error::{Error, Result};
 use crate::model::{Model, ModelSource, TransmissionFile};
 use crate::parameters::{DriveOverride, DriveTerms, FrictionModel, ParameterSpec};
@@ -248,6 +249,8 @@ pub struct Estimation {
     /// `condition_bound`.
     pub std_pct_bound: f64,
     pub condition_bound: f64,
+    /// Constrain the estimate to the physical set (`"lmi"`), or not (`"none"`).
+    pub consistency: ConsistencyMode,
 }
 
 impl Default for Estimation {
@@ -256,7 +259,7 @@ impl Default for Estimation {
     /// log (real logs keep 0.04 to 0.4: NOTES.md, "Rank decisions"); warnings above 30 %σ
     /// and a condition number of 1e4.
     fn default() -> Self {
-        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-3, std_pct_bound: 30.0, condition_bound: 1e4 }
+        Estimation { sigma: SigmaEstimate::MatlabStd, weighting: Weighting::Ols, rank_tol: 1e-3, std_pct_bound: 30.0, condition_bound: 1e4, consistency: ConsistencyMode::None }
     }
 }
 
@@ -280,6 +283,8 @@ impl Estimation {
 pub struct IdentifyOptions {
     pub processing: Processing,
     pub estimation: Estimation,
+    /// The regulariser and bounds of a consistent estimate (`[consistency]`).
+    pub consistency: Consistency,
 }
 
 /// `drive = { Ia = .., Fv = .., Fc = .., OFF = .. }`: the drive terms of every joint (absent
@@ -318,12 +323,14 @@ struct EstimationTable {
     /// Warning bounds. Defaults 30 and 1e4.
     std_pct_bound: f64,
     condition_bound: f64,
+    /// Default `"none"`; `"lmi"` for a physically consistent estimate ([consistency] table).
+    consistency: ConsistencyMode,
 }
 
 impl Default for EstimationTable {
     fn default() -> Self {
         let e = Estimation::default();
-        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound }
+        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound, consistency: e.consistency }
     }
 }
 
@@ -357,6 +364,9 @@ struct ExperimentTable {
     /// Sampling rate [Hz] for files without a time column.
     #[serde(default)]
     rate: Option<f64>,
+    /// `[start, end]` seconds: only this part of the log.
+    #[serde(default)]
+    span: Option<[f64; 2]>,
 }
 
 /// `data = "file"`, or `[[data]]` tables.
@@ -389,8 +399,13 @@ impl DataField {
                             return Err(Error::setting(format!("{at}.rate"), format!("{r}: expected a positive sampling rate in Hz")));
                         }
                     }
+                    if let Some([a, b]) = t.span {
+                        if !(a.is_finite() && b.is_finite() && a < b) {
+                            return Err(Error::setting(format!("{at}.span"), format!("[{a}, {b}]: expected [start, end] seconds with start < end")));
+                        }
+                    }
                     let name = t.name.clone().unwrap_or_else(|| if tables.len() == 1 { display_name(&positions) } else { format!("{} #{}", display_name(&positions), i + 1) });
-                    Ok(Experiment { name, positions, torques, rate: t.rate })
+                    Ok(Experiment { name, positions, torques, rate: t.rate, span: t.span })
                 })
                 .collect(),
         }
@@ -479,6 +494,8 @@ struct ConfigFile {
     estimation: EstimationTable,
     #[serde(default)]
     base: BaseTable,
+    #[serde(default)]
+    consistency: Consistency,
 }
 
 /// A resolved identification config: paths relative to the config file made absolute,
@@ -515,7 +532,8 @@ impl IdentifyConfig {
         let file: ConfigFile = toml::from_str(text).map_err(|e| Error::File { path: "<config>".into(), message: e.to_string() })?;
         file.processing.check()?;
         let e = &file.estimation;
-        let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound };
+        let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound, consistency: e.consistency };
+        file.consistency.check()?;
         estimation.check("estimation")?;
         Ok(IdentifyConfig {
             model: file.model.resolved(dir),
@@ -527,7 +545,7 @@ impl IdentifyConfig {
             gains: file.gains,
             parameters: e.parameter_spec(&file.known),
             base: file.base.resolve()?,
-            options: IdentifyOptions { processing: file.processing, estimation },
+            options: IdentifyOptions { processing: file.processing, estimation, consistency: file.consistency },
         })
     }
 

@@ -37,13 +37,16 @@ pub struct Experiment {
     pub torques: PathBuf,
     /// Sampling rate [Hz] for files without a time column.
     pub rate: Option<f64>,
+    /// Only the samples with `span[0] <= t <= span[1]` [s] (e.g. a held-back part of one log
+    /// for validation).
+    pub span: Option<[f64; 2]>,
 }
 
 impl Experiment {
     /// One file with every channel and a time column.
     pub fn file(path: impl Into<PathBuf>) -> Experiment {
         let path = path.into();
-        Experiment { name: display_name(&path), positions: path.clone(), torques: path, rate: None }
+        Experiment { name: display_name(&path), positions: path.clone(), torques: path, rate: None, span: None }
     }
     /// As shown to a user: the file, or both files.
     pub fn display(&self) -> String {
@@ -178,6 +181,18 @@ impl Log {
             return Err(Error::data(&source, format!("{} has {rows} rows but {} has {}: positions and torques must be sampled together", e.positions.display(), e.torques.display(), tau[0].len())));
         }
         let mut t = sample_times(e, &pos, spec.columns, rows)?;
+        if let Some([a, b]) = e.span {
+            let keep: Vec<usize> = (0..rows).filter(|&k| t[k] >= a && t[k] <= b).collect();
+            if keep.len() < 2 {
+                return Err(Error::data(&source, format!("span = [{a}, {b}] s keeps {} samples (the log runs from {} to {} s)", keep.len(), t[0], t[rows - 1])));
+            }
+            let cut = |x: &mut Vec<f64>| *x = keep.iter().map(|&k| x[k]).collect();
+            cut(&mut t);
+            q.iter_mut().chain(tau.iter_mut()).for_each(cut);
+            qd.iter_mut().flatten().for_each(cut);
+            qdd.iter_mut().flatten().for_each(cut);
+        }
+        let rows = t.len();
         let mut jitter = None;
         if let Some(rate) = spec.resample {
             let j = crate::signal::jitter(&t, &source)?;

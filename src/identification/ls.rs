@@ -48,9 +48,15 @@ pub fn solve(w: &DMatrix<f64>, y: &DVector<f64>, sigma: SigmaEstimate, rank_tol:
 /// rows of each joint of each experiment), factored block by block; rows not `used` are zero
 /// and do not count in the statistics.
 pub fn solve_blocks(w: &DMatrix<f64>, y: &DVector<f64>, blocks: &[RowBlock], used: &[bool], sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    Ok(solve_blocks_factored(w, y, blocks, used, sigma, rank_tol)?.0)
+}
+
+/// [`solve_blocks`] with the triangular factor of `[W | y]` it solved from.
+pub fn solve_blocks_factored(w: &DMatrix<f64>, y: &DVector<f64>, blocks: &[RowBlock], used: &[bool], sigma: SigmaEstimate, rank_tol: f64) -> Result<(LsSolution, DMatrix<f64>)> {
     check_finite(w, y)?;
     let r_aug = stacked_factor(w, Some(y), blocks);
-    solve_factored(&r_aug, w, y, Some(used), sigma, rank_tol)
+    let s = solve_factored(&r_aug, w, y, Some(used), sigma, rank_tol)?;
+    Ok((s, r_aug))
 }
 
 fn check_finite(w: &DMatrix<f64>, y: &DVector<f64>) -> Result<()> {

@@ -13,7 +13,8 @@ pub mod settle;
 pub(crate) use config::check_min_velocity;
 pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting};
 pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
-pub use ls::{solve, solve_blocks, solve_reduced, LsSolution};
+pub use ls::{solve, solve_blocks, solve_blocks_factored, solve_reduced, LsSolution};
+use crate::consistency::{prior_of, ConsistencyMode, ConsistentSolution};
 use crate::linalg::{condition_number, RowBlock};
 pub use observation::{build_observation, joint_states, ExperimentRows, Observation, TorqueSampler};
 pub use delay::DelayScan;
@@ -68,6 +69,17 @@ pub struct Identification {
     pub delay: Option<DelayScan>,
     /// What may bias the result: per experiment, then the estimate's.
     pub warnings: Vec<String>,
+    /// The physically consistent estimate (`[estimation] consistency = "lmi"`): then `fit` and
+    /// `estimate` are its own, and `unconstrained_fit` the least squares'.
+    pub consistent: Option<ConsistentSolution>,
+    pub unconstrained_fit: Option<Fit>,
+}
+
+impl Identification {
+    /// The estimate a user takes away: the consistent one when asked for, else the LS values.
+    pub fn values(&self) -> &[f64] {
+        self.consistent.as_ref().map_or(&self.solution.values, |c| &c.values)
+    }
 }
 
 /// `100 sqrt(sum e^2 / sum y^2)` over `rows`: 0 when both are zero there, NaN (undefined,
@@ -125,9 +137,9 @@ fn row_blocks(obs: &Observation, pm: &ParameterModel) -> Vec<RowBlock> {
 }
 
 /// LS on the rows in use (rows in a velocity dead band are zero and not counted), factored
-/// by blocks of rows.
-fn solve_used(obs: &Observation, pm: &ParameterModel, w: &DMatrix<f64>, y: &DVector<f64>, est: &Estimation) -> Result<LsSolution> {
-    solve_blocks(w, y, &row_blocks(obs, pm), &obs.used, est.sigma, est.rank_tol)
+/// by blocks of rows; with the triangular factor of `[W | Y]`.
+fn solve_used(obs: &Observation, pm: &ParameterModel, w: &DMatrix<f64>, y: &DVector<f64>, est: &Estimation) -> Result<(LsSolution, DMatrix<f64>)> {
+    solve_blocks_factored(w, y, &row_blocks(obs, pm), &obs.used, est.sigma, est.rank_tol)
 }
 
 /// The estimate's warnings: parameters with a large `%sigma`, a large condition number.
@@ -172,7 +184,7 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
     let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
     let blocks = row_blocks(&obs, pm);
     let delay = delay::align(&mut obs, pm, blocks, &opts.processing, est, shortest)?;
-    let mut solution = solve_used(&obs, pm, &obs.w, &obs.y, est)?;
+    let (mut solution, mut factor) = solve_used(&obs, pm, &obs.w, &obs.y, est)?;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
         let weights = wls_weights(&obs, &solution, model.dof());
         let mut ww = obs.w.clone();
@@ -182,13 +194,21 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
             ww.row_mut(r).scale_mut(g);
             yw[r] *= g;
         }
-        solution = solve_used(&obs, pm, &ww, &yw, est)?;
+        (solution, factor) = solve_used(&obs, pm, &ww, &yw, est)?;
     }
-    let fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
-    let estimate = (&obs.w * DVector::from_column_slice(&solution.values)).iter().copied().collect();
+    let mut fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let mut warnings: Vec<String> = obs.experiments.iter().flat_map(|x| x.warnings.clone()).collect();
     warnings.extend(estimate_warnings(&pm.names, &solution, est));
-    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings })
+    let (mut consistent, mut unconstrained_fit) = (None, None);
+    if est.consistency == ConsistencyMode::Lmi {
+        let c = crate::consistency::solve(model, pm, &factor, &solution.values, &prior_of(model, pm), &opts.consistency, None)?;
+        warnings.extend(c.warnings.iter().cloned());
+        unconstrained_fit = Some(std::mem::replace(&mut fit, fit_of(&obs, &c.values, model.dof(), solution.condition_number)));
+        consistent = Some(c);
+    }
+    let values = consistent.as_ref().map_or(&solution.values, |c| &c.values);
+    let estimate = (&obs.w * DVector::from_column_slice(values)).iter().copied().collect();
+    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings, consistent, unconstrained_fit })
 }
 
 /// A zero torque on every row used leaves the relative error undefined (and nothing to fit).
@@ -292,7 +312,7 @@ pub fn run(cfg: &IdentifyConfig) -> Result<IdentifyRun> {
             processing.min_velocity = Some(DeadBand::PerJoint(st.min_velocity.clone()));
         }
         processing.torque_delay = identification.delay.as_ref().map(|d| TorqueDelay::Seconds(d.delay_s));
-        Some(cross_validate_experiments(&model, &pm, &identification.solution.values, &vlogs, &processing)?)
+        Some(cross_validate_experiments(&model, &pm, identification.values(), &vlogs, &processing)?)
     };
     Ok(IdentifyRun { model, parameters: pm, experiments: cfg.data.clone(), identification, validation })
 }

@@ -20,6 +20,9 @@ pub struct IdentifiedModel {
 /// The model of an IDIM-LS run. Parameters the data did not excite keep the input model's
 /// values.
 pub fn identified_model(run: &IdentifyRun) -> Result<IdentifiedModel> {
+    if let Some(c) = &run.identification.consistent {
+        return consistent_model(run, c);
+    }
     let (model, pm, s) = (&run.model, &run.parameters, &run.identification.solution);
     let prior = pm.values_of(model);
     let values: Vec<f64> = (0..pm.len()).map(|i| if s.excited[i] { s.values[i] } else { prior[i] }).collect();
@@ -35,6 +38,27 @@ pub fn identified_model(run: &IdentifyRun) -> Result<IdentifiedModel> {
     let unexcited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| pm.names[i].as_str()).collect();
     if !unexcited.is_empty() {
         notes.push(format!("Not excited by the data, kept at the input model's values: {}", unexcited.join(", ")));
+    }
+    notes.extend(consistency_notes(&out));
+    Ok(IdentifiedModel { model: out, notes })
+}
+
+/// The consistent estimate's own standard parameters: every body physical, the directions
+/// the data did not see at the regulariser's choice (near the prior).
+fn consistent_model(run: &IdentifyRun, c: &crate::consistency::ConsistentSolution) -> Result<IdentifiedModel> {
+    let model = &run.model;
+    if run.parameters.friction == crate::parameters::FrictionModel::Asymmetric {
+        return Err(Error::setting("estimation.friction", "asymmetric friction (Fv+, Fc+, Fv-, Fc-) cannot be written to a model file; use `symmetric`"));
+    }
+    let out = model.with_standard_parameters(&c.standard)?;
+    let sources: Vec<String> = run.experiments.iter().map(|e| e.display()).collect();
+    let mut notes = vec![format!("{}: physically consistent parameters identified by IDIM-LS from {}", model.name, sources.join(", "))];
+    notes.push(format!(
+        "Relative error {:.4} % (least squares {:.4} %); regulariser toward the input model's values, weight {:.3e}: {}",
+        c.relative_error_pct, c.unconstrained_error_pct, c.prior_weight, c.weight_reason
+    ));
+    if !c.undetermined.is_empty() {
+        notes.push(format!("Set by the prior (the input model), not by the data: {}", c.undetermined.join(", ")));
     }
     notes.extend(consistency_notes(&out));
     Ok(IdentifiedModel { model: out, notes })

@@ -2,11 +2,12 @@
 //! period with the applied torque and the reference's hold rows, and the essential-parameter
 //! update when a window ends.
 
-use super::{select_essential, CoulombColumn, Formulation, Guard, HoldAverager, Identifier, WindowSchedule};
+use super::{select_essential, ConsistentUpdate, CoulombColumn, Formulation, Guard, HoldAverager, Identifier, WindowSchedule};
 use crate::control::{Controller, Ctc};
 use crate::dynamics::{mass_matrix, Coulomb, Data};
 use crate::error::Result;
 use crate::identification::Estimation;
+use crate::consistency::ConsistencyMode;
 use crate::linalg::is_positive_definite;
 use crate::model::Model;
 use crate::parameters::ParameterModel;
@@ -89,6 +90,8 @@ pub struct IlicController {
     solved: usize,
     pending: Option<usize>,
     last_std_pct: Option<Vec<Option<f64>>>,
+    /// The consistent update's state (`estimation.consistency = lmi`).
+    consistent: Option<ConsistentUpdate>,
 }
 
 impl IlicController {
@@ -118,6 +121,7 @@ impl IlicController {
             solved: 0,
             pending: None,
             last_std_pct: None,
+            consistent: (options.estimation.consistency == ConsistencyMode::Lmi).then(|| ConsistentUpdate::new(model, &pm, ctc.parameters())).transpose()?,
             model: model.clone(),
             pm,
             ctc,
@@ -171,7 +175,21 @@ impl IlicController {
             Ok(sol) => {
                 let states = self.window_positions(end);
                 let (model, pm) = (&self.model, &self.pm);
-                let e = select_essential(&record.chi, &sol, self.options.sigma_max, |chi| inertia_is_positive(model, pm, chi, &states));
+                let mut e = match self.consistent {
+                    // Physical by construction: the selection decides only what is updated.
+                    Some(_) => select_essential(&record.chi, &sol, self.options.sigma_max, |_| true),
+                    None => select_essential(&record.chi, &sol, self.options.sigma_max, |chi| inertia_is_positive(model, pm, chi, &states)),
+                };
+                if let Some(cu) = self.consistent.as_mut() {
+                    match cu.solve(model, pm, &sol) {
+                        Ok(chi) => e.chi = chi,
+                        Err(err) => {
+                            record.error = Some(format!("window ending at t = {:.3} s: consistent update: {err}", end as f64 * self.options.dt));
+                            self.last_std_pct = Some(sol.std_pct.clone());
+                            return Some(WindowRecord { estimate: sol.values, std_pct: sol.std_pct, torque_error_rel: Some(sol.torque_error_rel), ..record });
+                        }
+                    }
+                }
                 let refused = self.guard.refuse(&record.chi, &e.chi);
                 if refused.is_none() {
                     self.ctc.set_parameters(&e.chi);

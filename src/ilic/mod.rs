@@ -3,6 +3,7 @@
 //! `tau(chi_hat^k)` and the base regressor of the noise-free reference (eq. 23-24), and only
 //! the essential ones (`%sigma < sigma_max`, section V-E) are put back into the controller.
 
+mod consistent;
 mod controller;
 mod essential;
 mod guard;
@@ -12,6 +13,7 @@ mod run;
 mod schedule;
 mod sweep;
 
+pub use consistent::ConsistentUpdate;
 pub use controller::{IlicController, IlicOptions, WindowRecord};
 pub use essential::{select_essential, Essential};
 pub use guard::Guard;
@@ -21,6 +23,7 @@ pub use run::{run_ilic, run_ilic_on, IlicRun, WindowReport};
 pub use schedule::WindowSchedule;
 pub use sweep::{run_sweep, summarise, Sweep, SweepKey, SweepResult, SweepRow};
 
+use crate::consistency::ConsistencyMode;
 use crate::identification::{Estimation, SigmaEstimate, Weighting};
 use serde::{Deserialize, Serialize};
 
@@ -83,6 +86,8 @@ pub struct IlicSettings {
     /// Trust region of an update: refused when its parameters predict the previous window's
     /// torque with a relative error above this (and above twice the current ones'). Default 0.5.
     pub trust: f64,
+    /// `"lmi"`: every update physically consistent (see `ConsistentUpdate`). Default `"none"`.
+    pub consistency: ConsistencyMode,
 }
 
 impl Default for IlicSettings {
@@ -101,6 +106,7 @@ impl Default for IlicSettings {
             sigma: SigmaEstimate::Unbiased,
             rank_tol: 1e-6,
             trust: 0.5,
+            consistency: ConsistencyMode::None,
         }
     }
 }
@@ -134,6 +140,6 @@ impl IlicSettings {
 
     /// The window solve's estimation options (always OLS).
     pub fn estimation(&self) -> Estimation {
-        Estimation { sigma: self.sigma, weighting: Weighting::Ols, rank_tol: self.rank_tol, ..Estimation::default() }
+        Estimation { sigma: self.sigma, weighting: Weighting::Ols, rank_tol: self.rank_tol, consistency: self.consistency, ..Estimation::default() }
     }
 }

@@ -73,6 +73,7 @@ fn idim_ls_window(plant: &Model, pm: &ParameterModel, log: &SimLog, range: std::
     let opts = IdentifyOptions {
         processing: Processing { derivatives: Derivatives::Filtered, lowpass_cutoff: Some(100.0), drop_start: Some(25), drop_end: Some(25), decimate: Some(10), min_velocity: Some(v_min.into()), hold_midpoint: true, ..Processing::default() },
         estimation: Estimation { sigma: SigmaEstimate::Unbiased, ..Estimation::default() },
+        ..IdentifyOptions::default()
     };
     let id = identify(plant, pm, &w, &opts).ok()?;
     Some((0..pm.len()).map(|i| (id.solution.values[i], id.solution.std_pct(i))).collect())

@@ -5,10 +5,12 @@
 //! enter, and which standard parameters are known beforehand, is the user's choice
 //! ([`ParameterSpec`]). It serves IDIM-LS, the CTC and IDIM-ILIC alike.
 
+mod map;
 mod spec;
 mod structure;
 mod workspace;
 
+pub use map::Carrier;
 pub use spec::{DriveOverride, DriveTerms, FrictionModel, ParameterSpec};
 pub use structure::{Entry, RowsView};
 pub use workspace::RowsWorkspace;
