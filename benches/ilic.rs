@@ -59,6 +59,15 @@ fn bench(c: &mut Criterion) {
     ident.end_window();
     g.sample_size(20);
     g.bench_function("window_solve_10s", |b| b.iter(|| ident.solve().unwrap().values.len()));
+    // The consistent update of that window ([ilic] consistency = "lmi"), from chi_hat^0 = 0
+    // but the rotor inertias (the TX40 scenario's start): two consistent solves, the window's
+    // and its essential mix's.
+    let sol = ident.solve().unwrap();
+    let chi0: Vec<f64> = pm.names.iter().zip(&chi).map(|(name, v)| if name.starts_with("Ia") { *v } else { 0.0 }).collect();
+    let essential: Vec<bool> = sol.std_pct.iter().map(|s| s.is_some_and(|s| s < 15.0)).collect();
+    g.bench_function("consistent_window_update_10s", |b| {
+        b.iter(|| idim::ilic::ConsistentUpdate::new(&model, &pm, &chi0).unwrap().solve(&model, &pm, &sol, &chi0, &essential).unwrap().len())
+    });
     g.finish();
 }
 

@@ -278,3 +278,43 @@ fn consistent_ilic_on_the_tx40_converges_as_fast_and_every_update_is_a_physical_
         }
     }
 }
+
+#[test]
+fn where_the_unconstrained_update_is_not_physical_the_consistent_one_keeps_the_arm_on_its_path() {
+    use idim::dynamics::mass_matrix;
+    use idim::simulation::Scenario;
+    let text = std::fs::read_to_string(example("planar2/ilic-noisy.toml")).unwrap();
+    let plain = text.replace("consistency = \"lmi\"", "");
+    // Unconstrained: the second window's update has a negative viscous friction, and the
+    // closed loop diverges right after it.
+    let e = idim::ilic::run_ilic(&Scenario::parse(&plain, &example("planar2")).unwrap(), None).err().expect("the unconstrained run diverges").to_string();
+    assert!(e.contains("diverged"), "{e}");
+    let short = Scenario::parse(&plain.replace("duration = 60.0", "duration = 4.0"), &example("planar2")).unwrap();
+    let r = idim::ilic::run_ilic(&short, None).unwrap();
+    let fv1 = r.names.iter().position(|n| n == "Fv1").unwrap();
+    assert!(r.windows.iter().any(|w| w.chi[fv1] < 0.0), "{:?}", r.windows.iter().map(|w| w.chi[fv1]).collect::<Vec<_>>());
+    // Consistent: the whole run, every update physical, the tracking error small.
+    let s = Scenario::parse(&text, &example("planar2")).unwrap();
+    let c = idim::ilic::run_ilic(&s, None).unwrap();
+    assert!(c.failures.is_empty(), "{:?}", c.failures);
+    assert_eq!(c.windows.last().unwrap().t_end, 60.0);
+    let model = s.plant.load().unwrap();
+    let pm = ParameterModel::new(&model, idim::parameters::FrictionModel::Symmetric, false).unwrap();
+    assert_eq!(pm.names, c.names);
+    for w in &c.windows {
+        for (n, v) in c.names.iter().zip(&w.chi) {
+            if n.starts_with("Fv") || n.starts_with("Fc") || n.starts_with("Ia") {
+                assert!(*v >= 0.0, "window {}: {n} = {v}", w.k);
+            }
+        }
+        if w.k >= 3 {
+            assert!(w.tracking_error_rel < 1e-2, "window {}: tracking {}", w.k, w.tracking_error_rel);
+        }
+        let m = pm.to_model(&model, &w.chi).unwrap();
+        let mut d = Data::new(&m);
+        for seed in 0..200 {
+            let (q, _, _) = random_state(seed, 2);
+            assert!(mass_matrix(&m, &mut d, &q).clone().cholesky().is_some(), "window {}", w.k);
+        }
+    }
+}

@@ -229,7 +229,17 @@ fn auto_weight(pb: &Problem, from: &[f64], rise: f64, steps: &mut usize, minimal
         }
         let lambda = last.lambda / 10.0;
         let mut x = last.x.clone();
-        *steps += newton::minimise(pb, lambda, &mut x)?;
+        // Below the grid the path only refines the best fit: it stops (keeping the last
+        // point) where Newton cannot go on, or where a body comes within round-off of the
+        // edge (its pseudo-inertia's eigenvalues 1e-9 apart), so the answer stays strictly
+        // physical in floating point.
+        match newton::minimise(pb, lambda, &mut x) {
+            Ok(k) => *steps += k,
+            Err(_) => break,
+        }
+        if pb.thinnest_body(&x) < 1e-9 {
+            break;
+        }
         let fit = pb.fit(&x);
         stages.push(newton::Stage { lambda, x, fit });
     }

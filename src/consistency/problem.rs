@@ -211,12 +211,14 @@ impl Problem {
                 continue;
             }
             let mut x0 = start[v];
-            if !(x0 > 0.0) {
+            let share = terms.iter().enumerate().flat_map(|(k, t)| t.iter().filter(|(cc, _)| cc == c).map(move |(_, a)| (ls[k] / a).abs())).fold(0.0, f64::max);
+            // A prior within 1e-3 of the edge, relative to what the data put there, is on it
+            // too (a previous window's value pressed against zero would pin the term there).
+            if !(x0 > 1e-3 * share) {
                 // A zero prior is on the edge, and no information: pull toward the largest
                 // share of an identified value it could carry (`|chi_c / coef|` over the
                 // columns it enters: Fv's own estimate, a rotor inertia's regrouped
                 // ZZR), else a small scale.
-                let share = terms.iter().enumerate().flat_map(|(k, t)| t.iter().filter(|(cc, _)| cc == c).map(move |(_, a)| (ls[k] / a).abs())).fold(0.0, f64::max);
                 let inertia_like = matches!(*c, Carrier::Standard(s) if s >= N_STD * n || s % N_STD == idx::IA);
                 x0 = if share > 0.0 && share.is_finite() {
                     share
@@ -320,6 +322,17 @@ impl Problem {
     /// The ten parameters of each body at `x`.
     pub fn body_params(&self, x: &[f64]) -> Vec<(usize, [f64; 10])> {
         self.bodies.iter().map(|b| (b.joint, b.params(x))).collect()
+    }
+
+    /// The smallest ratio of a body's smallest to largest pseudo-inertia eigenvalue at `x`.
+    pub fn thinnest_body(&self, x: &[f64]) -> f64 {
+        self.bodies
+            .iter()
+            .map(|b| {
+                let e = pseudo_inertia(&self.basis, &b.params(x)).symmetric_eigenvalues();
+                e.min() / e.max().max(f64::MIN_POSITIVE)
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Each body's divergence from its prior at `x`.

@@ -181,7 +181,7 @@ impl IlicController {
                     None => select_essential(&record.chi, &sol, self.options.sigma_max, |chi| inertia_is_positive(model, pm, chi, &states)),
                 };
                 if let Some(cu) = self.consistent.as_mut() {
-                    match cu.solve(model, pm, &sol) {
+                    match cu.solve(model, pm, &sol, &record.chi, &e.updated) {
                         Ok(chi) => e.chi = chi,
                         Err(err) => {
                             record.error = Some(format!("window ending at t = {:.3} s: consistent update: {err}", end as f64 * self.options.dt));
