@@ -55,12 +55,16 @@ fn reports_render_in_a_real_browser() {
         return;
     };
     let root = std::env::temp_dir().join(format!("idim-report-{}", std::process::id()));
-    for (name, args) in [("emps", vec!["identify", "emps/identify.toml"]), ("tx40", vec!["identify", "tx40/identify-real.toml"])] {
+    for (name, args) in [("emps", vec!["identify", "emps/identify.toml"]), ("tx40", vec!["identify", "tx40/identify-real.toml"]), ("tx40-consistent", vec!["identify", "tx40/identify-real-consistent.toml"])] {
         let dir = root.join(name);
         let cfg = example(args[1]).display().to_string();
         let (code, _, err) = idim_cli(&[args[0], &cfg, "--report", &dir.display().to_string()]);
         assert_eq!(code, 0, "{err}");
         check_page(&bin, &dir.join("index.html"), name);
+        if name == "tx40-consistent" {
+            let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+            assert!(html.contains("Physically consistent estimate") && html.contains("divergence from prior"), "the consistent section is missing");
+        }
     }
     let dir = root.join("ilic");
     let (code, _, err) = idim_cli(&["ilic", "--report", &dir.display().to_string()]);

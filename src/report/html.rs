@@ -121,6 +121,9 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
     b.push_str(&table(&["parameter", "value", "σ", "%σ"], &rows, true));
     let pct: Vec<Option<f64>> = (0..pm.len()).map(|i| s.std_pct(i)).collect();
     let _ = write!(b, "<p>%σ of each parameter ([GJJ] eq. 10), capped at 100 %:</p>{}", bar_chart(&id.names, &pct, 100.0, "%"));
+    if let Some(c) = &id.consistent {
+        consistent_section(&mut b, id, c);
+    }
     b.push_str("<h2>Regrouping relations</h2><ul>");
     for e in &pm.rigid.expressions {
         let _ = write!(b, "<li><code>{}</code></li>", escape(e));
@@ -141,6 +144,36 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
 }
 
 /// Errors per joint, per experiment, and the validation.
+/// The physically consistent estimate beside the LS one, its bodies and what the prior set.
+fn consistent_section(b: &mut String, id: &crate::identification::Identification, c: &crate::consistency::ConsistentSolution) {
+    let _ = write!(
+        b,
+        "<h2>Physically consistent estimate</h2><p>Every body's pseudo-inertia positive definite, rotor inertias and friction non-negative. Relative error <b>{:.3} %</b> (least squares {:.3} %, best consistent fit {:.3} %); prior weight {}: {}.</p>",
+        c.relative_error_pct,
+        c.unconstrained_error_pct,
+        c.best_consistent_error_pct,
+        format_sig(c.prior_weight, 3),
+        escape(&c.weight_reason)
+    );
+    let rows: Vec<Vec<String>> = (0..id.names.len()).map(|i| vec![id.names[i].clone(), format_sig(id.solution.values[i], 8), format_sig(c.values[i], 8)]).collect();
+    b.push_str(&table(&["parameter", "least squares", "consistent"], &rows, true));
+    let bodies: Vec<Vec<String>> = c
+        .bodies
+        .iter()
+        .map(|x| vec![x.joint.to_string(), escape(&x.name), format_sig(x.mass, 5), format!("({}, {}, {})", format_sig(x.com[0], 4), format_sig(x.com[1], 4), format_sig(x.com[2], 4)), format_sig(x.margin, 3), format_sig(x.divergence, 3)])
+        .collect();
+    b.push_str(&table(&["body", "link", "mass [kg]", "centre of mass [m]", "margin", "divergence from prior"], &bodies, false));
+    if !c.undetermined.is_empty() {
+        let _ = write!(b, "<p>Set by the prior, not the data ({}): {}</p>", c.undetermined.len(), escape(&c.undetermined.join(", ")));
+    }
+    for a in &c.active_bounds {
+        let _ = write!(b, "<div class=\"warn\">bound reached: {}</div>", escape(a));
+    }
+    for n in &c.notes {
+        let _ = write!(b, "<p>{}</p>", escape(n));
+    }
+}
+
 fn summary_tables(b: &mut String, run: &IdentifyRun) {
     let id = &run.identification;
     let joints: Vec<Vec<String>> = id.fit.per_joint.iter().map(|j| vec![format!("joint {}", j.joint), format!("{:.3}", j.relative_error_pct), format_sig(j.rms, 4)]).collect();
