@@ -32,6 +32,9 @@
 //! - **[WKS]** P. M. Wensing, S. Kim, J.-J. E. Slotine, "Linear Matrix Inequalities for
 //!   Physically Consistent Inertial Parameter Identification: A Statistical Perspective on the
 //!   Mass Distribution", IEEE Robotics and Automation Letters 3(1), 2018.
+//! - **[LW]** T. Lee, P. M. Wensing, F. C. Park, "Geometric Robot Dynamic Identification: A
+//!   Convex Programming Approach", IEEE Transactions on Robotics 36(2), 2020 (the entropic
+//!   divergence of pseudo-inertias used as the consistency regulariser).
 //! - **[JGB]** A. Janot, M. Gautier, M. Brunot, "Data Set and Reference Models of EMPS",
 //!   Nonlinear System Identification Benchmarks, 2019 (the EMPS data and MATLAB results).
 

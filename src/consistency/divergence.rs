@@ -1,5 +1,4 @@
-//! The entropic (log-det) divergence of a body's pseudo-inertia from its prior (Lee and
-//! Wensing 2020), and its one-dimensional counterpart for the drive terms.
+//! The entropic (log-det) divergence of a body's pseudo-inertia from its prior ([LW]), and its one-dimensional counterpart for the drive terms.
 //!
 //! A body's pseudo-inertia `J = [[tr(I)/2 1 - I, MS], [MS', M]]` is linear in its ten
 //! standard parameters ([WKS]); the body is physical exactly when `J >= 0`. The Bregman
