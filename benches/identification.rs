@@ -97,7 +97,7 @@ fn tx40_consistent(c: &mut Criterion) {
     let settings = idim::consistency::Consistency::default();
     let mut g = c.benchmark_group("consistency_tx40_real");
     g.sample_size(10);
-    g.bench_function("consistent_solve_from_factor", |b| b.iter(|| idim::consistency::solve(model, pm, &factor, &id.solution.values, &prior, &settings, None).unwrap().relative_error_pct));
+    g.bench_function("consistent_solve_from_factor", |b| b.iter(|| idim::consistency::solve(model, pm, &factor, &id.solution.values, &prior, &settings).unwrap().relative_error_pct));
     g.bench_function("ls_from_factor_baseline", |b| b.iter(|| solve_reduced(&factor, &obs.w, &obs.y, plain.options.estimation.sigma, plain.options.estimation.rank_tol).unwrap().rank));
     g.bench_function("consistent_identification", |b| b.iter(|| run(&cons).unwrap().identification.fit.relative_error_pct));
     g.bench_function("unconstrained_identification_baseline", |b| b.iter(|| run(&plain).unwrap().identification.fit.relative_error_pct));

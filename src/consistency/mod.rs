@@ -164,9 +164,6 @@ pub struct ConsistentSolution {
     pub warnings: Vec<String>,
     pub notes: Vec<String>,
     pub newton_steps: usize,
-    /// The solution in the solver's variables (a warm start for the next window).
-    #[serde(skip)]
-    pub state: Vec<f64>,
 }
 
 /// The prior of a model: its standard values, and for asymmetric friction the model's
@@ -187,20 +184,15 @@ fn weights(settings: &Consistency) -> Vec<f64> {
 
 /// The consistent estimate from the triangular factor `r_aug` of `[W | Y]` (any factor
 /// with `R' R = [W | Y]' [W | Y]` over the rows used, weighted for WLS), the unconstrained
-/// values `ls`, a prior and the settings. `start` (a previous solution's `state` on the same
-/// parameterisation) warm-starts a fixed weight.
-pub fn solve(model: &Model, pm: &ParameterModel, r_aug: &DMatrix<f64>, ls: &[f64], prior: &Prior, settings: &Consistency, start: Option<&[f64]>) -> Result<ConsistentSolution> {
+/// values `ls`, a prior and the settings.
+pub fn solve(model: &Model, pm: &ParameterModel, r_aug: &DMatrix<f64>, ls: &[f64], prior: &Prior, settings: &Consistency) -> Result<ConsistentSolution> {
     settings.check()?;
     let pb = Problem::build(model, pm, r_aug, ls, prior, settings)?;
     let mut steps = 0;
-    let from = match start {
-        Some(s) if s.len() == pb.len() && pb.regulariser(s).is_some() => s.to_vec(),
-        _ => pb.start.clone(),
-    };
+    let from = pb.start.clone();
     let (stage, reason, best) = match settings.prior_weight {
         PriorWeight::Fixed(v) => {
-            let lambdas = if start.is_some() { vec![v] } else { weights(settings) };
-            let st = newton::path(&pb, &from, &lambdas, &mut steps)?.pop().expect("one weight at least");
+            let st = newton::path(&pb, &from, &weights(settings), &mut steps)?.pop().expect("one weight at least");
             let best = st.fit.sqrt();
             (st, format!("set in the config ({v:e})"), best)
         }
@@ -339,7 +331,6 @@ fn report(model: &Model, pm: &ParameterModel, pb: &Problem, stage: &newton::Stag
         warnings: pb.warnings.clone(),
         notes: pb.notes.clone(),
         newton_steps: steps,
-        state: x.clone(),
     })
 }
 

@@ -201,7 +201,7 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
     warnings.extend(estimate_warnings(&pm.names, &solution, est));
     let (mut consistent, mut unconstrained_fit) = (None, None);
     if est.consistency == ConsistencyMode::Lmi {
-        let c = crate::consistency::solve(model, pm, &factor, &solution.values, &prior_of(model, pm), &opts.consistency, None)?;
+        let c = crate::consistency::solve(model, pm, &factor, &solution.values, &prior_of(model, pm), &opts.consistency)?;
         warnings.extend(c.warnings.iter().cloned());
         unconstrained_fit = Some(std::mem::replace(&mut fit, fit_of(&obs, &c.values, model.dof(), solution.condition_number)));
         consistent = Some(c);

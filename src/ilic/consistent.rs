@@ -44,7 +44,7 @@ impl ConsistentUpdate {
     /// ones of `chi`, and that mix made consistent: the nearest physical robot to it in the
     /// window's own column scale (the mix itself when it is physical).
     pub fn solve(&mut self, model: &Model, pm: &ParameterModel, sol: &WindowSolution, chi: &[f64], essential: &[bool]) -> Result<Vec<f64>> {
-        let joint = solve(model, pm, &sol.factor, &sol.values, &self.prior, &self.settings, None)?;
+        let joint = solve(model, pm, &sol.factor, &sol.values, &self.prior, &self.settings)?;
         let p = chi.len();
         let mix: Vec<f64> = (0..p).map(|i| if essential[i] { joint.values[i] } else { chi[i] }).collect();
         // `||D (K x - mix)||` as a factor: D the window's column norms (each parameter in
@@ -57,7 +57,7 @@ impl ConsistentUpdate {
             target[(i, p)] = d * mix[i];
         }
         let near = Prior { standard: joint.standard.clone(), columns: joint.values.clone(), body_floor: self.prior.body_floor };
-        let c = solve(model, pm, &target, &mix, &near, &self.settings, None)?;
+        let c = solve(model, pm, &target, &mix, &near, &self.settings)?;
         self.prior.standard = c.standard;
         self.prior.columns = c.values.clone();
         Ok(c.values)
