@@ -140,17 +140,24 @@ fn sos_from_prototype(poles: &[Complex<f64>], dc: f64, wn: f64) -> Vec<Biquad> {
     sections
 }
 
-/// [`cheby1`] as second-order sections (stable at any cut-off, where the transfer function's
-/// coefficients lose the poles near `z = 1` to round-off).
-pub fn cheby1_sos(order: usize, rp: f64, wn: f64) -> Result<Vec<Biquad>> {
-    check(order, wn)?;
+/// The analog Chebyshev type I prototype of `order` and pass-band ripple `rp` dB: its
+/// poles and its ripple factor `eps`.
+fn cheby1_prototype(order: usize, rp: f64) -> Result<(Vec<Complex<f64>>, f64)> {
     if !(rp > 0.0 && rp.is_finite()) {
         return Err(Error::setting("ripple", format!("{rp} dB must be positive")));
     }
     let n = order as f64;
     let eps = (10f64.powf(0.1 * rp) - 1.0).sqrt();
     let mu = (1.0 / eps).asinh() / n;
-    let poles: Vec<Complex<f64>> = (0..order).map(|k| -(Complex::new(mu, PI * (-(n) + 1.0 + 2.0 * k as f64) / (2.0 * n))).sinh()).collect();
+    let poles = (0..order).map(|k| -(Complex::new(mu, PI * (-n + 1.0 + 2.0 * k as f64) / (2.0 * n))).sinh()).collect();
+    Ok((poles, eps))
+}
+
+/// [`cheby1`] as second-order sections (stable at any cut-off, where the transfer function's
+/// coefficients lose the poles near `z = 1` to round-off).
+pub fn cheby1_sos(order: usize, rp: f64, wn: f64) -> Result<Vec<Biquad>> {
+    check(order, wn)?;
+    let (poles, eps) = cheby1_prototype(order, rp)?;
     let dc = if order % 2 == 0 { 1.0 / (1.0 + eps * eps).sqrt() } else { 1.0 };
     Ok(sos_from_prototype(&poles, dc, wn))
 }
@@ -159,19 +166,7 @@ pub fn cheby1_sos(order: usize, rp: f64, wn: f64) -> Result<Vec<Biquad>> {
 /// the pass band, normalised to Nyquist).
 pub fn cheby1(order: usize, rp: f64, wn: f64) -> Result<TransferFunction> {
     check(order, wn)?;
-    if !(rp > 0.0 && rp.is_finite()) {
-        return Err(Error::setting("ripple", format!("{rp} dB must be positive")));
-    }
-    let n = order as f64;
-    let eps = (10f64.powf(0.1 * rp) - 1.0).sqrt();
-    let mu = (1.0 / eps).asinh() / n;
-    let poles: Vec<Complex<f64>> = (0..order)
-        .map(|k| {
-            let m = -(order as f64) + 1.0 + 2.0 * k as f64;
-            let theta = PI * m / (2.0 * n);
-            -(Complex::new(mu, theta)).sinh()
-        })
-        .collect();
+    let (poles, eps) = cheby1_prototype(order, rp)?;
     let mut k = poles.iter().fold(Complex::new(1.0, 0.0), |acc, p| acc * (-p)).re;
     if order % 2 == 0 {
         k /= (1.0 + eps * eps).sqrt();

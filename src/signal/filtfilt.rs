@@ -81,6 +81,22 @@ pub fn filtfilt(tf: &TransferFunction, x: &[f64], padding: Padding) -> Result<Ve
 /// the compiler can vectorise them.
 const LANES: usize = 4;
 
+/// Up to [`LANES`] signals of `n` samples into the interleaved lanes of `ext` (`n + 2 pad`),
+/// each extended at both ends by its odd reflection about the end sample (MATLAB's and
+/// SciPy's `filtfilt` padding).
+fn extend_lanes(ext: &mut [[f64; LANES]], chunk: &[&[f64]], pad: usize) {
+    for (lane, x) in chunk.iter().enumerate() {
+        let n = x.len();
+        for i in 0..pad {
+            ext[i][lane] = 2.0 * x[0] - x[pad - i];
+            ext[pad + n + i][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
+        }
+        for k in 0..n {
+            ext[pad + k][lane] = x[k];
+        }
+    }
+}
+
 /// `filtfilt` of several signals of equal length (the columns of an observation matrix in
 /// parallel decimation), bit-identical to calling [`filtfilt`] on each.
 pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> Result<Vec<Vec<f64>>> {
@@ -104,15 +120,7 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
     let mut ext = vec![[0.0f64; LANES]; len];
     let mut z = vec![[0.0f64; LANES]; m.max(1)];
     for chunk in xs.chunks(LANES) {
-        for (lane, x) in chunk.iter().enumerate() {
-            for i in 0..pad {
-                ext[i][lane] = 2.0 * x[0] - x[pad - i];
-                ext[pad + n + i][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
-            }
-            for k in 0..n {
-                ext[pad + k][lane] = x[k];
-            }
-        }
+        extend_lanes(&mut ext, chunk, pad);
         for pass in 0..2 {
             let start = if pass == 0 { 0 } else { len - 1 };
             let x0 = ext[start];
@@ -130,9 +138,7 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
                 }
             }
         }
-        for lane in 0..chunk.len() {
-            out.push((0..n).map(|k| ext[pad + k][lane]).collect());
-        }
+        out.extend((0..chunk.len()).map(|lane| (0..n).map(|k| ext[pad + k][lane]).collect::<Vec<f64>>()));
     }
     Ok(out)
 }
@@ -227,15 +233,7 @@ pub fn sosfiltfilt_many(sections: &[Biquad], xs: &[&[f64]], padding: Padding) ->
     let mut out = Vec::with_capacity(xs.len());
     let mut ext = vec![[0.0f64; LANES]; len];
     for chunk in xs.chunks(LANES) {
-        for (lane, x) in chunk.iter().enumerate() {
-            for i in 0..pad {
-                ext[i][lane] = 2.0 * x[0] - x[pad - i];
-                ext[pad + n + i][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
-            }
-            for k in 0..n {
-                ext[pad + k][lane] = x[k];
-            }
-        }
+        extend_lanes(&mut ext, chunk, pad);
         for pass in 0..2 {
             let x0 = if pass == 0 { ext[0] } else { ext[len - 1] };
             for (k, q) in sec.iter().enumerate() {
@@ -243,9 +241,7 @@ pub fn sosfiltfilt_many(sections: &[Biquad], xs: &[&[f64]], padding: Padding) ->
                 section_pass(&mut ext, q, z, pass == 1);
             }
         }
-        for lane in 0..chunk.len() {
-            out.push((0..n).map(|k| ext[pad + k][lane]).collect());
-        }
+        out.extend((0..chunk.len()).map(|lane| (0..n).map(|k| ext[pad + k][lane]).collect::<Vec<f64>>()));
     }
     Ok(out)
 }

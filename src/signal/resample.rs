@@ -73,27 +73,24 @@ fn spline_moments(t: &[f64], x: &[f64]) -> Vec<f64> {
 /// points outside `[t_0, t_last]` take the end values.
 pub fn spline_at(t: &[f64], x: &[f64], grid: &[f64]) -> Vec<f64> {
     let m = spline_moments(t, x);
-    let mut i = 0;
-    grid.iter()
-        .map(|&g| {
-            if g <= t[0] {
-                return x[0];
-            }
-            if g >= t[t.len() - 1] {
-                return x[x.len() - 1];
-            }
-            while t[i + 1] < g {
-                i += 1;
-            }
-            let h = t[i + 1] - t[i];
-            let (a, b) = ((t[i + 1] - g) / h, (g - t[i]) / h);
-            a * x[i] + b * x[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0
-        })
-        .collect()
+    sample_at(t, x, grid, |i, g| {
+        let h = t[i + 1] - t[i];
+        let (a, b) = ((t[i + 1] - g) / h, (g - t[i]) / h);
+        a * x[i] + b * x[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0
+    })
 }
 
 /// `x` sampled at the increasing `grid` by linear interpolation (end values outside).
 pub fn linear_at(t: &[f64], x: &[f64], grid: &[f64]) -> Vec<f64> {
+    sample_at(t, x, grid, |i, g| {
+        let w = (g - t[i]) / (t[i + 1] - t[i]);
+        x[i] + w * (x[i + 1] - x[i])
+    })
+}
+
+/// `x` at each point of the increasing `grid`: the end values outside `[t_0, t_last]`, else
+/// `inside(i, g)` on the interval `t[i] < g <= t[i + 1]`, found by one forward scan.
+fn sample_at(t: &[f64], x: &[f64], grid: &[f64], inside: impl Fn(usize, f64) -> f64) -> Vec<f64> {
     let mut i = 0;
     grid.iter()
         .map(|&g| {
@@ -106,8 +103,7 @@ pub fn linear_at(t: &[f64], x: &[f64], grid: &[f64]) -> Vec<f64> {
             while t[i + 1] < g {
                 i += 1;
             }
-            let w = (g - t[i]) / (t[i + 1] - t[i]);
-            x[i] + w * (x[i + 1] - x[i])
+            inside(i, g)
         })
         .collect()
 }
