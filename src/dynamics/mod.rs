@@ -13,6 +13,7 @@ mod friction;
 mod kinematics;
 mod regressor;
 mod rnea;
+mod tangent;
 
 pub use crba::mass_matrix;
 pub use data::Data;
@@ -21,3 +22,4 @@ pub use forward::{forward_dynamics, nonlinear_effects};
 pub use friction::Coulomb;
 pub use regressor::{regressor, regressor_into};
 pub use rnea::{gravity_torque, rnea};
+pub use tangent::{regressor_tangent_into, TangentData};
