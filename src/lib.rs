@@ -43,6 +43,7 @@ pub mod consistency;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod excite;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod identification;

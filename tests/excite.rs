@@ -49,3 +49,270 @@ fn regressor_tangent_matches_central_differences_with_a_coupled_wrist() {
         check_tangent(&coupled, seed);
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Designs.
+
+use idim::base::{BaseOptions, BaseParameters};
+use idim::excite::{design, output, Criterion, ExciteOptions};
+use idim::trajectory::{Fourier, Trajectory};
+
+fn tx40() -> idim::model::Model {
+    ModelSource::Example("tx40".into()).load().unwrap()
+}
+
+/// `cond` of the column-normalised base regressor along `traj` at `rate`, with `sign`, by SVD
+/// (independent of the design's eigen-decomposition of the Gram matrix).
+fn cond_by_svd(model: &idim::model::Model, traj: &Fourier, period: f64, rate: f64) -> f64 {
+    let base = BaseParameters::compute(model, &BaseOptions::default()).unwrap();
+    let n = model.dof();
+    let samples = (period * rate).round() as usize;
+    let mut w = nalgebra::DMatrix::zeros(samples * n, base.rank());
+    let mut data = Data::new(model);
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut row = vec![0.0; n * model.n_std()];
+    for s in 0..samples {
+        traj.eval(s as f64 / rate, &mut q, &mut qd, &mut qdd);
+        // At rest (t = 0) the analytic series gives |qd| ~ 1e-17 of rounding: sign(qd) = 0 there.
+        qd.iter_mut().filter(|v| v.abs() < 1e-12).for_each(|v| *v = 0.0);
+        regressor_into(model, &mut data, &q, &qd, &qdd, Coulomb::Sign, &mut row);
+        for i in 0..n {
+            for (b, &c) in base.independent.iter().enumerate() {
+                w[(s * n + i, b)] = row[i * model.n_std() + c];
+            }
+        }
+    }
+    for mut c in w.column_iter_mut() {
+        let norm = c.norm();
+        c /= norm;
+    }
+    let sv = w.singular_values();
+    sv.max() / sv.min()
+}
+
+/// Every limit at 1 kHz, evaluating the analytic series (not the optimiser's samples), and
+/// rest at `q0` at the start and end of the period.
+fn assert_limits_hold(model: &idim::model::Model, traj: &Fourier, q0: &[f64], period: f64) {
+    let n = model.dof();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let samples = (period * 1000.0) as usize;
+    for s in 0..=samples {
+        let t = period * s as f64 / samples as f64;
+        traj.eval(t, &mut q, &mut qd, &mut qdd);
+        for (j, joint) in model.joints().iter().enumerate() {
+            let l = joint.limits;
+            assert!(q[j] >= l.q_min && q[j] <= l.q_max, "joint {j} at t = {t}: q = {} outside [{}, {}]", q[j], l.q_min, l.q_max);
+            assert!(qd[j].abs() <= l.qd_max, "joint {j} at t = {t}: qd = {} (limit {})", qd[j], l.qd_max);
+            assert!(qdd[j].abs() <= l.qdd_max, "joint {j} at t = {t}: qdd = {} (limit {})", qdd[j], l.qdd_max);
+        }
+        if s == 0 || s == samples {
+            for j in 0..n {
+                assert!((q[j] - q0[j]).abs() < 1e-9 && qd[j].abs() < 1e-9 && qdd[j].abs() < 1e-9, "not at rest at q0 at t = {t}");
+            }
+        }
+    }
+}
+
+#[test]
+fn tx40_cond_design_beats_random_series_and_respects_every_limit_at_1khz() {
+    let model = tx40();
+    let o = ExciteOptions::default();
+    let d = design(&model, &o).unwrap();
+    assert!(d.figures.cond <= 0.4 * d.random_best.cond, "designed cond {} against random best {}", d.figures.cond, d.random_best.cond);
+    // The figures, recomputed independently from the written trajectory.
+    let svd = cond_by_svd(&model, &d.trajectory, o.period, o.rate);
+    assert!((svd - d.figures.cond).abs() < 1e-6 * svd, "cond by SVD {svd} against the design's {}", d.figures.cond);
+    let random = idim::excite::RestSeries::new(o.period, d.series.q0.clone(), o.harmonics).unwrap().trajectory(&d.random_best_x);
+    let svd_r = cond_by_svd(&model, &random, o.period, o.rate);
+    assert!((svd_r - d.random_best.cond).abs() < 1e-6 * svd_r);
+    assert_limits_hold(&model, &d.trajectory, &d.series.q0, o.period);
+    assert_limits_hold(&model, &random, &d.series.q0, o.period);
+    // The criterion's 10 Hz sampling is representative of the 1 kHz one.
+    assert!((d.cond_dense - d.figures.cond).abs() < 0.03 * d.figures.cond, "{} at 1 kHz, {} at 10 Hz", d.cond_dense, d.figures.cond);
+    assert!(d.seconds < 60.0, "{} s", d.seconds);
+}
+
+#[test]
+fn planar_arm_and_emps_designs_separate_their_parameters() {
+    for (name, names) in [("planar2", vec!["ZZ1R", "Fv1", "Fc1"]), ("emps", vec!["M1R", "Fv1", "Fc1", "OFF1"])] {
+        let model = ModelSource::Example(name.into()).load().unwrap();
+        let o = ExciteOptions { max_seconds: 10.0, ..ExciteOptions::default() };
+        let d = design(&model, &o).unwrap();
+        assert!(d.figures.cond < d.random_best.cond, "{name}: {} against {}", d.figures.cond, d.random_best.cond);
+        assert!(d.figures.cond < 5.0, "{name}: cond {}", d.figures.cond);
+        for n in names {
+            let i = d.names.iter().position(|x| x.starts_with(n)).unwrap_or_else(|| panic!("{name}: no {n} in {:?}", d.names));
+            if let Some(p) = d.figures.percent_sigma[i] {
+                assert!(p.is_finite() && p < 100.0, "{name}: {n} %sigma {p}");
+            }
+        }
+        assert_limits_hold(&model, &d.trajectory, &d.series.q0, o.period);
+    }
+}
+
+/// Median `%sigma` of an IDIM-LS on a closed-loop simulation of `traj` with 0.5 N m of torque
+/// noise (reference derivatives, as in the paper's simulations).
+fn simulated_median_percent_sigma(dir: &std::path::Path, tag: &str, traj_toml: &str, nonzero: &[String]) -> f64 {
+    let n = 6;
+    let scenario = dir.join(format!("{tag}.toml"));
+    let model = common::example("tx40/model.toml").display().to_string();
+    std::fs::write(
+        &scenario,
+        format!(
+            "plant = \"{model}\"\nduration = 10.0\nrate = 1000.0\nsubsteps = 2\nplant_friction = {{ kind = \"smooth\", alpha = 1000.0 }}\nseed = 7\n\
+             [controller]\nkind = \"ctc\"\ninitial = \"true\"\nedot = \"error-difference\"\n[sensors]\ntorque_noise = [0.5]\n{traj_toml}"
+        ),
+    )
+    .unwrap();
+    let log = dir.join(format!("{tag}.csv"));
+    let (code, _, err) = common::idim_cli(&["simulate", &scenario.display().to_string(), "-o", &log.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let cfg = dir.join(format!("{tag}-id.toml"));
+    let cols = |p: &str| format!("[{}]", (1..=n).map(|j| format!("\"{p}{j}\"")).collect::<Vec<_>>().join(", "));
+    std::fs::write(
+        &cfg,
+        format!(
+            "model = \"{model}\"\ndata = \"{}\"\n[columns]\nq = {}\nqd = {}\nqdd = {}\n[processing]\nderivatives = \"logged\"\ndrop_start = 0\ndecimate = 1\n",
+            log.display(),
+            cols("qr"),
+            cols("qdr"),
+            cols("qddr")
+        ),
+    )
+    .unwrap();
+    let json = dir.join(format!("{tag}-id.json"));
+    let (code, _, err) = common::idim_cli(&["identify", &cfg.display().to_string(), "--json", &json.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let v = common::json(json);
+    let mut p: Vec<f64> = v["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| nonzero.iter().any(|n| e["name"] == n.as_str()))
+        .map(|e| e["std_pct"].as_f64().unwrap_or(f64::INFINITY))
+        .collect();
+    assert!(p.len() > 20, "{v}");
+    p.sort_by(f64::total_cmp);
+    p[p.len() / 2]
+}
+
+#[test]
+fn tx40_logdet_design_halves_the_median_sigma_predicted_and_in_a_simulated_identification() {
+    let model = tx40();
+    let o = ExciteOptions { criterion: Criterion::Logdet, ..ExciteOptions::default() };
+    let d = design(&model, &o).unwrap();
+    let (ours, random) = (d.figures.median_percent_sigma, d.random_best.median_percent_sigma);
+    assert!(2.0 * ours <= random, "predicted median %sigma {ours} against {random} for the best random series");
+    assert!(d.figures.logdet > d.random_best.logdet);
+    assert_limits_hold(&model, &d.trajectory, &d.series.q0, o.period);
+    let dir = std::env::temp_dir().join(format!("idim-excite-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Over the base parameters whose true value is not zero, as the prediction.
+    let nonzero: Vec<String> = d.names.iter().zip(&d.base_values).filter(|(_, v)| **v != 0.0).map(|(n, _)| n.clone()).collect();
+    let sim_ours = simulated_median_percent_sigma(&dir, "designed", &output::series_toml(&d.series, &d.x), &nonzero);
+    let sim_random = simulated_median_percent_sigma(&dir, "random", &output::series_toml(&d.series, &d.random_best_x), &nonzero);
+    eprintln!("simulated identification: median %sigma {sim_ours} designed, {sim_random} best random");
+    assert!(2.0 * sim_ours <= sim_random, "simulated median %sigma {sim_ours} against {sim_random}");
+}
+
+// ---------------------------------------------------------------------------------------
+// The command line: outputs that the rest of idim reads, and refusals.
+
+fn tmp(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("idim-excite-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn excite_writes_json_csv_and_a_trajectory_that_simulate_reads() {
+    let dir = tmp("cli");
+    let (json, toml, csv) = (dir.join("x.json"), dir.join("traj.toml"), dir.join("traj.csv"));
+    let s = |p: &std::path::Path| p.display().to_string();
+    let (code, out, err) = common::idim_cli(&["excite", "planar2", "--max-seconds", "5", "--json", &s(&json), "-o", &s(&toml), "--report", &s(&dir)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("cond") && out.contains("random"), "{out}");
+    let v = common::json(json);
+    for k in ["criterion", "cond", "random_best_cond", "evaluations", "seconds"] {
+        assert!(!v[k].is_null(), "{k} missing in {v}");
+    }
+    assert!(v["cond"].as_f64().unwrap() < v["random_best_cond"].as_f64().unwrap());
+    assert!(std::fs::read_to_string(dir.join("index.html")).unwrap().contains("Predicted %σ"));
+    let (code, _, err) = common::idim_cli(&["excite", "planar2", "--max-seconds", "5", "--rate", "50", "-o", &s(&csv)]);
+    assert_eq!(code, 0, "{err}");
+    let t = idim::io::Table::read_csv(&csv).unwrap();
+    assert_eq!(t.names, ["t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2"]);
+    assert_eq!(t.rows(), 500);
+    assert!((t.column("t").unwrap()[1] - 0.02).abs() < 1e-12);
+    // A scenario reads the designed series from the TOML file.
+    let sc = dir.join("scenario.toml");
+    std::fs::write(
+        &sc,
+        format!(
+            "plant = \"{}\"\n[trajectory]\nkind = \"file\"\nfile = \"traj.toml\"\n[controller]\nkind = \"ctc\"\ninitial = \"true\"\n",
+            common::example("planar2/model.toml").display()
+        ),
+    )
+    .unwrap();
+    let (code, out, err) = common::idim_cli(&["simulate", &s(&sc)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("10 s simulated"), "{out}");
+}
+
+#[test]
+fn infeasible_designs_are_refused_by_name() {
+    let dir = tmp("bad");
+    let model = std::fs::read_to_string(common::example("planar2/model.toml")).unwrap();
+    let slow = dir.join("slow.toml");
+    std::fs::write(&slow, model.replacen("qd_max = 3.0", "qd_max = 1e-12", 1)).unwrap();
+    let zero = dir.join("zero.toml");
+    std::fs::write(&zero, model.replacen("qd_max = 3.0", "qd_max = 0.0", 1)).unwrap();
+    let (slow, zero) = (slow.display().to_string(), zero.display().to_string());
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["excite", "planar2", "--q0", "0.0,3.5"], "q0[2] = 3.5 is outside"),
+        (vec!["excite", "planar2", "--q0", "0.0"], "1 values for a 2-joint model"),
+        (vec!["excite", &slow, "--max-seconds", "2"], "no exciting trajectory within the limits"),
+        (vec!["excite", &zero], "qd_max, qdd_max and tau_max must be positive"),
+        (vec!["excite", "planar2", "--harmonics", "1"], "at least 2 harmonics"),
+        (vec!["excite", "planar2", "--criterion", "trace"], "expected `cond` or `logdet`"),
+        (vec!["excite", "planar2", "--period=-1"], "period"),
+        (vec!["excite", "planar2", "--rate", "0"], "rate"),
+        (vec!["excite", "planar2", "--floor", "0.5"], "outside [0.5, inf]"),
+        (vec!["excite", "planar2", "--box", "1,2,3"], "xmin,ymin,zmin,xmax,ymax,zmax"),
+    ];
+    for (args, needle) in cases {
+        let (code, out, err) = common::idim_cli(&args);
+        assert_eq!(code, 1, "{args:?} should fail: {out}");
+        assert!(err.contains(needle), "{args:?}: `{err}` does not say `{needle}`");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+#[test]
+fn torque_limits_and_a_floor_hold_on_the_dense_grid() {
+    use idim::dynamics::rnea;
+    let text = std::fs::read_to_string(common::example("planar2/model.toml")).unwrap();
+    let text = text.replacen("qd_max = 3.0", "qd_max = 3.0\ntau_max = 12.0", 1).replacen("qd_max = 4.0", "qd_max = 4.0\ntau_max = 3.5", 1);
+    let model = idim::model::model_from_toml_str(&text).unwrap();
+    // Hanging down: little gravity torque to hold at rest.
+    let q0 = Some(vec![-1.5, 0.0]);
+    let free = design(&model, &ExciteOptions { max_seconds: 5.0, q0: q0.clone(), ..ExciteOptions::default() }).unwrap();
+    assert!(free.limit_use.iter().any(|u| u[3] > 1.0), "the limits must bind for the test to mean something: {:?}", free.limit_use);
+    let floor = -0.6;
+    let o = ExciteOptions { max_seconds: 5.0, q0, torque_limits: true, cartesian: idim::excite::Cartesian { floor: Some(floor), bounds: None }, ..ExciteOptions::default() };
+    let d = design(&model, &o).unwrap();
+    let n = model.dof();
+    let mut data = Data::new(&model);
+    let (mut q, mut qd, mut qdd, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for s in 0..10_000 {
+        d.trajectory.eval(s as f64 * 1e-3, &mut q, &mut qd, &mut qdd);
+        rnea(&model, &mut data, &q, &qd, &qdd, Coulomb::Sign, &mut tau);
+        for j in 0..n {
+            assert!(tau[j].abs() <= model.joint(j).limits.tau_max * (1.0 + 1e-9), "joint {j} at {s} ms: {} N m", tau[j]);
+        }
+        for p in idim::dynamics::frame_poses(&model, &mut data, &q) {
+            assert!(p.pos.z >= floor - 1e-9, "an origin at z = {} below the floor", p.pos.z);
+        }
+    }
+    assert!(d.figures.cond.is_finite() && d.figures.cond < 20.0, "{}", d.figures.cond);
+}

@@ -2,6 +2,7 @@
 //! binary only (`src/main.rs` calls [`run`]).
 
 mod bench;
+mod excite;
 mod identify;
 mod ilic;
 mod model_show;
@@ -33,6 +34,8 @@ pub enum Command {
     Ilic(ilic::IlicArgs),
     /// Closed-loop simulation of a scenario (CTC or cascade control, sensors, plant).
     Simulate(simulate::SimulateArgs),
+    /// Design an optimal exciting trajectory (Fourier series, rest to rest, within the limits).
+    Excite(excite::ExciteArgs),
     /// Time the dynamics kernels (IDM, regressor, mass matrix, forward dynamics).
     Bench(bench::BenchArgs),
 }
@@ -52,6 +55,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Identify(a) => identify::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Ilic(a) => ilic::run(a),
+        Command::Excite(a) => excite::run(a),
     }
 }
 

@@ -22,4 +22,4 @@ pub use forward::{forward_dynamics, nonlinear_effects};
 pub use friction::Coulomb;
 pub use regressor::{regressor, regressor_into};
 pub use rnea::{gravity_torque, rnea};
-pub use tangent::{regressor_tangent_into, TangentData};
+pub use tangent::{prepare_tangent, regressor_tangent_into, regressor_tangent_prepared, TangentData};

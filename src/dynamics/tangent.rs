@@ -104,7 +104,6 @@ fn inertial_row_tangent(out: &mut [f64], t: &Twist, dt: &Twist, [w, wd, a]: [D3;
 ///
 /// # Panics
 /// When a slice's length does not fit the model.
-#[allow(clippy::too_many_arguments)]
 pub fn regressor_tangent_into(
     model: &Model,
     data: &mut Data,
@@ -114,15 +113,36 @@ pub fn regressor_tangent_into(
     coulomb: Coulomb,
     out: &mut [f64],
 ) {
-    let [q, qd, qdd] = state;
-    let [dq, dqd, dqdd] = direction;
+    prepare_tangent(model, data, state);
+    regressor_tangent_prepared(model, data, tan, state[1], direction, coulomb, out);
+}
+
+/// The forward pass at `(q, qd, qdd)` that [`regressor_tangent_prepared`] differentiates:
+/// several directions at one state share it.
+pub fn prepare_tangent(model: &Model, data: &mut Data, [q, qd, qdd]: [&[f64]; 3]) {
     let n = model.dof();
-    let ncol = model.n_std();
-    assert!(q.len() == n && qd.len() == n && qdd.len() == n && dq.len() == n && dqd.len() == n && dqdd.len() == n);
-    assert!(out.len() == n * ncol && tan.w.len() == n);
+    assert!(q.len() == n && qd.len() == n && qdd.len() == n);
     data.check(model);
     kinematics::placements(model, data, q);
     kinematics::motion(model, data, qd, qdd, &model.gravity);
+}
+
+/// [`regressor_tangent_into`] at the state of the last [`prepare_tangent`] call on `data`
+/// (with the same `qd`).
+pub fn regressor_tangent_prepared(
+    model: &Model,
+    data: &Data,
+    tan: &mut TangentData,
+    qd: &[f64],
+    direction: [&[f64]; 3],
+    coulomb: Coulomb,
+    out: &mut [f64],
+) {
+    let [dq, dqd, dqdd] = direction;
+    let n = model.dof();
+    let ncol = model.n_std();
+    assert!(qd.len() == n && dq.len() == n && dqd.len() == n && dqdd.len() == n);
+    assert!(out.len() == n * ncol && tan.w.len() == n);
     let z = Vector3::z();
     // Tangent of the placements.
     for (j, joint) in model.joints().iter().enumerate() {

@@ -242,3 +242,73 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
     }
     Ok(page(title, &b))
 }
+
+/// The page of an exciting-trajectory design (`idim excite --report DIR`): the figures
+/// against the random baseline, the predicted `%sigma` per base parameter, the limits' use
+/// and the trajectory per joint.
+pub fn excite_page(d: &crate::excite::Design, model: &crate::model::Model) -> Result<String> {
+    use crate::trajectory::Trajectory;
+    let title = format!("Exciting trajectory for {}", model.name);
+    let mut b = format!("<h1>{}</h1>", escape(&title));
+    let _ = write!(
+        b,
+        "<p>{} harmonics per joint, period {} s, criterion <code>{}</code>; figures over {} Hz samples with <code>sign</code> friction, limits checked at {} Hz. {} criterion and {} gradient evaluations, {:.2} s.</p>",
+        d.series.harmonics,
+        d.series.period(),
+        d.criterion.name(),
+        d.rate,
+        d.check_rate,
+        d.evaluations,
+        d.gradients,
+        d.seconds
+    );
+    let rows = vec![
+        vec!["condition number (column-scaled)".into(), format_sig(d.figures.cond, 4), format_sig(d.random_best.cond, 4)],
+        vec!["ln det W'W".into(), format_sig(d.figures.logdet, 5), format_sig(d.random_best.logdet, 5)],
+        vec!["median predicted %σ".into(), format_sig(d.figures.median_percent_sigma, 4), format_sig(d.random_best.median_percent_sigma, 4)],
+    ];
+    b.push_str(&table(&["figure", "designed", &format!("best of {} random series", d.random)], &rows, false));
+    b.push_str("<h2>Predicted %σ per base parameter</h2>");
+    b.push_str(&bar_chart(&d.names, &d.figures.percent_sigma, 50.0, "%"));
+    let rows: Vec<Vec<String>> = d
+        .names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let f = |v: Option<f64>| v.map_or("value 0".into(), |p| format_sig(p, 3));
+            vec![n.clone(), format_sig(d.base_values[i], 5), f(d.figures.percent_sigma[i]), f(d.random_best.percent_sigma[i])]
+        })
+        .collect();
+    b.push_str(&table(&["base parameter", "model value", "%σ designed", "%σ random best"], &rows, true));
+    b.push_str("<h2>Limits</h2>");
+    let rows: Vec<Vec<String>> = d
+        .limit_use
+        .iter()
+        .enumerate()
+        .map(|(j, u)| {
+            let mut r = vec![model.joint(j).name.clone()];
+            r.extend(u.iter().map(|v| if v.is_finite() { format!("{:.1}", 100.0 * v) } else { "-".into() }));
+            r
+        })
+        .collect();
+    b.push_str(&table(&["joint", "position [%]", "velocity [%]", "acceleration [%]", "torque [%]"], &rows, false));
+    b.push_str("<h2>Trajectory</h2>");
+    let n = d.series.dof();
+    let samples = 1000;
+    let t: Vec<f64> = (0..samples).map(|s| d.series.period() * s as f64 / samples as f64).collect();
+    let mut q = vec![vec![0.0; samples]; n];
+    let mut qd = vec![vec![0.0; samples]; n];
+    let (mut a, mut v, mut acc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for (s, ts) in t.iter().enumerate() {
+        d.trajectory.eval(*ts, &mut a, &mut v, &mut acc);
+        for j in 0..n {
+            q[j][s] = a[j];
+            qd[j][s] = v[j];
+        }
+    }
+    let panels: Vec<Panel> = (0..n)
+        .map(|j| Panel { title: format!("{}: position and velocity", model.joint(j).name), y_label: "rad, rad/s".into(), series: vec![("q", &q[j][..], BLUE), ("qd", &qd[j][..], RED)] })
+        .collect();
+    b.push_str(&panels_svg(&t, &panels, 1000)?);
+    Ok(page(&title, &b))
+}

@@ -31,6 +31,11 @@ pub enum TrajectorySpec {
         #[serde(default = "d_fraction")]
         fraction: f64,
     },
+    /// A rest-to-rest Fourier series as `idim excite` writes it:
+    /// `q_j = q0_j + sum_k a_jk sin(k wf t) / (k wf) + b_jk (1 - cos(k wf t)) / (k wf)`.
+    Series { period: f64, q0: Vec<f64>, a: Vec<Vec<f64>>, b: Vec<Vec<f64>> },
+    /// The `[trajectory]` table of another TOML file (the output of `idim excite -o X.toml`).
+    File { file: PathBuf },
     /// Samples from a log (CSV or MAT): `columns` per joint, time column `t`.
     Table { file: PathBuf, columns: Vec<String>, #[serde(default)] t: Option<String> },
 }
@@ -165,7 +170,23 @@ pub struct Scenario {
 pub const MAX_RATE: f64 = 1e6;
 pub const MAX_SUBSTEPS: usize = 10_000;
 
+/// A file whose `[trajectory]` table is read.
+#[derive(Deserialize)]
+struct TrajectoryFile {
+    trajectory: TrajectorySpec,
+}
+
 impl TrajectorySpec {
+    /// The `[trajectory]` of `path` (a series, from `idim excite`; not another file).
+    pub fn from_file(path: &Path) -> Result<TrajectorySpec> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let f: TrajectoryFile = toml::from_str(&text).map_err(|e| Error::File { path: path.into(), message: e.to_string() })?;
+        match f.trajectory {
+            t @ TrajectorySpec::Series { .. } => Ok(t),
+            _ => Err(Error::File { path: path.into(), message: "[trajectory]: expected kind = \"series\" (the output of `idim excite`)".into() }),
+        }
+    }
+
     /// Settings a trajectory's constructor does not see.
     fn check(&self) -> Result<()> {
         match self {
@@ -178,6 +199,19 @@ impl TrajectorySpec {
                 }
                 if !(*fraction > 0.0 && *fraction <= 1.0) {
                     return Err(Error::setting("trajectory.fraction", format!("{fraction}: expected a fraction of the limits in (0, 1]")));
+                }
+            }
+            TrajectorySpec::Series { period, q0, a, b } => {
+                if !(*period > 0.0 && period.is_finite()) {
+                    return Err(Error::setting("trajectory.period", format!("{period}: must be a positive duration")));
+                }
+                let k = a.first().map_or(0, |r| r.len());
+                let shape = a.len() == q0.len() && b.len() == q0.len() && a.iter().chain(b).all(|r| r.len() == k) && (1..=1000).contains(&k);
+                if !shape {
+                    return Err(Error::setting("trajectory", "q0, a and b must have one row per joint and 1..=1000 harmonics in every row"));
+                }
+                if q0.iter().chain(a.iter().flatten()).chain(b.iter().flatten()).any(|v| !v.is_finite()) {
+                    return Err(Error::setting("trajectory", "q0, a and b must be finite"));
                 }
             }
             TrajectorySpec::Trapezoidal { start, cycle, .. } => {
@@ -220,10 +254,13 @@ impl Scenario {
     pub fn parse(text: &str, dir: &Path) -> Result<Scenario> {
         let mut s: Scenario = toml::from_str(text).map_err(|e| Error::File { path: "<scenario>".into(), message: e.to_string() })?;
         s.plant = s.plant.resolved(dir);
-        if let TrajectorySpec::Table { file, .. } = &mut s.trajectory {
+        if let TrajectorySpec::Table { file, .. } | TrajectorySpec::File { file } = &mut s.trajectory {
             if file.is_relative() {
                 *file = dir.join(&*file);
             }
+        }
+        if let TrajectorySpec::File { file } = &s.trajectory {
+            s.trajectory = TrajectorySpec::from_file(file)?;
         }
         s.check()?;
         Ok(s)
@@ -347,6 +384,10 @@ impl Scenario {
             TrajectorySpec::Fourier { period, harmonics, seed, fraction } => {
                 Box::new(Fourier::exciting(plant, 2.0 * std::f64::consts::PI / period, *harmonics, *seed, *fraction)?)
             }
+            TrajectorySpec::Series { period, q0, a, b } => {
+                Box::new(Fourier::at_rest(2.0 * std::f64::consts::PI / period, q0, a.clone(), b.clone())?)
+            }
+            TrajectorySpec::File { file } => return Err(Error::setting("trajectory", format!("{}: not loaded", file.display()))),
             TrajectorySpec::Table { file, columns, t } => {
                 let is_mat = file.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"));
                 let table = if is_mat { MatFile::read(file)?.to_table() } else { Table::read_csv(file)? };

@@ -27,6 +27,18 @@ impl Fourier {
         Ok(Fourier { wf, q0, a, b })
     }
 
+    /// The series `q_j(t) = q_rest_j + sum_k a_jk sin(k wf t) / (k wf) + b_jk (1 - cos(k wf t)) / (k wf)`
+    /// (the form of `idim excite`): at `q_rest` for `t = 0`, and at rest there when
+    /// `sum_k a_jk = 0` and `sum_k k b_jk = 0`.
+    pub fn at_rest(wf: f64, q_rest: &[f64], a: Vec<Vec<f64>>, b: Vec<Vec<f64>>) -> Result<Fourier> {
+        let offset = q_rest
+            .iter()
+            .zip(&b)
+            .map(|(q, bj)| q + bj.iter().enumerate().map(|(k, v)| v / (wf * (k + 1) as f64)).sum::<f64>())
+            .collect();
+        Fourier::new(wf, offset, a, b)
+    }
+
     /// Deterministic pseudo-random coefficients for `harmonics` harmonics, centred in the
     /// model's position limits and scaled to use `fraction` of every limit.
     pub fn exciting(model: &Model, wf: f64, harmonics: usize, seed: u64, fraction: f64) -> Result<Fourier> {

@@ -1,0 +1,103 @@
+//! The constrained optimiser: Optimization Engine's augmented Lagrangian method (ALM) with
+//! PANOC inner solves (L-BFGS directions on the forward-backward envelope), a maintained
+//! pure-Rust crate made for nonconvex problems with smooth costs and constraints
+//! `F1(x) in C` (here `C` a box: every limit row in `[-1 + margin, 1 - margin]`).
+
+use super::problem::Problem;
+use optimization_engine::{
+    alm::{AlmCache, AlmFactory, AlmOptimizer, AlmProblem, NO_JACOBIAN_MAPPING, NO_MAPPING},
+    constraints::Rectangle,
+    panoc::PANOCCache,
+    SolverError,
+};
+use std::time::Duration;
+
+/// L-BFGS memory of the inner solver: 20 reached lower condition numbers than 10, 15 or 30
+/// on the TX40 design (NOTES.md, "Exciting trajectories").
+const LBFGS_MEMORY: usize = 20;
+
+/// The outcome of one start.
+#[derive(Debug, Clone)]
+pub struct Solve {
+    pub x: Vec<f64>,
+    pub outer_iterations: usize,
+    pub inner_iterations: usize,
+    pub status: String,
+    /// Largest distance of `F1(x)` from `C` at the end (scaled units).
+    pub infeasibility: f64,
+}
+
+/// Minimise the problem's objective from `x0`, for at most `budget`.
+pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, String> {
+    let nx = problem.n_free();
+    let n1 = problem.n_constraints();
+    let (lo, hi) = problem.constraint_set();
+    let set_c = Rectangle::new(Some(&lo), Some(&hi));
+    let (y_lo, y_hi) = (vec![-1e12; n1], vec![1e12; n1]);
+    let f = |u: &[f64], cost: &mut f64| -> Result<(), SolverError> {
+        *cost = problem.objective(u);
+        if cost.is_finite() {
+            Ok(())
+        } else {
+            Err(SolverError::Cost("the criterion is not finite (rank-deficient regressor)"))
+        }
+    };
+    let df = |u: &[f64], g: &mut [f64]| -> Result<(), SolverError> {
+        problem.gradient(u, g);
+        Ok(())
+    };
+    let f1 = |u: &[f64], out: &mut [f64]| -> Result<(), SolverError> {
+        problem.constraints(u, out);
+        Ok(())
+    };
+    let jf1t = |u: &[f64], d: &[f64], out: &mut [f64]| -> Result<(), SolverError> {
+        problem.constraints_jacobian_t(u, d, out);
+        Ok(())
+    };
+    // A box on the coefficients, ten times the start's largest per joint: the limits bound
+    // every feasible series far inside it, and it keeps the inner solver's trial steps from
+    // running off where `-ln det` is unbounded below (the penalty grows, but only after the step).
+    let m = problem.series.per_joint();
+    let (mut x_lo, mut x_hi) = (vec![0.0; nx], vec![0.0; nx]);
+    for j in 0..problem.series.dof() {
+        let r = 10.0 * x0[j * m..(j + 1) * m].iter().fold(1e-6f64, |a, v| a.max(v.abs()));
+        x_lo[j * m..(j + 1) * m].fill(-r);
+        x_hi[j * m..(j + 1) * m].fill(r);
+    }
+    let bounds = Rectangle::new(Some(&x_lo), Some(&x_hi));
+    let factory = AlmFactory::new(f, df, Some(f1), Some(jf1t), NO_MAPPING, NO_JACOBIAN_MAPPING, Some(set_c.clone()), 0);
+    let alm_problem = AlmProblem::new(
+        bounds,
+        Some(set_c),
+        Some(Rectangle::new(Some(&y_lo), Some(&y_hi))),
+        |u: &[f64], xi: &[f64], cost: &mut f64| factory.psi(u, xi, cost),
+        |u: &[f64], xi: &[f64], grad: &mut [f64]| factory.d_psi(u, xi, grad),
+        Some(f1),
+        NO_MAPPING,
+        n1,
+        0,
+    );
+    let mut cache = AlmCache::new(PANOCCache::new(nx, 1e-5, LBFGS_MEMORY), n1, 0);
+    let mut optimizer = AlmOptimizer::new(&mut cache, alm_problem)
+        .with_delta_tolerance(1e-4)
+        .with_epsilon_tolerance(1e-5)
+        .with_max_outer_iterations(40)
+        .with_max_inner_iterations(300)
+        .with_initial_inner_tolerance(1e-2)
+        .with_inner_tolerance_update_factor(0.2)
+        .with_initial_penalty(10.0)
+        .with_penalty_update_factor(5.0)
+        .with_max_duration(budget);
+    let mut x = x0.to_vec();
+    let r = optimizer.solve(&mut x).map_err(|e| format!("{e:?}"))?;
+    let mut g = vec![0.0; n1];
+    problem.constraints(&x, &mut g);
+    let infeasibility = g.iter().zip(lo.iter().zip(&hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max);
+    Ok(Solve {
+        x,
+        outer_iterations: r.num_outer_iterations(),
+        inner_iterations: r.num_inner_iterations(),
+        status: format!("{:?}", r.exit_status()),
+        infeasibility,
+    })
+}
