@@ -40,6 +40,34 @@ fn regressor_tangent_matches_central_differences_on_random_robots() {
 }
 
 #[test]
+fn regressor_tangent_along_one_joint_matches_central_differences_on_trees() {
+    // Unit directions: the tangent skips the links the joint does not move.
+    for seed in 100..130 {
+        let model = random_model(seed, true);
+        let n = model.dof();
+        let (q, qd, qdd) = random_state(seed, n);
+        let mut data = Data::new(&model);
+        let mut tan = TangentData::new(&model);
+        let mut out = vec![0.0; n * model.n_std()];
+        let zero = vec![0.0; n];
+        for order in 0..3 {
+            for j in 0..n {
+                let mut e = vec![0.0; n];
+                e[j] = 1.0;
+                let mut dir = [&zero[..], &zero[..], &zero[..]];
+                dir[order] = &e;
+                let coulomb = Coulomb::Smooth { alpha: 2.0 };
+                regressor_tangent_into(&model, &mut data, &mut tan, [&q, &qd, &qdd], dir, coulomb, &mut out);
+                let fd = central(&model, [&q, &qd, &qdd], dir, coulomb, 1e-5);
+                let scale = fd.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                let err = out.iter().zip(&fd).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+                assert!(err < 1e-7, "seed {seed}, order {order}, joint {j}: {err:.2e}");
+            }
+        }
+    }
+}
+
+#[test]
 fn regressor_tangent_matches_central_differences_with_a_coupled_wrist() {
     let tx40 = ModelSource::Example("tx40".into()).load().unwrap();
     let t = Transmission::new(&[32.0, 32.0, 45.0, -48.0, 45.0, 32.0], &[[6.0, 5.0, 32.0]], None, "transmission").unwrap();

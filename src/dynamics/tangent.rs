@@ -28,6 +28,9 @@ pub struct TangentData {
     a: Vec<Vector3<f64>>,
     twist: Vec<Twist>,
     dtwist: Vec<Twist>,
+    /// Links whose motion the direction changes (a joint with a non-zero component, or a
+    /// descendant of one): outside them the tangent is zero and is not computed.
+    active: Vec<bool>,
 }
 
 impl TangentData {
@@ -43,6 +46,7 @@ impl TangentData {
             a: vec![z; n],
             twist: vec![t; n],
             dtwist: vec![t; n],
+            active: vec![true; n],
         }
     }
 }
@@ -144,6 +148,10 @@ pub fn regressor_tangent_prepared(
     assert!(qd.len() == n && dq.len() == n && dqd.len() == n && dqdd.len() == n);
     assert!(out.len() == n * ncol && tan.w.len() == n);
     let z = Vector3::z();
+    for (j, joint) in model.joints().iter().enumerate() {
+        let own = dq[j] != 0.0 || dqd[j] != 0.0 || dqdd[j] != 0.0;
+        tan.active[j] = own || joint.parent.is_some_and(|p| tan.active[p]);
+    }
     // Tangent of the placements.
     for (j, joint) in model.joints().iter().enumerate() {
         let r = &data.placement[j].rot;
@@ -162,6 +170,11 @@ pub fn regressor_tangent_prepared(
     }
     // Tangent of the forward motion recursion (kinematics::motion).
     for (j, joint) in model.joints().iter().enumerate() {
+        if !tan.active[j] {
+            let z3 = Vector3::zeros();
+            (tan.w[j], tan.wd[j], tan.a[j]) = (z3, z3, z3);
+            continue;
+        }
         let x = &data.placement[j];
         let (rot, drot, pj, dpj) = (&x.rot, &tan.rot[j], x.pos, tan.pos[j]);
         let (w_p, dw_p, wd_p, dwd_p, a_p, da_p) = match joint.parent {
@@ -207,7 +220,9 @@ pub fn regressor_tangent_prepared(
         let dt = Twist { ang: Vector3::zeros(), lin: Vector3::zeros() };
         tan.twist[i] = t;
         tan.dtwist[i] = dt;
-        inertial_row_tangent(&mut row[N_STD * i..N_STD * i + 10], &t, &dt, link_motion(data, tan, i));
+        if tan.active[i] {
+            inertial_row_tangent(&mut row[N_STD * i..N_STD * i + 10], &t, &dt, link_motion(data, tan, i));
+        }
         row[N_STD * i + idx::IA] = dqdd[i];
         row[N_STD * i + idx::FV] = dqd[i];
         row[N_STD * i + idx::FC] = coulomb_slope(coulomb, qd[i]) * dqd[i];
@@ -217,12 +232,16 @@ pub fn regressor_tangent_prepared(
             let (tp, dtp) = (tan.twist[p], tan.dtwist[p]);
             let lever = tp.lin + tp.ang.cross(&x.pos);
             let tj = Twist { ang: x.rot.tr_mul(&tp.ang), lin: x.rot.tr_mul(&lever) };
+            tan.twist[j] = tj;
+            if !tan.active[j] {
+                tan.dtwist[j] = dt;
+                continue;
+            }
             let dlever = dtp.lin + dtp.ang.cross(&x.pos) + tp.ang.cross(&tan.pos[j]);
             let dtj = Twist {
                 ang: tan.rot[j].tr_mul(&tp.ang) + x.rot.tr_mul(&dtp.ang),
                 lin: tan.rot[j].tr_mul(&lever) + x.rot.tr_mul(&dlever),
             };
-            tan.twist[j] = tj;
             tan.dtwist[j] = dtj;
             inertial_row_tangent(&mut row[N_STD * j..N_STD * j + 10], &tj, &dtj, link_motion(data, tan, j));
         }
