@@ -144,7 +144,8 @@ fn assert_limits_hold(model: &idim::model::Model, traj: &Fourier, q0: &[f64], pe
 #[test]
 fn tx40_cond_design_beats_random_series_and_respects_every_limit_at_1khz() {
     let model = tx40();
-    let o = ExciteOptions::default();
+    // A budget the starts converge within, so that a loaded machine gives the same design.
+    let o = ExciteOptions { max_seconds: 60.0, ..ExciteOptions::default() };
     let d = design(&model, &o).unwrap();
     assert!(d.figures.cond <= 0.4 * d.random_best.cond, "designed cond {} against random best {}", d.figures.cond, d.random_best.cond);
     // The figures, recomputed independently from the written trajectory.
@@ -157,7 +158,7 @@ fn tx40_cond_design_beats_random_series_and_respects_every_limit_at_1khz() {
     assert_limits_hold(&model, &random, &d.series.q0, o.period);
     // The criterion's 10 Hz sampling is representative of the 1 kHz one.
     assert!((d.cond_dense - d.figures.cond).abs() < 0.03 * d.figures.cond, "{} at 1 kHz, {} at 10 Hz", d.cond_dense, d.figures.cond);
-    assert!(d.seconds < 60.0, "{} s", d.seconds);
+    assert!(d.seconds < 90.0, "{} s", d.seconds);
 }
 
 #[test]
@@ -227,7 +228,7 @@ fn simulated_median_percent_sigma(dir: &std::path::Path, tag: &str, traj_toml: &
 #[test]
 fn tx40_logdet_design_halves_the_median_sigma_predicted_and_in_a_simulated_identification() {
     let model = tx40();
-    let o = ExciteOptions { criterion: Criterion::Logdet, ..ExciteOptions::default() };
+    let o = ExciteOptions { criterion: Criterion::Logdet, max_seconds: 60.0, ..ExciteOptions::default() };
     let d = design(&model, &o).unwrap();
     let (ours, random) = (d.figures.median_percent_sigma, d.random_best.median_percent_sigma);
     assert!(2.0 * ours <= random, "predicted median %sigma {ours} against {random} for the best random series");
