@@ -4,8 +4,7 @@
 use idim::base::format_sig;
 use idim::error::Result;
 use idim::identification::model_out::{identified_model, write_model};
-use idim::identification::{Experiment, Fit, IdentifyConfig};
-use serde_json::json;
+use idim::identification::{Experiment, IdentifyConfig};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -30,13 +29,6 @@ pub struct IdentifyArgs {
     /// Write the identified model (TOML, or URDF for a model read from one), by extension.
     #[arg(long)]
     pub write_model: Option<PathBuf>,
-}
-
-fn fit_json(f: &Fit) -> serde_json::Value {
-    json!({
-        "relative_error_pct": f.relative_error_pct, "condition_number": f.condition_number,
-        "error_norm": f.error_norm, "residual_std": f.residual_std, "rows": f.rows, "per_joint": f.per_joint,
-    })
 }
 
 /// A percentage, or why there is none (a zero torque on those rows).
@@ -70,53 +62,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     let n = model.dof();
     let s = &id.solution;
     let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
-    let params: Vec<_> = (0..pm.len())
-        .map(|i| {
-            if s.excited[i] {
-                json!({"name": id.names[i], "value": s.values[i], "std": s.std[i], "std_pct": s.std_pct(i), "excited": true})
-            } else {
-                json!({"name": id.names[i], "value": null, "std": null, "std_pct": null, "excited": false})
-            }
-        })
-        .collect();
-    let report = json!({
-        "data": data,
-        "experiments": run.experiments.iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
-        "parameters": params,
-        "relative_error_pct": id.fit.relative_error_pct,
-        "condition_number": s.condition_number,
-        "error_norm": id.fit.error_norm,
-        "residual_std": id.fit.residual_std,
-        "sigma_rho": s.sigma_rho,
-        "rows": id.fit.rows,
-        "rank": s.rank,
-        "not_excited": not_excited,
-        "confounded": s.confounded.iter().map(|(d, with)| json!({"name": id.names[*d], "with": with.iter().map(|(k, c)| json!({"name": id.names[*k], "coefficient": c})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
-        "per_joint": id.fit.per_joint,
-        "per_experiment": id.fit.per_experiment,
-        "settings": id.observation.experiments.iter().map(|x| json!({"experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz, "jitter": x.jitter})).collect::<Vec<_>>(),
-        "torque_delay_s": id.delay.as_ref().map(|d| d.delay_s),
-        "delay_scan": id.delay.as_ref().map(|d| &d.scan),
-        "warnings": id.warnings,
-        "regrouping": pm.rigid.expressions,
-        "weighting": format!("{:?}", id.weighting).to_lowercase(),
-        "validation": validation.as_ref().map(fit_json),
-        "consistent": id.consistent.as_ref().map(|c| json!({
-            "parameters": (0..pm.len()).map(|i| json!({"name": id.names[i], "value": c.values[i]})).collect::<Vec<_>>(),
-            "standard": model.standard_names().iter().zip(&c.standard).map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
-            "relative_error_pct": c.relative_error_pct,
-            "unconstrained_error_pct": c.unconstrained_error_pct,
-            "best_consistent_error_pct": c.best_consistent_error_pct,
-            "prior_weight": c.prior_weight,
-            "weight_reason": c.weight_reason,
-            "bodies": c.bodies,
-            "drive_divergence": c.drive_divergence,
-            "undetermined": c.undetermined,
-            "active_bounds": c.active_bounds,
-            "notes": c.notes,
-        })),
-        "unconstrained_fit": id.unconstrained_fit.as_ref().map(fit_json),
-    });
+    let report = idim::identification::run_json(&run);
     if let Some(p) = &args.json {
         if p.as_os_str() == "-" {
             return super::write_json(None, &report);

@@ -6,6 +6,7 @@ pub mod config;
 mod log;
 mod delay;
 mod ls;
+pub mod json;
 pub mod model_out;
 mod observation;
 pub mod settle;
@@ -18,6 +19,7 @@ use crate::consistency::{prior_of, ConsistencyMode, ConsistentSolution};
 use crate::linalg::{condition_number, RowBlock};
 pub use observation::{build_observation, joint_states, ExperimentRows, Observation, TorqueSampler};
 pub use delay::DelayScan;
+pub use json::run_json;
 pub use settle::Choice;
 
 use crate::error::{Error, Result};
