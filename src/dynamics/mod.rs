@@ -5,6 +5,7 @@
 //! mutable [`Data`] workspace that holds every intermediate quantity, so that evaluating the
 //! torque, the regressor or the mass matrix into caller-provided buffers allocates nothing.
 
+mod batch;
 mod crba;
 mod data;
 mod energy;
@@ -15,6 +16,7 @@ mod regressor;
 mod rnea;
 mod tangent;
 
+pub use batch::{forward_dynamics_batch, mass_matrix_batch, regressor_batch, rnea_batch, thread_count};
 pub use crba::mass_matrix;
 pub use data::Data;
 pub use energy::{energy, frame_poses};
