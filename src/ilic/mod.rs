@@ -19,7 +19,7 @@ pub use essential::{select_essential, Essential};
 pub use guard::Guard;
 pub use hold::HoldAverager;
 pub use identifier::{Identifier, WindowSolution};
-pub use run::{run_ilic, run_ilic_on, IlicRun, WindowReport};
+pub use run::{controller_for, run_ilic, run_ilic_on, IlicRun, WindowReport};
 pub use schedule::WindowSchedule;
 pub use sweep::{run_sweep, summarise, Sweep, SweepKey, SweepResult, SweepRow};
 

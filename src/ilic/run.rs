@@ -99,6 +99,15 @@ pub fn run_ilic(s: &Scenario, formulation: Option<Formulation>) -> Result<IlicRu
 }
 
 /// The controller of a scenario's ILIC run on `plant`, and its parameterisation.
+/// The IDIM-ILIC controller a scenario describes (its `[controller]` CTC, `[ilic]` settings
+/// and trajectory) for a real loop or another simulator; `formulation` overrides the
+/// scenario's.
+pub fn controller_for(s: &Scenario, plant: &Model, formulation: Option<Formulation>) -> Result<IlicController> {
+    let set: IlicSettings = s.ilic.clone().unwrap_or_default();
+    let formulation = formulation.unwrap_or(set.formulation);
+    Ok(controller(s, plant, &set, formulation)?.0)
+}
+
 fn controller(s: &Scenario, plant: &Model, set: &IlicSettings, formulation: Formulation) -> Result<(IlicController, ParameterModel, Vec<f64>)> {
     let dt = 1.0 / s.rate;
     let trajectory = s.trajectory(plant)?;
