@@ -85,5 +85,40 @@ fn urdf(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, urdf);
+/// The batch regressor over 100 000 TX40 states (the Python package's batch call without
+/// Python), on one thread and on every core, against the one-state loop in the same run.
+fn batch(c: &mut Criterion) {
+    let model = example_model("tx40").unwrap().unwrap();
+    let n = model.dof();
+    let count = 100_000;
+    let xs = states(n, count);
+    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
+    for x in &xs {
+        q.extend_from_slice(&x[..n]);
+        qd.extend_from_slice(&x[n..2 * n]);
+        qdd.extend_from_slice(&x[2 * n..]);
+    }
+    let mut out = vec![0.0; count * n * model.n_std()];
+    let mut g = c.benchmark_group("tx40_100k_states");
+    g.sample_size(10);
+    g.bench_function("regressor_one_state_loop_baseline", |b| b.iter(|| {
+        let mut d = Data::new(&model);
+        let p = n * model.n_std();
+        for s in 0..count {
+            regressor_into(&model, &mut d, &q[s * n..(s + 1) * n], &qd[s * n..(s + 1) * n], &qdd[s * n..(s + 1) * n], Coulomb::Sign, &mut out[s * p..(s + 1) * p]);
+        }
+        black_box(&out);
+    }));
+    g.bench_function("regressor_batch_1_thread", |b| b.iter(|| {
+        regressor_batch(&model, &q, &qd, &qdd, Coulomb::Sign, &mut out, 1);
+        black_box(&out);
+    }));
+    g.bench_function("regressor_batch_all_threads", |b| b.iter(|| {
+        regressor_batch(&model, &q, &qd, &qdd, Coulomb::Sign, &mut out, 0);
+        black_box(&out);
+    }));
+    g.finish();
+}
+
+criterion_group!(benches, bench, urdf, batch);
 criterion_main!(benches);

@@ -115,11 +115,18 @@ class Model:
         tau = self._m._rnea(q, qd, qdd, coulomb, alpha, threads)
         return tau if batched else tau[0]
 
-    def regressor(self, q, qd, qdd, coulomb: str = "sign", alpha: float = 1000.0, threads: int = 0) -> _np.ndarray:
+    def regressor(self, q, qd, qdd, coulomb: str = "sign", alpha: float = 1000.0, threads: int = 0, out: Optional[_np.ndarray] = None) -> _np.ndarray:
         """Standard regressor ``IDM_st``: ``(n, Ns)``, or ``(N n, Ns)`` for a batch (state ``s``
-        in rows ``s n .. s n + n``). ``regressor @ standard_parameters() == rnea``."""
+        in rows ``s n .. s n + n``). ``regressor @ standard_parameters() == rnea``. With ``out``
+        (a C-contiguous float64 array of that shape) it is written there and returned: a loop
+        over batches then allocates nothing."""
         (q, qd, qdd), _ = _states(self.dof, q=q, qd=qd, qdd=qdd)
-        return self._m._regressor(q, qd, qdd, coulomb, alpha, threads)
+        if out is None:
+            return self._m._regressor(q, qd, qdd, coulomb, alpha, threads)
+        if not (isinstance(out, _np.ndarray) and out.dtype == _np.float64 and out.flags.c_contiguous and out.flags.writeable):
+            raise ValueError("out: expected a writeable C-contiguous float64 array")
+        self._m._regressor_into(q, qd, qdd, out, coulomb, alpha, threads)
+        return out
 
     def mass_matrix(self, q, threads: int = 0) -> _np.ndarray:
         """Joint-space inertia matrix ``M(q)``: ``(n, n)`` or ``(N, n, n)``."""

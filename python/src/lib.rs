@@ -6,7 +6,7 @@
 use idim::dynamics::{self, Coulomb};
 use idim::model::{Model as RsModel, ModelSource};
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -115,6 +115,24 @@ impl Model {
         let mut out = vec![0.0; rows * n * p];
         py.detach(|| dynamics::regressor_batch(&self.inner, a, b, d, c, &mut out, threads));
         Ok(Array2::from_shape_vec((rows * n, p), out).expect("shape").into_pyarray(py))
+    }
+
+    /// [`_regressor`] into a caller's `(N n, Ns)` float64 array (no allocation: a loop over
+    /// many batches reuses one buffer, as the Rust batch does).
+    #[pyo3(signature = (q, qd, qdd, out, coulomb="sign", alpha=1000.0, threads=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn _regressor_into<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>, qd: PyReadonlyArray2<'py, f64>, qdd: PyReadonlyArray2<'py, f64>, mut out: PyReadwriteArray2<'py, f64>, coulomb: &str, alpha: f64, threads: usize) -> PyResult<()> {
+        let c = self::coulomb(coulomb, alpha)?;
+        let n = self.inner.dof();
+        same_rows(&[&q, &qd, &qdd], &["q", "qd", "qdd"])?;
+        let (a, b, d) = (states(&q, n, "q")?, states(&qd, n, "qd")?, states(&qdd, n, "qdd")?);
+        let (rows, p) = (q.shape()[0], self.inner.n_std());
+        if out.shape() != [rows * n, p] {
+            return Err(PyValueError::new_err(format!("out: expected shape ({}, {p}), got {:?}", rows * n, out.shape())));
+        }
+        let o = out.as_slice_mut().map_err(|_| PyValueError::new_err("out: expected a C-contiguous float64 array"))?;
+        py.detach(|| dynamics::regressor_batch(&self.inner, a, b, d, c, o, threads));
+        Ok(())
     }
 
     /// Inertia matrices of `N` configurations: `(N, n, n)`.

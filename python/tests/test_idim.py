@@ -50,6 +50,10 @@ def test_batches_equal_one_state_at_a_time():
         assert np.array_equal(mm[k], m.mass_matrix(q[k]))
         assert np.array_equal(acc[k], m.forward_dynamics(q[k], qd[k], tau[k]))
     assert np.allclose(acc, qdd, atol=1e-9)
+    out = np.empty_like(w)
+    assert m.regressor(q, qd, qdd, out=out) is out and np.array_equal(out, w)
+    with pytest.raises(ValueError, match="out"):
+        m.regressor(q, qd, qdd, out=np.empty((3, 84)))
     smooth = m.rnea(q, qd, qdd, coulomb="smooth", alpha=50.0)
     assert not np.array_equal(smooth, tau)
 
