@@ -34,13 +34,8 @@ pub fn series_toml(series: &super::RestSeries, x: &[f64]) -> String {
     s.push_str(&format!("period = {:?}\n", series.period()));
     let row = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", "));
     s.push_str(&format!("q0 = {}\n", row(&series.q0)));
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    let m = series.per_joint();
-    for j in 0..series.dof() {
-        let (aj, bj) = series.coefficients(&x[j * m..(j + 1) * m]);
-        a.push(row(&aj));
-        b.push(row(&bj));
-    }
+    let (a, b) = series.all_coefficients(x);
+    let (a, b): (Vec<String>, Vec<String>) = (a.iter().map(|r| row(r)).collect(), b.iter().map(|r| row(r)).collect());
     s.push_str(&format!("a = [\n    {},\n]\n", a.join(",\n    ")));
     s.push_str(&format!("b = [\n    {},\n]\n", b.join(",\n    ")));
     s
@@ -84,8 +79,7 @@ fn finite(x: f64) -> serde_json::Value {
 
 /// The figures: `criterion`, `cond`, `random_best_cond`, `evaluations`, `seconds` and more.
 pub fn to_json(d: &Design) -> serde_json::Value {
-    let m = d.series.per_joint();
-    let coeffs: Vec<_> = (0..d.series.dof()).map(|j| d.series.coefficients(&d.x[j * m..(j + 1) * m])).collect();
+    let (a, b) = d.series.all_coefficients(&d.x);
     let per_eval = if d.evaluations > 0 { d.seconds / (d.evaluations + d.gradients) as f64 } else { f64::NAN };
     json!({
         "criterion": d.criterion.name(),
@@ -109,8 +103,8 @@ pub fn to_json(d: &Design) -> serde_json::Value {
         "period": d.series.period(),
         "harmonics": d.series.harmonics,
         "q0": d.series.q0,
-        "a": coeffs.iter().map(|c| c.0.clone()).collect::<Vec<_>>(),
-        "b": coeffs.iter().map(|c| c.1.clone()).collect::<Vec<_>>(),
+        "a": a,
+        "b": b,
         "limit_use": d.limit_use.iter().map(|u| json!({"position": u[0], "velocity": u[1], "acceleration": u[2], "torque": finite(u[3])})).collect::<Vec<_>>(),
         "lowest_origin": d.lowest_origin,
         "starts": d.starts,

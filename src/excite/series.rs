@@ -99,15 +99,16 @@ impl RestSeries {
         (a, b)
     }
 
-    /// The analytic trajectory for free coefficients `x` (joint after joint).
-    pub fn trajectory(&self, x: &[f64]) -> Fourier {
+    /// `(a, b)`, one row of `K` coefficients per joint, from the free coefficients `x`
+    /// (joint after joint).
+    pub fn all_coefficients(&self, x: &[f64]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         let m = self.per_joint();
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for j in 0..self.dof() {
-            let (aj, bj) = self.coefficients(&x[j * m..(j + 1) * m]);
-            a.push(aj);
-            b.push(bj);
-        }
+        (0..self.dof()).map(|j| self.coefficients(&x[j * m..(j + 1) * m])).unzip()
+    }
+
+    /// The analytic trajectory for free coefficients `x`.
+    pub fn trajectory(&self, x: &[f64]) -> Fourier {
+        let (a, b) = self.all_coefficients(x);
         Fourier::at_rest(self.wf, &self.q0, a, b).expect("one row per joint")
     }
 }
