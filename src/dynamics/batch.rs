@@ -39,7 +39,7 @@ where
                 })
             })
             .collect();
-        handles.into_iter().map(|h| h.join().expect("a batch thread panicked")).collect::<Result<()>>()
+        handles.into_iter().try_for_each(|h| h.join().expect("a batch thread panicked"))
     })
 }
 

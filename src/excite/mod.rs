@@ -158,7 +158,7 @@ fn check_options(model: &Model, o: &ExciteOptions) -> Result<Vec<f64>> {
     if !(o.period > 0.0 && o.period.is_finite()) {
         return Err(Error::setting("period", format!("{}: must be a positive duration in s", o.period)));
     }
-    if !(samples >= 1.0 && samples <= 200_000.0) {
+    if !(1.0..=200_000.0).contains(&samples) {
         return Err(Error::setting("rate", format!("{samples:.0} samples per period: expected 1..=200000")));
     }
     for (key, v, lo, hi) in [("margin", o.margin, 0.0, 0.5), ("noise", o.noise, 0.0, f64::INFINITY), ("max-seconds", o.max_seconds, 0.0, 1e6)] {

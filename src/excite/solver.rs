@@ -65,7 +65,7 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, S
         x_hi[j * m..(j + 1) * m].fill(r);
     }
     let bounds = Rectangle::new(Some(&x_lo), Some(&x_hi));
-    let factory = AlmFactory::new(f, df, Some(f1), Some(jf1t), NO_MAPPING, NO_JACOBIAN_MAPPING, Some(set_c.clone()), 0);
+    let factory = AlmFactory::new(f, df, Some(f1), Some(jf1t), NO_MAPPING, NO_JACOBIAN_MAPPING, Some(set_c), 0);
     let alm_problem = AlmProblem::new(
         bounds,
         Some(set_c),
