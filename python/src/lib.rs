@@ -326,14 +326,19 @@ impl IlicController {
         let inner = idim::ilic::controller_for(&s, &plant, None).map_err(err)?;
         Ok(IlicController { inner, tau: vec![0.0; n] })
     }
-    /// The command for the measured positions `q` at time `t`, and whether a window ended.
-    fn step<'py>(&mut self, py: Python<'py>, t: f64, q: PyReadonlyArray1<'py, f64>) -> PyResult<(Bound<'py, PyArray1<f64>>, bool)> {
+    /// The command for the measured positions `q` at time `t` (the reference is evaluated at
+    /// `t`). When a window has just ended, `update_pending()` is True and `update()` is due.
+    fn step<'py>(&mut self, py: Python<'py>, t: f64, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = q.as_slice().map_err(|_| PyValueError::new_err("q: expected a contiguous array"))?;
         if q.len() != self.tau.len() || q.iter().any(|v| !v.is_finite()) || !t.is_finite() {
             return Err(PyValueError::new_err(format!("q: expected shape ({},) of finite values, and a finite t", self.tau.len())));
         }
-        let ended = self.inner.step(t, q, &mut self.tau);
-        Ok((Array1::from(self.tau.clone()).into_pyarray(py), ended))
+        self.inner.step(t, q, &mut self.tau);
+        Ok(Array1::from(self.tau.clone()).into_pyarray(py))
+    }
+    /// Whether a window has ended and `update()` should run.
+    fn update_pending(&self) -> bool {
+        self.inner.update_pending()
     }
     /// Solve the window that ended: a dict (`k`, `chi`, `estimate`, `std_pct`, `updated`,
     /// `error`), or None when no window is pending.

@@ -112,9 +112,18 @@ def test_ilic_controller_steps_and_updates():
     ctrl = idim.IlicController.from_scenario(str(ROOT / "examples" / "planar2" / "ilic.toml"))
     names, chi = ctrl.estimates()
     assert len(names) == len(chi) > 0
-    tau, ended = ctrl.step(0.0, np.zeros(2))
-    assert tau.shape == (2,) and np.isfinite(tau).all() and not ended
+    tau = ctrl.step(0.0, np.zeros(2))
+    assert tau.shape == (2,) and np.isfinite(tau).all() and not ctrl.update_pending()
     assert ctrl.update() is None
+    # One window of samples at the reference (t_obs of the scenario), then its solve.
+    ctrl = idim.IlicController.from_scenario(str(ROOT / "examples" / "planar2" / "ilic.toml"))
+    k = 0
+    while not ctrl.update_pending():
+        k += 1
+        ctrl.step(k * 1e-3, np.zeros(2))
+        assert k < 200_000
+    record = ctrl.update()
+    assert record["k"] == 1 and len(record["chi"]) == len(names) and not ctrl.update_pending()
     with pytest.raises(ValueError, match=r"\(2,\)"):
         ctrl.step(0.001, np.zeros(3))
 
