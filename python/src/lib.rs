@@ -53,6 +53,12 @@ fn same_rows(a: &[&PyReadonlyArray2<'_, f64>], names: &[&str]) -> PyResult<()> {
     Ok(())
 }
 
+/// Three `N x n` state arrays with as many rows, checked, and `N`.
+fn three_states<'a>(x: [&'a PyReadonlyArray2<'_, f64>; 3], n: usize, names: [&str; 3]) -> PyResult<([&'a [f64]; 3], usize)> {
+    same_rows(&x, &names)?;
+    Ok(([states(x[0], n, names[0])?, states(x[1], n, names[1])?, states(x[2], n, names[2])?], x[0].shape()[0]))
+}
+
 /// A robot model: TOML, URDF or a built-in example (`tx40`, `planar2`, `emps`).
 #[pyclass(module = "idim._idim", frozen)]
 struct Model {
@@ -95,9 +101,7 @@ impl Model {
     fn _rnea<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>, qd: PyReadonlyArray2<'py, f64>, qdd: PyReadonlyArray2<'py, f64>, coulomb: &str, alpha: f64, threads: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self::coulomb(coulomb, alpha)?;
         let n = self.inner.dof();
-        same_rows(&[&q, &qd, &qdd], &["q", "qd", "qdd"])?;
-        let (a, b, d) = (states(&q, n, "q")?, states(&qd, n, "qd")?, states(&qdd, n, "qdd")?);
-        let rows = q.shape()[0];
+        let ([a, b, d], rows) = three_states([&q, &qd, &qdd], n, ["q", "qd", "qdd"])?;
         let mut out = vec![0.0; rows * n];
         py.detach(|| dynamics::rnea_batch(&self.inner, a, b, d, c, &mut out, threads));
         Ok(Array2::from_shape_vec((rows, n), out).expect("shape").into_pyarray(py))
@@ -108,9 +112,7 @@ impl Model {
     fn _regressor<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>, qd: PyReadonlyArray2<'py, f64>, qdd: PyReadonlyArray2<'py, f64>, coulomb: &str, alpha: f64, threads: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self::coulomb(coulomb, alpha)?;
         let n = self.inner.dof();
-        same_rows(&[&q, &qd, &qdd], &["q", "qd", "qdd"])?;
-        let (a, b, d) = (states(&q, n, "q")?, states(&qd, n, "qd")?, states(&qdd, n, "qdd")?);
-        let rows = q.shape()[0];
+        let ([a, b, d], rows) = three_states([&q, &qd, &qdd], n, ["q", "qd", "qdd"])?;
         let p = self.inner.n_std();
         let mut out = vec![0.0; rows * n * p];
         py.detach(|| dynamics::regressor_batch(&self.inner, a, b, d, c, &mut out, threads));
@@ -124,9 +126,8 @@ impl Model {
     fn _regressor_into<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>, qd: PyReadonlyArray2<'py, f64>, qdd: PyReadonlyArray2<'py, f64>, mut out: PyReadwriteArray2<'py, f64>, coulomb: &str, alpha: f64, threads: usize) -> PyResult<()> {
         let c = self::coulomb(coulomb, alpha)?;
         let n = self.inner.dof();
-        same_rows(&[&q, &qd, &qdd], &["q", "qd", "qdd"])?;
-        let (a, b, d) = (states(&q, n, "q")?, states(&qd, n, "qd")?, states(&qdd, n, "qdd")?);
-        let (rows, p) = (q.shape()[0], self.inner.n_std());
+        let ([a, b, d], rows) = three_states([&q, &qd, &qdd], n, ["q", "qd", "qdd"])?;
+        let p = self.inner.n_std();
         if out.shape() != [rows * n, p] {
             return Err(PyValueError::new_err(format!("out: expected shape ({}, {p}), got {:?}", rows * n, out.shape())));
         }
@@ -151,9 +152,7 @@ impl Model {
     fn _forward_dynamics<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>, qd: PyReadonlyArray2<'py, f64>, tau: PyReadonlyArray2<'py, f64>, coulomb: &str, alpha: f64, threads: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let c = self::coulomb(coulomb, alpha)?;
         let n = self.inner.dof();
-        same_rows(&[&q, &qd, &tau], &["q", "qd", "tau"])?;
-        let (a, b, d) = (states(&q, n, "q")?, states(&qd, n, "qd")?, states(&tau, n, "tau")?);
-        let rows = q.shape()[0];
+        let ([a, b, d], rows) = three_states([&q, &qd, &tau], n, ["q", "qd", "tau"])?;
         let mut out = vec![0.0; rows * n];
         py.detach(|| dynamics::forward_dynamics_batch(&self.inner, a, b, d, c, &mut out, threads)).map_err(err)?;
         Ok(Array2::from_shape_vec((rows, n), out).expect("shape").into_pyarray(py))
