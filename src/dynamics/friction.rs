@@ -26,4 +26,13 @@ impl Coulomb {
             Coulomb::Smooth { alpha } => std::f64::consts::FRAC_2_PI * (alpha * qd).atan(),
         }
     }
+
+    /// `d/dqd` of [`eval`](Self::eval): 0 for `sign` (away from 0), `(2/pi) alpha / (1 + (alpha qd)^2)`.
+    #[inline]
+    pub fn slope(self, qd: f64) -> f64 {
+        match self {
+            Coulomb::Sign => 0.0,
+            Coulomb::Smooth { alpha } => std::f64::consts::FRAC_2_PI * alpha / (1.0 + (alpha * qd).powi(2)),
+        }
+    }
 }

@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, Vector3};
 
 /// Coefficients of `[XX XY XZ YY YZ ZZ]` in `x' J y` for the symmetric tensor `J`.
 #[inline(always)]
-fn bilinear(x: &Vector3<f64>, y: &Vector3<f64>) -> [f64; 6] {
+pub(super) fn bilinear(x: &Vector3<f64>, y: &Vector3<f64>) -> [f64; 6] {
     [
         x.x * y.x,
         x.x * y.y + x.y * y.x,

@@ -13,6 +13,7 @@
 //! `tests/excite.rs` checks it against central differences of the regressor on random
 //! chains and trees with revolute and prismatic joints and coupled motors.
 
+use super::regressor::bilinear;
 use super::{kinematics, Coulomb, Data};
 use crate::model::{params::idx, JointType, Model, N_STD};
 use crate::spatial::Twist;
@@ -49,20 +50,6 @@ impl TangentData {
             active: vec![true; n],
         }
     }
-}
-
-/// `d/dx` of [`Coulomb::eval`] (zero for `sign`, away from 0).
-fn coulomb_slope(c: Coulomb, qd: f64) -> f64 {
-    match c {
-        Coulomb::Sign => 0.0,
-        Coulomb::Smooth { alpha } => std::f64::consts::FRAC_2_PI * alpha / (1.0 + (alpha * qd).powi(2)),
-    }
-}
-
-/// Coefficients of `[XX XY XZ YY YZ ZZ]` in `x' J y`.
-#[inline(always)]
-fn bilinear(x: &Vector3<f64>, y: &Vector3<f64>) -> [f64; 6] {
-    [x.x * y.x, x.x * y.y + x.y * y.x, x.x * y.z + x.z * y.x, x.y * y.y, x.y * y.z + x.z * y.y, x.z * y.z]
 }
 
 /// A quantity and its tangent.
@@ -225,7 +212,7 @@ pub fn regressor_tangent_prepared(
         }
         row[N_STD * i + idx::IA] = dqdd[i];
         row[N_STD * i + idx::FV] = dqd[i];
-        row[N_STD * i + idx::FC] = coulomb_slope(coulomb, qd[i]) * dqd[i];
+        row[N_STD * i + idx::FC] = coulomb.slope(qd[i]) * dqd[i];
         for &j in model.descendants(i) {
             let p = model.joint(j).parent.expect("a descendant has a parent");
             let x = &data.placement[j];
@@ -253,7 +240,7 @@ pub fn regressor_tangent_prepared(
             let row = &mut out[j * ncol..(j + 1) * ncol];
             row[col] = c * dvd;
             row[col + 1] = c * dv;
-            row[col + 2] = c * coulomb_slope(coulomb, v) * dv;
+            row[col + 2] = c * coulomb.slope(v) * dv;
         }
     }
 }
