@@ -255,21 +255,8 @@ fn nonlinear_limits_hold(problem: &Problem, o: &ExciteOptions, x: &[f64], check:
             }
         }
     }
-    if !o.cartesian.is_empty() {
-        let rows = o.cartesian.rows();
-        let [q, _, _] = problem.states(x, check);
-        let mut data = Data::new(problem.model);
-        for s in 0..check.t.len() {
-            for p in frame_poses(problem.model, &mut data, &q[s * n..(s + 1) * n]) {
-                for &(c, lo, hi) in &rows {
-                    if p.pos[c] < lo || p.pos[c] > hi {
-                        return false;
-                    }
-                }
-            }
-        }
-    }
-    true
+    let rows = o.cartesian.rows();
+    rows.is_empty() || problem.origins(x, check).iter().all(|p| rows.iter().all(|&(c, lo, hi)| p[c] >= lo && p[c] <= hi))
 }
 
 /// Scale `x` onto the limits: each joint by its own factor (`cap` at most; `INFINITY` lets a
@@ -480,13 +467,7 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
         )));
     }
     let limit_use = limit_use(&problem, &x, &check);
-    let lowest_origin = (!o.cartesian.is_empty()).then(|| {
-        let [q, _, _] = problem.states(&x, &check);
-        let mut data = Data::new(model);
-        (0..check.t.len())
-            .flat_map(|s| frame_poses(model, &mut data, &q[s * n..(s + 1) * n]).into_iter().map(|p| p.pos.z).collect::<Vec<_>>())
-            .fold(f64::INFINITY, f64::min)
-    });
+    let lowest_origin = (!o.cartesian.is_empty()).then(|| problem.origins(&x, &check).iter().map(|p| p[2]).fold(f64::INFINITY, f64::min));
     let dense_cond = |x: &[f64]| Information::of(&problem.regressor(x, &check, Coulomb::Sign).0).cond();
     let (cond_dense, random_best_cond_dense) = (dense_cond(&x), dense_cond(&randoms[order[0]].0));
     let (evaluations, gradients) = *problem.evaluations.borrow();

@@ -220,17 +220,18 @@ impl<'a> Problem<'a> {
         c.info = Some(Information::of(&w));
         c.w = Some(w);
         c.tau = tau;
-        c.origins = if self.n_links() > 0 { self.origins(x) } else { Vec::new() };
+        c.origins = if self.n_links() > 0 { self.origins(x, &self.basis) } else { Vec::new() };
         c.x = x.to_vec();
         c.gx.clear();
     }
 
-    fn origins(&self, x: &[f64]) -> Vec<[f64; 3]> {
+    /// The origin of every link's frame at every sample of `basis` (sample after sample).
+    pub fn origins(&self, x: &[f64], basis: &Basis) -> Vec<[f64; 3]> {
         let n = self.model.dof();
-        let [q, _, _] = self.states(x, &self.basis);
+        let [q, _, _] = self.states(x, basis);
         let mut data = Data::new(self.model);
-        let mut out = Vec::with_capacity(self.samples() * n);
-        for s in 0..self.samples() {
+        let mut out = Vec::with_capacity(basis.t.len() * n);
+        for s in 0..basis.t.len() {
             for p in frame_poses(self.model, &mut data, &q[s * n..(s + 1) * n]) {
                 out.push([p.pos.x, p.pos.y, p.pos.z]);
             }
