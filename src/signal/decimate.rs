@@ -1,7 +1,7 @@
 //! Down-sampling after an anti-aliasing low-pass (MATLAB `decimate`), the "parallel
 //! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
 
-use super::{cheby1, cheby1_sos, filtfilt_many, sosfiltfilt_many, Padding};
+use super::{cheby1, cheby1_sos, filtfilt_many_kept, sosfiltfilt_many_kept, Keep, Padding};
 use crate::error::{Error, Result};
 
 /// Which samples are kept after filtering.
@@ -45,23 +45,32 @@ pub const SOS_ABOVE: usize = 13;
 
 /// [`decimate`] of several signals of equal length at once (vectorised across signals).
 pub fn decimate_many(xs: &[&[f64]], r: usize, padding: Padding, offset: DecimateOffset) -> Result<Vec<Vec<f64>>> {
+    decimate_many_on(xs, r, padding, offset, 1)
+}
+
+/// [`decimate_many`] on `threads` threads (0: one per core), the same result bit for bit.
+pub fn decimate_many_on(xs: &[&[f64]], r: usize, padding: Padding, offset: DecimateOffset, threads: usize) -> Result<Vec<Vec<f64>>> {
     if r == 0 {
         return Err(Error::setting("decimate", "the factor must be at least 1"));
     }
     if r == 1 {
         return Ok(xs.iter().map(|x| x.to_vec()).collect());
     }
-    let ys = decimation_filtfilt(xs, r, padding)?;
     let (start, _) = decimate_len(xs.first().map_or(0, |x| x.len()), r, offset);
-    Ok(ys.into_iter().map(|y| y[start..].iter().step_by(r).copied().collect()).collect())
+    decimation_filtfilt_kept(xs, r, padding, Keep { start, step: r }, threads)
 }
 
 /// The anti-aliasing filter of `decimate(x, r)` applied zero-phase (MATLAB's transfer
 /// function up to [`SOS_ABOVE`], second-order sections above).
 pub fn decimation_filtfilt(xs: &[&[f64]], r: usize, padding: Padding) -> Result<Vec<Vec<f64>>> {
+    decimation_filtfilt_kept(xs, r, padding, Keep::ALL, 1)
+}
+
+/// [`decimation_filtfilt`] returning only the samples `keep` names.
+fn decimation_filtfilt_kept(xs: &[&[f64]], r: usize, padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
     if r > SOS_ABOVE {
-        sosfiltfilt_many(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, xs, padding)
+        sosfiltfilt_many_kept(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, xs, padding, keep, threads)
     } else {
-        filtfilt_many(&cheby1(8, 0.05, 0.8 / r as f64)?, xs, padding)
+        filtfilt_many_kept(&cheby1(8, 0.05, 0.8 / r as f64)?, xs, padding, keep, threads)
     }
 }

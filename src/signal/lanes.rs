@@ -1,0 +1,453 @@
+//! Zero-phase filtering of many signals side by side (the columns of `W` in parallel
+//! decimation): each signal one lane of an interleaved buffer, so that the recursions, which
+//! cannot be vectorised along time, are vectorised across signals.
+//!
+//! The lane count follows the machine's vector width, chosen at run time: 8 lanes in one
+//! AVX-512 register, 4 in one AVX2 register, 4 in portable code otherwise. Every lane runs
+//! the scalar recursion's operations in the scalar order, without fused multiply-adds, so
+//! the result is bit-identical whatever the width (a test checks it against the one-lane
+//! loop and the scalar `lfilter`). Hand-written: the recursions are a few lines, and what
+//! matters is their operation order (SciPy's) and the lane layout, which no filtering crate
+//! exposes; the registers are explicit because the auto-vectoriser laid the state out along
+//! its entries, with gathers and scatters (4-5 ns per sample and lane against 0.3 here).
+
+use super::Biquad;
+
+/// The samples of each filtered signal that are returned: `start, start + step, ...`
+/// (`step = r` for decimation, so the full-rate result is never stored).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Keep {
+    pub start: usize,
+    pub step: usize,
+}
+
+impl Keep {
+    /// Every sample.
+    pub const ALL: Keep = Keep { start: 0, step: 1 };
+}
+
+/// A filter ready for the lanes: coefficients normalised by `a0`, and the steady state per
+/// unit input (the edge initial conditions of `filtfilt`).
+pub(super) enum Prepared {
+    /// Direct form II transposed of a transfer function: `b`, `a` (length `m + 1`), `zi` (`m`).
+    Tf { b: Vec<f64>, a: Vec<f64>, zi: Vec<f64> },
+    /// A cascade of sections `[b0, b1, b2, 1, a1, a2]`, each with its steady state for a unit
+    /// level at its input, `zi[k] * level[k]`.
+    Sos { sections: Vec<Biquad>, zi: Vec<[f64; 2]>, level: Vec<f64> },
+}
+
+/// Filter every signal (each of length `n`, extended by `pad` at both ends) forward then
+/// backward, and return the kept samples, at the widest lane count the machine runs, the
+/// signals shared among `threads` threads (0: one per core) in whole groups of lanes.
+pub(super) fn filtfilt_lanes(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep, threads: usize) -> Vec<Vec<f64>> {
+    const GROUP: usize = 8;
+    let groups = xs.len().div_ceil(GROUP);
+    let threads = crate::parallel::thread_count(threads, groups);
+    if threads <= 1 {
+        return filtfilt_widest(f, xs, pad, keep);
+    }
+    let per = groups.div_ceil(threads) * GROUP;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = xs.chunks(per).map(|part| scope.spawn(move || filtfilt_widest(f, part, pad, keep))).collect();
+        handles.into_iter().flat_map(|h| h.join().expect("a filtering thread panicked")).collect()
+    })
+}
+
+/// [`filtfilt_lanes`] on the calling thread.
+fn filtfilt_widest(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has just been found to support AVX-512F.
+            return unsafe { run_avx512(f, xs, pad, keep) };
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to support AVX2.
+            return unsafe { run_avx2(f, xs, pad, keep) };
+        }
+    }
+    run::<4, Portable<4>>(f, xs, pad, keep)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn run_avx512(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+    run::<8, x86::Avx512>(f, xs, pad, keep)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+    run::<4, x86::Avx2>(f, xs, pad, keep)
+}
+
+/// `L` lanes in a register: the four operations the recursions use. Implementations must
+/// round each lane exactly as the scalar operation does (no fused multiply-add).
+pub(super) trait Lanes<const L: usize>: Copy {
+    fn load(v: &[f64; L]) -> Self;
+    fn store(self, v: &mut [f64; L]);
+    fn splat(x: f64) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+}
+
+/// Lanes as a plain array (any width; the compiler vectorises what it can).
+#[derive(Clone, Copy)]
+pub(super) struct Portable<const L: usize>([f64; L]);
+
+impl<const L: usize> Lanes<L> for Portable<L> {
+    #[inline(always)]
+    fn load(v: &[f64; L]) -> Self {
+        Portable(*v)
+    }
+    #[inline(always)]
+    fn store(self, v: &mut [f64; L]) {
+        *v = self.0;
+    }
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Portable([x; L])
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Portable(std::array::from_fn(|l| self.0[l] + o.0[l]))
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Portable(std::array::from_fn(|l| self.0[l] - o.0[l]))
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Portable(std::array::from_fn(|l| self.0[l] * o.0[l]))
+    }
+}
+
+/// The x86-64 registers. Their methods are only reached from functions compiled with the
+/// matching target feature, after the CPU was found to have it.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::Lanes;
+    use std::arch::x86_64::*;
+
+    #[derive(Clone, Copy)]
+    pub struct Avx512(__m512d);
+    #[derive(Clone, Copy)]
+    pub struct Avx2(__m256d);
+
+    // SAFETY (every block below): the intrinsics need AVX-512F (AVX) and are inlined only
+    // into `run_avx512` (`run_avx2`), which the dispatcher calls after detecting the feature;
+    // loads and stores are unaligned ones through references to 8 (4) f64.
+    impl Lanes<8> for Avx512 {
+        #[inline(always)]
+        fn load(v: &[f64; 8]) -> Self {
+            unsafe { Avx512(_mm512_loadu_pd(v.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self, v: &mut [f64; 8]) {
+            unsafe { _mm512_storeu_pd(v.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx512(_mm512_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            unsafe { Avx512(_mm512_add_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            unsafe { Avx512(_mm512_sub_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            unsafe { Avx512(_mm512_mul_pd(self.0, o.0)) }
+        }
+    }
+
+    impl Lanes<4> for Avx2 {
+        #[inline(always)]
+        fn load(v: &[f64; 4]) -> Self {
+            unsafe { Avx2(_mm256_loadu_pd(v.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self, v: &mut [f64; 4]) {
+            unsafe { _mm256_storeu_pd(v.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx2(_mm256_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            unsafe { Avx2(_mm256_add_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            unsafe { Avx2(_mm256_sub_pd(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            unsafe { Avx2(_mm256_mul_pd(self.0, o.0)) }
+        }
+    }
+}
+
+/// Samples per block of the forward pass: the block is extended into the lanes and filtered
+/// while it is in the first-level cache, so the buffer goes to memory once.
+const BLOCK: usize = 256;
+
+/// [`filtfilt_lanes`] at `L` lanes in registers `V`, compiled for whatever features its
+/// caller enables.
+#[inline(always)]
+pub(super) fn run<const L: usize, V: Lanes<L>>(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+    let n = xs.first().map_or(0, |x| x.len());
+    let len = n + 2 * pad;
+    let kept = if keep.start < n { (n - keep.start).div_ceil(keep.step) } else { 0 };
+    let mut out = Vec::with_capacity(xs.len());
+    let mut ext = vec![[0.0f64; L]; len];
+    for chunk in xs.chunks(L) {
+        let mut state = None;
+        for b0 in (0..len).step_by(BLOCK) {
+            let block = b0..(b0 + BLOCK).min(len);
+            extend_lanes(&mut ext, chunk, pad, block.clone());
+            let st = state.get_or_insert_with(|| State::initial(f, ext[0]));
+            st.advance::<V>(f, &mut ext[block], false);
+        }
+        State::initial(f, ext[len - 1]).advance::<V>(f, &mut ext, true);
+        out.extend((0..chunk.len()).map(|lane| (0..kept).map(|i| ext[pad + keep.start + i * keep.step][lane]).collect::<Vec<f64>>()));
+    }
+    out
+}
+
+/// The state of a pass, of a size known at compile time for the common filters (so that it
+/// stays in registers and the loops unroll), or on the heap.
+enum State<const L: usize> {
+    Tf4([[f64; L]; 4]),
+    Tf6([[f64; L]; 6]),
+    Tf8([[f64; L]; 8]),
+    Tf(Vec<[f64; L]>),
+    Sos4([[[f64; L]; 2]; 4]),
+    Sos(Vec<[[f64; L]; 2]>),
+}
+
+impl<const L: usize> State<L> {
+    /// The steady state for a constant input `x0` in every lane (`filtfilt`'s edge).
+    #[inline(always)]
+    fn initial(f: &Prepared, x0: [f64; L]) -> State<L> {
+        match f {
+            Prepared::Tf { zi, .. } => {
+                let init = |i: usize| -> [f64; L] { std::array::from_fn(|l| zi[i] * x0[l]) };
+                match zi.len() {
+                    4 => State::Tf4(std::array::from_fn(init)),
+                    6 => State::Tf6(std::array::from_fn(init)),
+                    8 => State::Tf8(std::array::from_fn(init)),
+                    m => State::Tf((0..m).map(init).collect()),
+                }
+            }
+            Prepared::Sos { zi, level, .. } => {
+                let init = |k: usize| -> [[f64; L]; 2] { [std::array::from_fn(|l| zi[k][0] * level[k] * x0[l]), std::array::from_fn(|l| zi[k][1] * level[k] * x0[l])] };
+                if zi.len() == 4 {
+                    State::Sos4(std::array::from_fn(init))
+                } else {
+                    State::Sos((0..zi.len()).map(init).collect())
+                }
+            }
+        }
+    }
+
+    /// Filter `ext` in place (backward when `reverse`), carrying the state on.
+    #[inline(always)]
+    fn advance<V: Lanes<L>>(&mut self, f: &Prepared, ext: &mut [[f64; L]], reverse: bool) {
+        match (f, self) {
+            (Prepared::Tf { b, a, .. }, State::Tf4(z)) => df2t_fixed::<4, L, V>(ext, b, a, z, reverse),
+            (Prepared::Tf { b, a, .. }, State::Tf6(z)) => df2t_fixed::<6, L, V>(ext, b, a, z, reverse),
+            (Prepared::Tf { b, a, .. }, State::Tf8(z)) => df2t_fixed::<8, L, V>(ext, b, a, z, reverse),
+            (Prepared::Tf { b, a, .. }, State::Tf(z)) => df2t::<L, V>(ext, b, a, z, reverse),
+            (Prepared::Sos { sections, .. }, State::Sos4(z)) => cascade_fixed::<4, L, V>(ext, sections, z, reverse),
+            (Prepared::Sos { sections, .. }, State::Sos(z)) => {
+                for (q, zk) in sections.iter().zip(z.iter_mut()) {
+                    cascade_fixed::<1, L, V>(ext, std::slice::from_ref(q), std::array::from_mut(zk), reverse);
+                }
+            }
+            _ => unreachable!("a state is made for its filter"),
+        }
+    }
+}
+
+/// Samples `range` of the interleaved lanes of `ext` (`n + 2 pad` long) from up to `L`
+/// signals of `n` samples, each extended at both ends by its odd reflection about the end
+/// sample (MATLAB's and SciPy's `filtfilt` padding). Unused lanes keep whatever they held:
+/// they are never read.
+#[inline(always)]
+fn extend_lanes<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], pad: usize, range: std::ops::Range<usize>) {
+    let n = chunk[0].len();
+    // Sample by sample, the lanes innermost: each sample's lanes are one contiguous store
+    // (a signal-by-signal loop was vectorised as scatters into the interleaved buffer).
+    for k in range.start..range.end.min(pad) {
+        for (lane, x) in chunk.iter().enumerate() {
+            ext[k][lane] = 2.0 * x[0] - x[pad - k];
+        }
+    }
+    for k in range.start.max(pad)..range.end.min(pad + n) {
+        for (lane, x) in chunk.iter().enumerate() {
+            ext[k][lane] = x[k - pad];
+        }
+    }
+    for k in range.start.max(pad + n)..range.end {
+        let i = k - pad - n;
+        for (lane, x) in chunk.iter().enumerate() {
+            ext[k][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
+        }
+    }
+}
+
+/// Every sample of `ext`, forward or backward, through `step`.
+#[inline(always)]
+fn sweep<const L: usize>(ext: &mut [[f64; L]], reverse: bool, mut step: impl FnMut(&mut [f64; L])) {
+    if reverse {
+        for v in ext.iter_mut().rev() {
+            step(v);
+        }
+    } else {
+        for v in ext.iter_mut() {
+            step(v);
+        }
+    }
+}
+
+/// One DF2T pass over the lanes for a state of `M` entries known at compile time, in
+/// registers: `y = z0 + b0 x`, `z_i = z_(i+1) + x b_(i+1) - y a_(i+1)` (SciPy's `lfilter`
+/// order).
+#[inline(always)]
+fn df2t_fixed<const M: usize, const L: usize, V: Lanes<L>>(ext: &mut [[f64; L]], b: &[f64], a: &[f64], z: &mut [[f64; L]; M], reverse: bool) {
+    let b0 = V::splat(b[0]);
+    let bs: [V; M] = std::array::from_fn(|i| V::splat(b[i + 1]));
+    let as_: [V; M] = std::array::from_fn(|i| V::splat(a[i + 1]));
+    let mut zl: [V; M] = std::array::from_fn(|i| V::load(&z[i]));
+    sweep(ext, reverse, #[inline(always)] |v| {
+        let x = V::load(v);
+        let y = zl[0].add(b0.mul(x));
+        for i in 0..M - 1 {
+            zl[i] = zl[i + 1].add(x.mul(bs[i])).sub(y.mul(as_[i]));
+        }
+        zl[M - 1] = x.mul(bs[M - 1]).sub(y.mul(as_[M - 1]));
+        y.store(v);
+    });
+    for i in 0..M {
+        zl[i].store(&mut z[i]);
+    }
+}
+
+/// [`df2t_fixed`] for a state of any length (`m = 0`: a pure gain), held in memory.
+#[inline(always)]
+fn df2t<const L: usize, V: Lanes<L>>(ext: &mut [[f64; L]], b: &[f64], a: &[f64], z: &mut [[f64; L]], reverse: bool) {
+    let m = z.len();
+    sweep(ext, reverse, #[inline(always)] |v| {
+        let x = V::load(v);
+        if m == 0 {
+            x.mul(V::splat(b[0])).store(v);
+            return;
+        }
+        let y = V::load(&z[0]).add(V::splat(b[0]).mul(x));
+        for i in 0..m - 1 {
+            V::load(&z[i + 1]).add(x.mul(V::splat(b[i + 1]))).sub(y.mul(V::splat(a[i + 1]))).store(&mut z[i]);
+        }
+        x.mul(V::splat(b[m])).sub(y.mul(V::splat(a[m]))).store(&mut z[m - 1]);
+        y.store(v);
+    });
+}
+
+/// `S` second-order sections in cascade (direct form II transposed), all of them at each
+/// sample before the next: one sweep over the buffer instead of `S`, and `S` independent
+/// recursions in flight (each section's result is the same as in a pass of its own: it
+/// depends only on its input sequence).
+#[inline(always)]
+fn cascade_fixed<const S: usize, const L: usize, V: Lanes<L>>(ext: &mut [[f64; L]], sections: &[Biquad], z: &mut [[[f64; L]; 2]; S], reverse: bool) {
+    let q: [[V; 6]; S] = std::array::from_fn(|k| std::array::from_fn(|i| V::splat(sections[k][i])));
+    let mut zl: [[V; 2]; S] = std::array::from_fn(|k| [V::load(&z[k][0]), V::load(&z[k][1])]);
+    sweep(ext, reverse, #[inline(always)] |v| {
+        let mut x = V::load(v);
+        for k in 0..S {
+            let [b0, b1, b2, _, a1, a2] = q[k];
+            let y = zl[k][0].add(b0.mul(x));
+            zl[k][0] = zl[k][1].add(x.mul(b1)).sub(y.mul(a1));
+            zl[k][1] = x.mul(b2).sub(y.mul(a2));
+            x = y;
+        }
+        x.store(v);
+    });
+    for k in 0..S {
+        zl[k][0].store(&mut z[k][0]);
+        zl[k][1].store(&mut z[k][1]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signal::{cheby1, cheby1_sos, filtfilt_many, lfilter, lfilter_zi, sosfiltfilt_many, Padding};
+
+    fn signals(count: usize, n: usize) -> Vec<Vec<f64>> {
+        (0..count).map(|s| (0..n).map(|k| ((k * (s + 3)) as f64 * 0.0137).sin() + 0.1 * s as f64 + ((k * 7919 + s * 104729) % 1009) as f64 * 1e-4).collect()).collect()
+    }
+
+    /// MATLAB's `filtfilt` of one signal with the scalar `lfilter`, the definition the lanes
+    /// must reproduce bit for bit.
+    fn scalar_filtfilt(tf: &crate::signal::TransferFunction, x: &[f64]) -> Vec<f64> {
+        let pad = Padding::Matlab.len(tf);
+        let n = x.len();
+        let mut e: Vec<f64> = (0..pad).map(|i| 2.0 * x[0] - x[pad - i]).chain(x.iter().copied()).chain((0..pad).map(|i| 2.0 * x[n - 1] - x[n - 2 - i])).collect();
+        let zi = lfilter_zi(tf).unwrap();
+        let mut z: Vec<f64> = zi.iter().map(|v| v * e[0]).collect();
+        lfilter(tf, &mut e, &mut z);
+        e.reverse();
+        let mut z: Vec<f64> = zi.iter().map(|v| v * e[0]).collect();
+        lfilter(tf, &mut e, &mut z);
+        e.reverse();
+        e[pad..pad + n].to_vec()
+    }
+
+    #[test]
+    fn every_lane_width_is_bit_identical_to_the_scalar_recursion() {
+        let xs = signals(11, 700);
+        let refs: Vec<&[f64]> = xs.iter().map(|x| x.as_slice()).collect();
+        let tf = cheby1(8, 0.05, 0.08).unwrap();
+        let dispatched = filtfilt_many(&tf, &refs, Padding::Matlab).unwrap();
+        for (x, d) in xs.iter().zip(&dispatched) {
+            assert_eq!(&scalar_filtfilt(&tf, x), d);
+        }
+        // The portable code at every width, whatever the dispatch chose.
+        let prepared = crate::signal::filtfilt::prepare_tf(&tf).unwrap();
+        let pad = Padding::Matlab.len(&tf);
+        assert_eq!(run::<1, Portable<1>>(&prepared, &refs, pad, Keep::ALL), dispatched);
+        assert_eq!(run::<4, Portable<4>>(&prepared, &refs, pad, Keep::ALL), dispatched);
+        assert_eq!(run::<8, Portable<8>>(&prepared, &refs, pad, Keep::ALL), dispatched);
+        // The kept samples are the full result's.
+        let keep = Keep { start: 3, step: 10 };
+        let picked = run::<8, Portable<8>>(&prepared, &refs, pad, keep);
+        for (p, d) in picked.iter().zip(&dispatched) {
+            assert_eq!(p, &d[3..].iter().step_by(10).copied().collect::<Vec<_>>());
+        }
+        // Sections: the cascade in one sweep against one pass per section.
+        let sos = cheby1_sos(8, 0.05, 0.04).unwrap();
+        let all = sosfiltfilt_many(&sos, &refs, Padding::Matlab).unwrap();
+        let prepared = crate::signal::filtfilt::prepare_sos(&sos);
+        let pad = 3 * 2 * sos.len();
+        let Prepared::Sos { sections, zi, level } = &prepared else { unreachable!() };
+        for (x, d) in refs.iter().zip(&all) {
+            let mut e: Vec<[f64; 1]> = vec![[0.0]; x.len() + 2 * pad];
+            let len = e.len();
+            extend_lanes(&mut e, &[x], pad, 0..len);
+            for reverse in [false, true] {
+                let x0 = if reverse { e[len - 1][0] } else { e[0][0] };
+                for (k, q) in sections.iter().enumerate() {
+                    cascade_fixed::<1, 1, Portable<1>>(&mut e, std::slice::from_ref(q), &mut [[[zi[k][0] * level[k] * x0], [zi[k][1] * level[k] * x0]]], reverse);
+                }
+            }
+            assert_eq!(&e[pad..pad + x.len()].iter().map(|v| v[0]).collect::<Vec<_>>(), d);
+        }
+        assert_eq!(run::<1, Portable<1>>(&prepared, &refs, pad, Keep::ALL), all);
+        assert_eq!(run::<8, Portable<8>>(&prepared, &refs, pad, Keep::ALL), all);
+    }
+}
