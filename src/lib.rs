@@ -51,6 +51,7 @@ pub mod ilic;
 pub mod io;
 pub mod linalg;
 pub mod model;
+pub mod parallel;
 pub mod parameters;
 pub mod report;
 pub mod signal;

@@ -7,11 +7,7 @@ use super::{forward_dynamics, mass_matrix, regressor_into, rnea, Coulomb, Data};
 use crate::error::Result;
 use crate::model::Model;
 
-/// Threads to use: `requested`, or the machine's parallelism when 0, never more than the work.
-pub fn thread_count(requested: usize, states: usize) -> usize {
-    let t = if requested == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { requested };
-    t.clamp(1, states.max(1))
-}
+pub use crate::parallel::thread_count;
 
 /// Run `f(data, state index, output chunk of `per` values)` for every state, in parallel.
 fn for_each_state<F>(model: &Model, states: usize, per: usize, out: &mut [f64], threads: usize, f: F) -> Result<()>

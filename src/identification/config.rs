@@ -120,6 +120,10 @@ pub struct Processing {
     pub torque_delay: Option<TorqueDelay>,
     /// The bracket of `torque_delay = "auto"` [s]. Default 0.02.
     pub torque_delay_max: f64,
+    /// Threads that build and filter the observation rows; 0 = one per core (the default).
+    /// The result is the same bit for bit whatever the count (each thread owns whole rows or
+    /// whole columns). 1 for many identifications side by side (a fleet).
+    pub threads: usize,
 }
 
 impl Default for Processing {
@@ -139,6 +143,7 @@ impl Default for Processing {
             resample: None,
             torque_delay: None,
             torque_delay_max: 0.02,
+            threads: 0,
         }
     }
 }
@@ -172,9 +177,15 @@ impl Processing {
         if !(self.torque_delay_max > 0.0 && self.torque_delay_max.is_finite()) {
             return Err(Error::setting("processing.torque_delay_max", format!("{}: must be positive", self.torque_delay_max)));
         }
+        if self.threads > MAX_THREADS {
+            return Err(Error::setting("processing.threads", format!("{}: expected 0 (one per core) to {MAX_THREADS}", self.threads)));
+        }
         check_min_velocity("processing.min_velocity", self.min_velocity.as_ref())
     }
 }
+
+/// The most threads `processing.threads` takes.
+pub const MAX_THREADS: usize = 1024;
 
 /// A velocity dead band: one speed for every joint, or one per joint (joint units per s).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -192,22 +192,61 @@ struct States<'a> {
 }
 
 /// The structurally non-zero entries of the observation rows over the samples of `states`:
-/// `series[s]` is entry `pm.structure[s]` over time; then, with known parameters, their
-/// torque per joint.
-fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-    let (n, np) = (model.dof(), pm.len());
+/// series `s` (samples `s m..(s + 1) m` of one buffer, `m` the samples in the range) is entry
+/// `pm.structure[s]` over time; then, with known parameters, their torque per joint. The
+/// samples are shared among `threads` threads in contiguous parts.
+///
+/// One buffer, zeroed by the allocator (fresh pages from the system): a vector per series
+/// cloned from a zeroed one cost a copy of every byte on top (a sixth of a 6-joint IDIM-LS).
+fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threads: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let n = model.dof();
     let m = states.range.len();
-    let mut series = vec![vec![0.0; m]; pm.structure.len()];
+    let mut series = crate::parallel::large_zeroed(m * pm.structure.len());
     let mut known = if pm.known().is_empty() { Vec::new() } else { vec![vec![0.0; m]; n] };
+    if m == 0 {
+        return (series, known);
+    }
+    let threads = crate::parallel::thread_count(threads, m.div_ceil(SERIES_BLOCK));
+    let part = m.div_ceil(threads).div_ceil(SERIES_BLOCK) * SERIES_BLOCK;
+    let mut parts: Vec<(Vec<&mut [f64]>, Vec<&mut [f64]>)> = (0..m.div_ceil(part)).map(|_| (Vec::new(), Vec::new())).collect();
+    for x in series.chunks_mut(m) {
+        for (t, c) in x.chunks_mut(part).enumerate() {
+            parts[t].0.push(c);
+        }
+    }
+    for x in known.iter_mut() {
+        for (t, c) in x.chunks_mut(part).enumerate() {
+            parts[t].1.push(c);
+        }
+    }
+    if parts.len() == 1 {
+        let (s, k) = &mut parts[0];
+        series_part(model, pm, states, 0, s, k);
+    } else {
+        std::thread::scope(|scope| {
+            for (t, (s, k)) in parts.iter_mut().enumerate() {
+                scope.spawn(move || series_part(model, pm, states, t * part, s, k));
+            }
+        });
+    }
+    (series, known)
+}
+
+/// Samples per block of rows: computed, then copied series by series (a cache-friendly
+/// transpose).
+const SERIES_BLOCK: usize = 256;
+
+/// [`observation_series`] over the samples `start..start + series[0].len()` of the range.
+fn series_part(model: &Model, pm: &ParameterModel, states: &States, start: usize, series: &mut [&mut [f64]], known: &mut [&mut [f64]]) {
+    let (n, np) = (model.dof(), pm.len());
+    let Some(m) = series.first().map(|x| x.len()).or_else(|| known.first().map(|x| x.len())) else { return };
     let mut ws = pm.workspace(model);
-    // Rows of a block of samples, then copied series by series (cache-friendly transpose).
-    const BLOCK: usize = 256;
-    let mut block = vec![0.0; BLOCK * n * np];
+    let mut block = vec![0.0; SERIES_BLOCK * n * np];
     let (mut qs, mut qds, mut qdds) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for b0 in (0..m).step_by(BLOCK) {
-        let len = BLOCK.min(m - b0);
+    for b0 in (0..m).step_by(SERIES_BLOCK) {
+        let len = SERIES_BLOCK.min(m - b0);
         for s in 0..len {
-            let k = states.range.start + b0 + s;
+            let k = states.range.start + start + b0 + s;
             for j in 0..n {
                 qs[j] = states.q[j][k];
                 qds[j] = states.qd[j][k];
@@ -224,7 +263,6 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States) -> (V
             }
         }
     }
-    (series, known)
 }
 
 /// The samples kept after dropping the borders.
@@ -248,7 +286,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     let (q, qd, qdd) = states_with_cutoff(log, p, st.dt, st.lowpass_cutoff)?;
     st.settle_dead_band(p, &qd, pm.has_coulomb());
     let range = kept_range(log, &st)?;
-    let (series, known) = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() });
+    let (series, known) = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() }, p.threads);
     // Known parameters: their torque is not to be explained by the identified ones.
     let tau: Vec<Vec<f64>> = (0..n)
         .map(|j| {
@@ -261,7 +299,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         .collect();
     // Parallel decimation: Y and every non-zero column of W through the same filter.
     let r = st.decimate;
-    let dec = |xs: &[&[f64]]| crate::signal::decimate_many(xs, r, p.padding, p.decimate_offset);
+    let dec = |xs: &[&[f64]]| crate::signal::decimate_many_on(xs, r, p.padding, p.decimate_offset, p.threads);
     let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
     let nout = t_dec.len();
     let rows_total = n * nout;
@@ -269,7 +307,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
     }
     let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
-    inputs.extend(series.iter().map(|s| s.as_slice()));
+    inputs.extend(series.chunks(range.len()));
     let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
     if dead_band {
         inputs.extend((0..n).map(|j| &qd[j][range.clone()]));
@@ -312,10 +350,9 @@ fn experiment_warnings(log: &Log, p: &Processing, pm: &ParameterModel, st: &Sett
     if pm.has_coulomb() && st.min_velocity.iter().all(|v| *v == 0.0) {
         let (mut rest, mut total) = (0usize, 0usize);
         for v in qd {
-            let mut s: Vec<f64> = v[range.clone()].iter().map(|x| x.abs()).collect();
-            s.sort_by(f64::total_cmp);
-            let peak = s.get(s.len() * 995 / 1000).copied().unwrap_or(0.0);
-            rest += s.iter().filter(|x| **x < 0.02 * peak).count();
+            let s = &v[range.clone()];
+            let peak = super::settle::robust_peak_speed(s);
+            rest += s.iter().filter(|x| x.abs() < 0.02 * peak).count();
             total += s.len();
         }
         let share = 100.0 * rest as f64 / total.max(1) as f64;

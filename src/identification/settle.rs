@@ -128,12 +128,21 @@ fn decimation_transient(r: usize) -> Result<usize> {
     if r <= crate::signal::SOS_ABOVE {
         return Ok(transient_len(&cheby1(8, 0.05, 0.8 / r as f64)?));
     }
-    // The cascade's impulse response, section after section.
-    let mut x = vec![0.0; 200_000];
-    x[0] = 1.0;
-    for q in cheby1_sos(8, 0.05, 0.8 / r as f64)? {
-        let tf = TransferFunction { b: q[..3].to_vec(), a: q[3..].to_vec() };
-        lfilter(&tf, &mut x, &mut [0.0, 0.0]);
+    // The cascade's impulse response, every section at each sample (the same values as a
+    // pass per section: each section depends only on its input sequence).
+    const LEN: usize = 200_000;
+    let sections: Vec<[f64; 6]> = cheby1_sos(8, 0.05, 0.8 / r as f64)?.iter().map(|q| [q[0] / q[3], q[1] / q[3], q[2] / q[3], 1.0, q[4] / q[3], q[5] / q[3]]).collect();
+    let mut z = vec![[0.0f64; 2]; sections.len()];
+    let mut x = vec![0.0; LEN];
+    for (k, out) in x.iter_mut().enumerate() {
+        let mut v = if k == 0 { 1.0 } else { 0.0 };
+        for ([b0, b1, b2, _, a1, a2], zk) in sections.iter().zip(z.iter_mut()) {
+            let y = zk[0] + b0 * v;
+            zk[0] = zk[1] + v * b1 - y * a1;
+            zk[1] = v * b2 - y * a2;
+            v = y;
+        }
+        *out = v;
     }
     let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     Ok(x.iter().rposition(|v| v.abs() >= 1e-3 * peak).map_or(0, |k| k + 1))
@@ -207,13 +216,17 @@ impl Settled {
 
 /// Border samples dropped at each end: configured, or the filters' transients.
 fn borders(p: &Processing, filtered: bool, fc: f64, dt: f64, decimate: usize, choices: &mut Vec<Choice>) -> Result<(usize, usize)> {
+    // The transients only when a border is left to derive (their impulse responses cost
+    // milliseconds).
     let mut transient = 2;
-    if filtered {
-        let wn = 2.0 * fc * dt;
-        transient += transient_len(&crate::signal::butter(p.lowpass_order, wn)?);
-    }
-    if decimate > 1 {
-        transient += decimation_transient(decimate)?;
+    if p.drop_start.is_none() || p.drop_end.is_none() {
+        if filtered {
+            let wn = 2.0 * fc * dt;
+            transient += transient_len(&crate::signal::butter(p.lowpass_order, wn)?);
+        }
+        if decimate > 1 {
+            transient += decimation_transient(decimate)?;
+        }
     }
     let mut side = |key: &str, given: Option<usize>| match given {
         Some(v) => {
@@ -226,6 +239,14 @@ fn borders(p: &Processing, filtered: bool, fc: f64, dt: f64, decimate: usize, ch
         }
     };
     Ok((side("drop_start", p.drop_start), side("drop_end", p.drop_end)))
+}
+
+/// A robust peak of a velocity: the 99.5th percentile of its magnitude (the value a sort
+/// would put there, found without the sort); 0 for an empty series.
+pub(super) fn robust_peak_speed(v: &[f64]) -> f64 {
+    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+    let k = s.len() * 995 / 1000;
+    if k < s.len() { *s.select_nth_unstable_by(k, f64::total_cmp).1 } else { 0.0 }
 }
 
 /// The velocity dead band per joint: configured (one value for all), or 2 % of each
@@ -244,12 +265,7 @@ fn dead_band(p: &Processing, qd: &[Vec<f64>], coulomb: bool, choices: &mut Vec<C
         None => {
             let v: Vec<f64> = qd
                 .iter()
-                .map(|v| {
-                    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
-                    s.sort_by(f64::total_cmp);
-                    // A robust peak: the 99.5th percentile of the speed.
-                    0.02 * s.get(s.len() * 995 / 1000).copied().unwrap_or(0.0)
-                })
+                .map(|v| 0.02 * robust_peak_speed(v))
                 .collect();
             let shown: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
             choices.push(Choice { key: "min_velocity".into(), value: format!("[{}]", shown.join(", ")), derived: true, reason: "2 % of each joint's peak speed: below it sign(qd) follows the noise of the estimated velocity".into() });

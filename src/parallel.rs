@@ -1,0 +1,37 @@
+//! How many threads a parallel stage uses: the kernels over many states, and the rows and
+//! columns of an observation. Each stage splits its work into contiguous parts, one scoped
+//! thread each, so that its result does not depend on the count.
+
+/// Threads to use: `requested`, or the machine's parallelism when 0, never more than the
+/// `work` items there are.
+pub fn thread_count(requested: usize, work: usize) -> usize {
+    let t = if requested == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { requested };
+    t.clamp(1, work.max(1))
+}
+
+/// A zeroed buffer of `len` values for a large working set (the observation's full-rate
+/// series, hundreds of megabytes for a long log): on Linux its pages are asked to be huge
+/// pages (`madvise(MADV_HUGEPAGE)`, a hint the kernel may ignore), so that it is faulted in
+/// 2 MiB at a time instead of 4 KiB.
+pub fn large_zeroed(len: usize) -> Vec<f64> {
+    let v = vec![0.0; len];
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = len * std::mem::size_of::<f64>();
+        if bytes >= 4 * HUGE {
+            // The whole huge pages inside the allocation.
+            let start = (v.as_ptr() as usize).div_ceil(HUGE) * HUGE;
+            let end = (v.as_ptr() as usize + bytes) / HUGE * HUGE;
+            if end > start {
+                // SAFETY: [start, end) lies inside the allocation `v` owns; MADV_HUGEPAGE
+                // changes no contents, and a failure (EINVAL without THP) only leaves the hint
+                // unapplied.
+                unsafe {
+                    libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+                }
+            }
+        }
+    }
+    v
+}
