@@ -167,8 +167,16 @@ impl Log {
     /// its rate, brought to the joint side.
     pub fn read_experiment(e: &Experiment, spec: &LogSpec) -> Result<Log> {
         let n = spec.n;
-        let pos = DataFile::open(&e.positions)?;
-        let tor = if e.torques == e.positions { None } else { Some(DataFile::open(&e.torques)?) };
+        // Two files are parsed side by side (parsing text is most of reading a log).
+        let (pos, tor) = if e.torques == e.positions {
+            (DataFile::open(&e.positions)?, None)
+        } else {
+            let (p, t) = std::thread::scope(|s| {
+                let t = s.spawn(|| DataFile::open(&e.torques));
+                (DataFile::open(&e.positions), t.join().expect("the torque file's reader panicked"))
+            });
+            (p?, Some(t?))
+        };
         let torques = tor.as_ref().unwrap_or(&pos);
         let source = e.display();
         let mut q = pos.columns(&spec.columns.q, "q", n, "q")?;
