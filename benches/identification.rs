@@ -58,6 +58,9 @@ fn bench(c: &mut Criterion) {
     let pm = ParameterModel::with_spec(&model, &cfg6.parameters, &cfg6.base).unwrap();
     g.sample_size(10);
     g.bench_function("six_joint_60s", |b| b.iter(|| identify(&model, &pm, &log, &cfg6.options).unwrap().fit.relative_error_pct));
+    let mut one = cfg6.options.clone();
+    one.processing.threads = 1;
+    g.bench_function("six_joint_60s_one_thread", |b| b.iter(|| identify(&model, &pm, &log, &one).unwrap().fit.relative_error_pct));
     g.finish();
 }
 
