@@ -26,14 +26,21 @@ fn naive_regressor(unit_models: &[Model], data: &mut [Data], q: &[f64], qd: &[f6
 }
 
 fn bench(c: &mut Criterion) {
-    let model = example_model("tx40").unwrap().unwrap();
+    kernels(c, &example_model("tx40").unwrap().unwrap(), "tx40");
+    // The URDF that benches/pinocchio/run.sh gives Pinocchio's C++ kernels, for the ratios.
+    let urdf = idim::model::load_model(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tx40/tx40.urdf")).unwrap();
+    kernels(c, &urdf, "tx40_urdf_kernels");
+}
+
+fn kernels(c: &mut Criterion, model: &Model, group: &str) {
+    let model = model.clone();
     let n = model.dof();
     let xs = states(n, 64);
     let mut d = Data::new(&model);
     let mut tau = vec![0.0; n];
     let mut reg = vec![0.0; n * model.n_std()];
     let mut acc = vec![0.0; n];
-    let mut g = c.benchmark_group("tx40");
+    let mut g = c.benchmark_group(group);
     let mut k = 0usize;
     let mut next = || {
         k = (k + 1) % xs.len();

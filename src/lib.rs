@@ -55,6 +55,7 @@ pub mod parallel;
 pub mod parameters;
 pub mod report;
 pub mod signal;
+pub mod simd;
 pub mod simulation;
 pub mod spatial;
 pub mod trajectory;

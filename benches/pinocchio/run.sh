@@ -18,10 +18,10 @@ if [ ! -d "$prefix/include/pinocchio" ]; then
 fi
 out="$root/target/pinocchio-kernels"
 mkdir -p "$root/target"
-# Pinocchio's templates instantiated here (not its prebuilt instantiations) at -O3 for this
-# CPU; Eigen's alignment kept at the libraries' 16 bytes so that the parser's Model is the
-# same type on both sides. The defines are those of Pinocchio's CMake targets.
-g++ -O3 -DNDEBUG -march=native -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 -std=c++17 \
+# Pinocchio's templates instantiated here (not its prebuilt instantiations) at -O3 with AVX2
+# and FMA. -march=native (AVX-512) changes Eigen's alignment and the layout of the Model the
+# prebuilt URDF parser fills, which crashes. The defines are those of Pinocchio's CMake targets.
+g++ -O3 -DNDEBUG -mavx2 -mfma -w -std=c++17 \
   "$here/kernels.cpp" -o "$out" \
   -I"$prefix/include" -I"$prefix/include/eigen3" -I"$prefix/include/urdfdom_headers" \
   -L"$prefix/lib" -lpinocchio_parsers -lpinocchio_default -Wl,-rpath,"$prefix/lib" \
@@ -29,4 +29,4 @@ g++ -O3 -DNDEBUG -march=native -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALI
   -DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
   -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_FUSION_INVOKE_MAX_ARITY=12
 "$out" "$root/examples/tx40/tx40.urdf"
-(cd "$root" && cargo bench --bench dynamics -- --noplot urdf 2>&1 | grep -E '^tx40_urdf/|time:')
+(cd "$root" && cargo bench --bench dynamics -- --noplot tx40_urdf_kernels 2>&1 | grep -E "^tx40_urdf_kernels/|time:")

@@ -217,7 +217,8 @@ impl ParameterModel {
                 Column::MotorFv(k) => copy_std(motor_std(k) + 1),
                 Column::MotorFc(k) => copy_std(motor_std(k) + 2),
                 Column::Fv(j) => out[j * p + c] = qd[j],
-                Column::Fc(j) => out[j * p + c] = coulomb.eval(qd[j]),
+                // The standard regressor's own entry: the same value, one atan fewer.
+                Column::Fc(j) => out[j * p + c] = std_rows.get(Entry { row: j, col: N_STD * j + idx::FC }),
                 Column::Off(j) => out[j * p + c] = 1.0,
                 Column::FvPos(j) => out[j * p + c] = qd[j] * pos(j),
                 Column::FcPos(j) => out[j * p + c] = sign(j) * pos(j),

@@ -174,6 +174,7 @@ impl Cascade {
 
     /// The forward pass of one sample through the sections (DF2T, SciPy's operation order),
     /// output into `out`.
+    #[inline(always)]
     fn forward(&self, s: usize, z: &mut [f64], x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
         for (j, q) in self.sections.iter().enumerate() {
@@ -191,6 +192,7 @@ impl Cascade {
 
     /// The forward state at rest at the level of the first input, section by section
     /// (unit-DC sections pass the level on unchanged; the gain is applied for general ones).
+    #[inline(always)]
     fn steady_forward_state(&self, s: usize, x: &[f64], z: &mut [f64]) {
         for (j, zi) in self.fwd_zi.iter().enumerate() {
             let g: f64 = self.sections[..j].iter().map(|q| (q[0] + q[1] + q[2]) / (1.0 + q[4] + q[5])).product();
@@ -242,6 +244,12 @@ impl StreamingFiltfilt {
 
     /// Feed one sample of every series. Allocates nothing.
     pub fn push(&mut self, x: &[f64]) {
+        // Loops over the series: at the widest vector width.
+        crate::simd::widest(#[inline(always)] || self.push_any_width(x))
+    }
+
+    #[inline(always)]
+    fn push_any_width(&mut self, x: &[f64]) {
         let (s, m) = (self.s, self.cascade.m);
         debug_assert_eq!(x.len(), s);
         if self.live.t == 0 {
@@ -271,6 +279,7 @@ impl StreamingFiltfilt {
     }
 
     /// `c_block += A^(i-1) B u`.
+    #[inline(always)]
     fn accumulate(&mut self, block: usize, i: usize) {
         let (s, m) = (self.s, self.cascade.m);
         let p = &self.cascade.p[(i - 1) * m..i * m];

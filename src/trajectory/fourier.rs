@@ -9,11 +9,15 @@ use crate::model::Model;
 #[derive(Debug, Clone)]
 pub struct Fourier {
     /// Fundamental pulsation `wf` [rad/s].
-    pub wf: f64,
-    pub q0: Vec<f64>,
+    wf: f64,
+    q0: Vec<f64>,
     /// `a[j][k]`, `b[j][k]` for harmonics `k + 1`.
-    pub a: Vec<Vec<f64>>,
-    pub b: Vec<Vec<f64>>,
+    a: Vec<Vec<f64>>,
+    b: Vec<Vec<f64>>,
+    /// Per joint and harmonic, the products [`eval`](Trajectory::eval) needs, computed when
+    /// the coefficients are set: `a/w`, `b/w`, `-a w`, `b w` (the same values as computing
+    /// them at every call; they were its divisions, a third of its cost).
+    terms: Vec<Vec<[f64; 4]>>,
 }
 
 impl Fourier {
@@ -24,7 +28,41 @@ impl Fourier {
         if a.len() != q0.len() || b.len() != q0.len() || a.iter().zip(&b).any(|(x, y)| x.len() != y.len()) {
             return Err(Error::setting("trajectory", "q0, a and b must have one row per joint and equal harmonics"));
         }
-        Ok(Fourier { wf, q0, a, b })
+        let mut f = Fourier { wf, q0, a, b, terms: Vec::new() };
+        f.refresh_terms();
+        Ok(f)
+    }
+
+    /// The fundamental pulsation `wf` [rad/s].
+    pub fn wf(&self) -> f64 {
+        self.wf
+    }
+    /// The offsets `q0`, one per joint.
+    pub fn q0(&self) -> &[f64] {
+        &self.q0
+    }
+    /// `a[j][k]` and `b[j][k]` for harmonics `k + 1`.
+    pub fn coefficients(&self) -> (&[Vec<f64>], &[Vec<f64>]) {
+        (&self.a, &self.b)
+    }
+
+    fn refresh_terms(&mut self) {
+        let wf = self.wf;
+        self.terms = self
+            .a
+            .iter()
+            .zip(&self.b)
+            .map(|(aj, bj)| {
+                aj.iter()
+                    .zip(bj)
+                    .enumerate()
+                    .map(|(k, (a, b))| {
+                        let w = wf * (k + 1) as f64;
+                        [a / w, b / w, -a * w, b * w]
+                    })
+                    .collect()
+            })
+            .collect();
     }
 
     /// The series `q_j(t) = q_rest_j + sum_k a_jk sin(k wf t) / (k wf) + b_jk (1 - cos(k wf t)) / (k wf)`
@@ -82,25 +120,30 @@ impl Fourier {
             }
             if scale.is_finite() {
                 self.a[j].iter_mut().chain(self.b[j].iter_mut()).for_each(|c| *c *= scale);
+                self.refresh_terms();
             }
         }
         Ok(())
     }
 
     fn joint(&self, j: usize, t: f64) -> (f64, f64, f64) {
+        self.joint_at(j, (self.wf * t).sin_cos())
+    }
+
+    /// Joint `j` given `sin, cos` of `wf t`. Harmonics by angle addition from the fundamental:
+    /// one `sin_cos` per instant instead of one per harmonic (the rounding grows with the
+    /// harmonic number, about 1e-15 here).
+    #[inline]
+    fn joint_at(&self, j: usize, (s1, c1): (f64, f64)) -> (f64, f64, f64) {
         let (mut q, mut v, mut acc) = (self.q0[j], 0.0, 0.0);
-        // Harmonics by angle addition from the fundamental: one sin_cos per joint instead of
-        // one per harmonic (the rounding grows with the harmonic number, about 1e-15 here).
-        let (s1, c1) = (self.wf * t).sin_cos();
         let (mut s, mut c) = (s1, c1);
-        for (k, (a, b)) in self.a[j].iter().zip(&self.b[j]).enumerate() {
-            let w = self.wf * (k + 1) as f64;
+        for (k, ((a, b), [a_w, b_w, ma_w, bw])) in self.a[j].iter().zip(&self.b[j]).zip(&self.terms[j]).enumerate() {
             if k > 0 {
                 (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
             }
-            q += a / w * s - b / w * c;
+            q += a_w * s - b_w * c;
             v += a * c + b * s;
-            acc += -a * w * s + b * w * c;
+            acc += ma_w * s + bw * c;
         }
         (q, v, acc)
     }
@@ -111,8 +154,10 @@ impl Trajectory for Fourier {
         self.q0.len()
     }
     fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        // Every joint shares the fundamental.
+        let sc = (self.wf * t).sin_cos();
         for j in 0..self.q0.len() {
-            (q[j], qd[j], qdd[j]) = self.joint(j, t);
+            (q[j], qd[j], qdd[j]) = self.joint_at(j, sc);
         }
     }
     fn period(&self) -> Option<f64> {
