@@ -60,6 +60,19 @@ impl Placement {
         Wrench { force, moment: self.rot * w.moment + self.pos.cross(&force) }
     }
 
+    /// The `z` component of [`act_wrench`](Self::act_wrench)'s force (`force_z`) or moment,
+    /// alone: the same operations as the full transform for that component.
+    #[inline(always)]
+    pub fn act_wrench_along_z(&self, w: &Wrench, force_z: bool) -> f64 {
+        let r = &self.rot;
+        let row = |i: usize, v: &Vector3<f64>| r[(i, 0)] * v.x + r[(i, 1)] * v.y + r[(i, 2)] * v.z;
+        if force_z {
+            return row(2, &w.force);
+        }
+        let (fx, fy) = (row(0, &w.force), row(1, &w.force));
+        row(2, &w.moment) + (self.pos.x * fy - self.pos.y * fx)
+    }
+
     /// A twist at the parent's origin seen at the child's: `(R' u, R' (v + u x p))`.
     #[inline(always)]
     pub fn inv_act_twist(&self, t: &Twist) -> Twist {

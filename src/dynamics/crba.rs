@@ -51,8 +51,14 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
         mass[j * n + j] = along_axis(joint.kind, &w) + joint.params.0[idx::IA];
         let mut child = j;
         while let Some(a) = model.joint(child).parent {
-            w = data.placement[child].act_wrench(&w);
-            let v = along_axis(model.joint(a).kind, &w);
+            let x = &data.placement[child];
+            let v = if model.joint(a).parent.is_some() {
+                w = x.act_wrench(&w);
+                along_axis(model.joint(a).kind, &w)
+            } else {
+                // The root of the branch: only the component along its axis is needed.
+                x.act_wrench_along_z(&w, model.joint(a).kind == JointType::Prismatic)
+            };
             mass[j * n + a] = v;
             mass[a * n + j] = v;
             child = a;
