@@ -60,11 +60,14 @@ fn kernels(c: &mut Criterion, model: &Model, group: &str) {
         let x = next();
         black_box(mass_matrix(&model, &mut d, &x[..n]));
     }));
-    g.bench_function("forward_dynamics", |b| b.iter(|| {
+    // The URDF's last link has no inertia (M singular): forward dynamics refuses it.
+    let x0 = &xs[0];
+    let fd_defined = forward_dynamics(&model, &mut d, &x0[..n], &x0[n..2 * n], &x0[2 * n..], Coulomb::Sign, &mut acc).is_ok();
+    if fd_defined { g.bench_function("forward_dynamics", |b| b.iter(|| {
         let x = next();
         forward_dynamics(&model, &mut d, &x[..n], &x[n..2 * n], &x[2 * n..], Coulomb::Sign, &mut acc).unwrap();
         black_box(&acc);
-    }));
+    })); }
     // Baseline: 84 unit-parameter models, one IDM call each.
     let unit_models: Vec<Model> = (0..model.n_std())
         .map(|c| {
