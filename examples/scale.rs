@@ -48,11 +48,21 @@ fn peak_rss_mib() -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: scale JOINTS SECONDS [chain|tree] [THREADS]";
-    let n: usize = args.get(1).and_then(|a| a.parse().ok()).filter(|n| *n > 0).expect(usage);
-    let seconds: f64 = args.get(2).and_then(|a| a.parse().ok()).filter(|s: &f64| *s > 1.0).expect(usage);
-    let tree = args.get(3).is_some_and(|a| a == "tree");
-    let threads: usize = args.get(4).and_then(|a| a.parse().ok()).unwrap_or(0);
+    let usage = || -> ! {
+        eprintln!("usage: scale JOINTS SECONDS [chain|tree] [THREADS]   (1 <= JOINTS <= 64, 2 <= SECONDS <= 36000)");
+        std::process::exit(1)
+    };
+    let n: usize = args.get(1).and_then(|a| a.parse().ok()).filter(|n| (1..=64).contains(n)).unwrap_or_else(|| usage());
+    let seconds: f64 = args.get(2).and_then(|a| a.parse().ok()).filter(|s: &f64| (2.0..=36000.0).contains(s)).unwrap_or_else(|| usage());
+    let tree = match args.get(3).map(String::as_str) {
+        None | Some("chain") => false,
+        Some("tree") => true,
+        Some(_) => usage(),
+    };
+    let threads: usize = match args.get(4) {
+        None => 0,
+        Some(a) => a.parse().ok().filter(|t| *t <= idim::identification::MAX_THREADS).unwrap_or_else(|| usage()),
+    };
     let model = random_model(n, tree, 7);
     let traj = Fourier::exciting(&model, 2.0 * std::f64::consts::PI / 10.0, 5, 3, 0.5).expect("an excitation");
     let (dt, samples) = (1e-3, (seconds * 1000.0) as usize);
@@ -79,7 +89,10 @@ fn main() {
     opts.processing.min_velocity = Some(0.0.into());
     opts.processing.threads = threads;
     let start = std::time::Instant::now();
-    let id = identify(&model, &pm, &log, &opts).expect("the identification");
+    let id = identify(&model, &pm, &log, &opts).unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(1)
+    });
     let secs = start.elapsed().as_secs_f64();
     println!(
         "{{\"joints\": {n}, \"tree\": {tree}, \"seconds_of_log\": {seconds}, \"samples\": {samples}, \"parameters\": {}, \"series\": {}, \"rows\": {}, \"identify_s\": {secs:.4}, \"peak_rss_mib_before\": {before:.1}, \"peak_rss_mib\": {:.1}, \"relative_error_pct\": {:.2e}}}",
