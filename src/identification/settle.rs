@@ -128,22 +128,8 @@ fn decimation_transient(r: usize) -> Result<usize> {
     if r <= crate::signal::SOS_ABOVE {
         return Ok(transient_len(&cheby1(8, 0.05, 0.8 / r as f64)?));
     }
-    // The cascade's impulse response, every section at each sample (the same values as a
-    // pass per section: each section depends only on its input sequence).
-    const LEN: usize = 200_000;
-    let sections: Vec<[f64; 6]> = cheby1_sos(8, 0.05, 0.8 / r as f64)?.iter().map(|q| [q[0] / q[3], q[1] / q[3], q[2] / q[3], 1.0, q[4] / q[3], q[5] / q[3]]).collect();
-    let mut z = vec![[0.0f64; 2]; sections.len()];
-    let mut x = vec![0.0; LEN];
-    for (k, out) in x.iter_mut().enumerate() {
-        let mut v = if k == 0 { 1.0 } else { 0.0 };
-        for ([b0, b1, b2, _, a1, a2], zk) in sections.iter().zip(z.iter_mut()) {
-            let y = zk[0] + b0 * v;
-            zk[0] = zk[1] + v * b1 - y * a1;
-            zk[1] = v * b2 - y * a2;
-            v = y;
-        }
-        *out = v;
-    }
+    // The cascade's impulse response over 200 000 samples.
+    let x = crate::signal::sos_impulse_response(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, 200_000);
     let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     Ok(x.iter().rposition(|v| v.abs() >= 1e-3 * peak).map_or(0, |k| k + 1))
 }

@@ -127,6 +127,12 @@ pub(super) fn prepare_sos(sections: &[Biquad]) -> Prepared {
     Prepared::Sos { sections: sec, zi, level }
 }
 
+/// The impulse response of a cascade of sections from rest, `len` samples (every section at
+/// each sample, as the filtering passes run them).
+pub fn sos_impulse_response(sections: &[Biquad], len: usize) -> Vec<f64> {
+    super::lanes::impulse_response(&prepare_sos(sections), len)
+}
+
 /// Zero-phase filtering through second-order sections (SciPy's `sosfiltfilt`): odd reflection
 /// of `3 (nfilt - 1)` samples (`Padding::Matlab`, `nfilt = 2 sections + 1`) or `3 nfilt`, each
 /// pass through the cascade from its steady state for the first sample. Signals of equal

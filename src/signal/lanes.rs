@@ -220,6 +220,16 @@ pub(super) fn run<const L: usize, V: Lanes<L>>(f: &Prepared, xs: &[&[f64]], pad:
     out
 }
 
+/// The response of the filter to a unit impulse from rest, `len` samples (one lane, forward).
+pub(super) fn impulse_response(f: &Prepared, len: usize) -> Vec<f64> {
+    let mut ext = vec![[0.0f64; 1]; len];
+    if let Some(first) = ext.first_mut() {
+        first[0] = 1.0;
+    }
+    State::initial(f, [0.0]).advance::<Portable<1>>(f, &mut ext, false);
+    ext.into_iter().map(|[v]| v).collect()
+}
+
 /// The state of a pass, of a size known at compile time for the common filters (so that it
 /// stays in registers and the loops unroll), or on the heap.
 enum State<const L: usize> {
