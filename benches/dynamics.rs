@@ -127,6 +127,32 @@ fn batch(c: &mut Criterion) {
         regressor_batch(&model, &q, &qd, &qdd, Coulomb::Sign, &mut out, 0);
         black_box(&out);
     }));
+    // The output on a 64-byte boundary, and 16 bytes past one (as a large NumPy array is).
+    let mut wide = vec![0.0; out.len() + 8];
+    let aligned = (8 - (wide.as_ptr() as usize % 64) / 8) % 8;
+    for (name, start) in [("regressor_batch_all_threads_output_line_aligned", aligned), ("regressor_batch_all_threads_output_16_bytes_past", aligned + 2)] {
+        g.bench_function(name, |b| b.iter(|| {
+            let len = out.len();
+            regressor_batch(&model, &q, &qd, &qdd, Coulomb::Sign, &mut wide[start..start + len], 0);
+            black_box(&wide);
+        }));
+    }
+    g.finish();
+    // The kernels' arithmetic without the memory traffic: 64 states (256 KB of output, in L2).
+    let small = 64;
+    let p = n * model.n_std();
+    let mut g = c.benchmark_group("tx40_64_states_in_cache");
+    g.bench_function("regressor_one_state_loop_baseline", |b| b.iter(|| {
+        let mut d = Data::new(&model);
+        for s in 0..small {
+            regressor_into(&model, &mut d, &q[s * n..(s + 1) * n], &qd[s * n..(s + 1) * n], &qdd[s * n..(s + 1) * n], Coulomb::Sign, &mut out[s * p..(s + 1) * p]);
+        }
+        black_box(&out);
+    }));
+    g.bench_function("regressor_batch_lanes_1_thread", |b| b.iter(|| {
+        regressor_batch(&model, &q[..small * n], &qd[..small * n], &qdd[..small * n], Coulomb::Sign, &mut out[..small * p], 1);
+        black_box(&out);
+    }));
     g.finish();
 }
 

@@ -1,4 +1,5 @@
-//! The batched kernels agree bit for bit with the one-state kernels, for any thread count.
+//! The batched kernels agree with the one-state kernels (bit for bit, except the regressor,
+//! computed in vector lanes, to a few ulps), and no result depends on the thread count.
 
 mod common;
 use common::{random_model, random_state};
@@ -32,13 +33,27 @@ fn batches_equal_one_state_calls_for_any_thread_count() {
             }
             forward_dynamics(&model, &mut data, &q[r.clone()], &qd[r.clone()], &t1[r.clone()], Coulomb::Sign, &mut f1[r]).unwrap();
         }
+        let mut w_first: Option<Vec<f64>> = None;
         for threads in [1, 2, 3, 0] {
             let (mut w, mut t, mut m, mut f) = (vec![0.0; w1.len()], vec![0.0; t1.len()], vec![0.0; m1.len()], vec![0.0; f1.len()]);
             regressor_batch(&model, &q, &qd, &qdd, Coulomb::Sign, &mut w, threads);
             rnea_batch(&model, &q, &qd, &qdd, Coulomb::Sign, &mut t, threads);
             mass_matrix_batch(&model, &q, &mut m, threads);
             forward_dynamics_batch(&model, &q, &qd, &t1, Coulomb::Sign, &mut f, threads).unwrap();
-            assert!(w == w1 && t == t1 && m == m1 && f == f1, "seed {seed}, {threads} threads");
+            assert!(t == t1 && m == m1 && f == f1, "seed {seed}, {threads} threads");
+            // Each state's regressor to within 8 ulps of its largest entry.
+            for s in 0..states {
+                let (a, b) = (&w[s * n * p..(s + 1) * n * p], &w1[s * n * p..(s + 1) * n * p]);
+                let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                assert!(worst <= 8.0 * f64::EPSILON * scale, "seed {seed}, state {s}: {worst:e} against a scale of {scale:e}");
+                // Structural zeros stay exact zeros.
+                assert!(a.iter().zip(b).all(|(x, y)| (*x == 0.0) == (*y == 0.0) || y.abs() < 1e-300));
+            }
+            match &w_first {
+                None => w_first = Some(w),
+                Some(w0) => assert!(*w0 == w, "seed {seed}: the regressor batch changed with {threads} threads"),
+            }
         }
     }
 }

@@ -1,11 +1,19 @@
 //! The kernels over many states at once (the Python package's batched calls, an offline
 //! regressor over a log): states row-major `N x n`, split into contiguous chunks over
-//! `threads` scoped threads, each with its own [`Data`]. Results are bit-identical to the
-//! one-state calls, whatever the thread count.
+//! `threads` scoped threads, each with its own [`Data`]. The IDM, the inertia matrix and
+//! forward dynamics are bit-identical to the one-state calls; the regressor runs several
+//! states per vector register ([`regressor_lanes`](super::regressor_lanes)) and agrees with
+//! the one-state call to a few ulps. No result depends on the thread count.
 
-use super::{forward_dynamics, mass_matrix, regressor_into, rnea, Coulomb, Data};
+use super::regressor_lanes::{regressor_lanes, LaneWork};
+use super::{forward_dynamics, mass_matrix, rnea, Coulomb, Data};
 use crate::error::Result;
 use crate::model::Model;
+use crate::simd::{self, LaneKernel};
+
+/// Outputs larger than this are written with non-temporal stores (they would not stay in
+/// the caches anyway): 4 times slower to write with plain stores here (NOTES.md, issue 15).
+const STREAM_BYTES: usize = 32 << 20;
 
 pub use crate::parallel::thread_count;
 
@@ -45,16 +53,72 @@ fn row(x: &[f64], n: usize, s: usize) -> &[f64] {
 }
 
 /// Standard regressors of `N` states into `out` (`N n x Ns`, row-major: the rows of state `s`
-/// are rows `s n .. s n + n`).
+/// are rows `s n .. s n + n`), computed `L` states at a time in vector lanes.
 pub fn regressor_batch(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], coulomb: Coulomb, out: &mut [f64], threads: usize) {
     let n = model.dof();
     let states = q.len() / n.max(1);
     assert!(q.len() == states * n && qd.len() == q.len() && qdd.len() == q.len());
-    for_each_state(model, states, n * model.n_std(), out, threads, |data, s, o| {
-        regressor_into(model, data, row(q, n, s), row(qd, n, s), row(qdd, n, s), coulomb, o);
-        Ok(())
-    })
-    .expect("the regressor does not fail")
+    let per = n * model.n_std();
+    assert_eq!(out.len(), states * per);
+    if states == 0 || per == 0 {
+        return;
+    }
+    let stream = out.len() * 8 > STREAM_BYTES;
+    // Whole blocks of 8 states per thread (a multiple of every lane count).
+    let chunk = states.div_ceil(thread_count(threads, states)).div_ceil(8) * 8;
+    if chunk >= states {
+        return simd::dispatch(RegressorLanes { model, q, qd, qdd, coulomb, first: 0, count: states, out, stream });
+    }
+    std::thread::scope(|scope| {
+        for (c, block) in out.chunks_mut(chunk * per).enumerate() {
+            let count = block.len() / per;
+            let job = RegressorLanes { model, q, qd, qdd, coulomb, first: c * chunk, count, out: block, stream };
+            scope.spawn(move || simd::dispatch(job));
+        }
+    });
+}
+
+/// The regressors of states `first .. first + count` into `out`, `L` at a time.
+struct RegressorLanes<'a> {
+    model: &'a Model,
+    q: &'a [f64],
+    qd: &'a [f64],
+    qdd: &'a [f64],
+    coulomb: Coulomb,
+    first: usize,
+    count: usize,
+    out: &'a mut [f64],
+    stream: bool,
+}
+
+impl LaneKernel for RegressorLanes<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L: usize>(self) {
+        let mut work = LaneWork::<L>::new(self.model);
+        let per = self.out.len() / self.count;
+        let last = self.first + self.count - 1;
+        for (b, dst) in self.out.chunks_mut(L * per).enumerate() {
+            let start = self.first + b * L;
+            // A short last block repeats its last state in the spare lanes.
+            let rows: [usize; L] = std::array::from_fn(|l| (start + l).min(last));
+            regressor_lanes(self.model, &mut work, self.q, self.qd, self.qdd, &rows, self.coulomb);
+            if dst.len() == work.stage.len() {
+                simd::lanes_to_rows(&work.lanes, dst, self.stream, &mut work.stage);
+            } else {
+                simd::lanes_to_rows(&work.lanes, &mut work.stage, false, &mut []);
+                let src = &work.stage[..dst.len()];
+                if self.stream {
+                    simd::copy_streaming(dst, src);
+                } else {
+                    dst.copy_from_slice(src);
+                }
+            }
+        }
+        if self.stream {
+            simd::fence();
+        }
+    }
 }
 
 /// Inverse dynamics of `N` states into `out` (`N x n`).

@@ -13,6 +13,7 @@ mod forward;
 mod friction;
 mod kinematics;
 mod regressor;
+mod regressor_lanes;
 mod rnea;
 mod tangent;
 
