@@ -57,3 +57,45 @@ fn batches_equal_one_state_calls_for_any_thread_count() {
         }
     }
 }
+
+/// The motor-side TX40 (motor 6 coupled to joints 5 and 6: three more columns written
+/// outside the lane recursion), over an output that needs the streamed stores (over 32 MiB)
+/// and starts 16 bytes past a cache line, as a large NumPy array does.
+#[test]
+fn coupled_wrist_and_streamed_output_match_one_state_calls() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cfg = idim::identification::IdentifyConfig::load(root.join("examples/tx40/identify-real.toml")).unwrap();
+    let model = cfg.load_model().unwrap();
+    assert_eq!(model.coupled_motors().len(), 1);
+    let (n, p) = (model.dof(), model.n_std());
+    // 8 3xx states so that the output passes 32 MiB; 3 of them are checked one by one per
+    // block of 8 (first, a middle lane, and the last state of a short tail block).
+    let states = (32 << 20) / (8 * n * p) + 13;
+    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
+    for s in 0..states {
+        let (a, b, c) = common::random_state(7000 + s as u64 % 97, n);
+        q.extend(a);
+        qd.extend(b);
+        qdd.extend(c);
+    }
+    let mut buf = vec![f64::NAN; states * n * p + 8];
+    let start = (8 - (buf.as_ptr() as usize % 64) / 8) % 8 + 2;
+    let out = &mut buf[start..start + states * n * p];
+    regressor_batch(&model, &q, &qd, &qdd, Coulomb::Smooth { alpha: 30.0 }, out, 0);
+    let mut data = Data::new(&model);
+    let mut one = vec![0.0; n * p];
+    let motor_columns = 14 * n..p;
+    for s in (0..states).filter(|s| s % 8 == 0 || s % 8 == 5 || *s == states - 1) {
+        let r = s * n..(s + 1) * n;
+        regressor_into(&model, &mut data, &q[r.clone()], &qd[r.clone()], &qdd[r], Coulomb::Smooth { alpha: 30.0 }, &mut one);
+        let got = &out[s * n * p..(s + 1) * n * p];
+        let scale = one.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (k, (a, b)) in got.iter().zip(&one).enumerate() {
+            assert!((a - b).abs() <= 8.0 * f64::EPSILON * scale, "state {s}, entry {k}: {a} against {b}");
+            if motor_columns.contains(&(k % p)) {
+                assert_eq!(a, b, "state {s}: the coupled motor's column {} is computed as the one-state call does", k % p);
+            }
+        }
+    }
+    assert!(buf[..start].iter().chain(&buf[start + states * n * p..]).all(|v| v.is_nan()), "wrote outside the output");
+}

@@ -114,7 +114,8 @@ impl Model {
         let n = self.inner.dof();
         let ([a, b, d], rows) = three_states([&q, &qd, &qdd], n, ["q", "qd", "qdd"])?;
         let p = self.inner.n_std();
-        let mut out = vec![0.0; rows * n * p];
+        // Hundreds of megabytes for a long batch: huge pages fault in 512 times fewer times.
+        let mut out = idim::parallel::large_zeroed(rows * n * p);
         py.detach(|| dynamics::regressor_batch(&self.inner, a, b, d, c, &mut out, threads));
         Ok(Array2::from_shape_vec((rows * n, p), out).expect("shape").into_pyarray(py))
     }

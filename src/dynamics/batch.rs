@@ -158,3 +158,36 @@ pub fn forward_dynamics_batch(model: &Model, q: &[f64], qd: &[f64], tau: &[f64],
     assert!(q.len() == states * n && qd.len() == q.len() && tau.len() == q.len());
     for_each_state(model, states, n, out, threads, |data, s, o| forward_dynamics(model, data, row(q, n, s), row(qd, n, s), row(tau, n, s), coulomb, o))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::example_model;
+
+    /// Every lane count, compiled at the baseline or for the widest unit, gives the same bits:
+    /// the lane count only changes how many states share a register.
+    #[test]
+    fn the_regressor_batch_does_not_depend_on_the_lane_count() {
+        let model = example_model("tx40").unwrap().unwrap();
+        let (n, per) = (model.dof(), model.dof() * model.n_std());
+        let states = 21;
+        let x = |k: usize, scale: f64| (0..states * n).map(|i| scale * ((i * 7 + k) as f64 * 0.37).sin()).collect::<Vec<_>>();
+        let (q, qd, qdd) = (x(1, 3.0), x(2, 2.0), x(3, 10.0));
+        let run = |lanes: usize| {
+            let mut out = vec![f64::NAN; states * per];
+            let job = RegressorLanes { model: &model, q: &q, qd: &qd, qdd: &qdd, coulomb: Coulomb::Sign, first: 0, count: states, out: &mut out, stream: false };
+            match lanes {
+                0 => simd::dispatch(job),
+                2 => job.run::<2>(),
+                4 => job.run::<4>(),
+                _ => job.run::<8>(),
+            }
+            out
+        };
+        let widest = run(0);
+        assert!(widest.iter().all(|v| v.is_finite()));
+        for lanes in [2, 4, 8] {
+            assert!(run(lanes) == widest, "{lanes} lanes at the baseline differ from the dispatched width");
+        }
+    }
+}

@@ -21,6 +21,9 @@ pub(super) struct LaneWork<const L: usize> {
     p0: Vec<Vector3<f64>>,
     sin: Vec<F64s<L>>,
     cos: Vec<F64s<L>>,
+    /// The joint velocities and accelerations of the `L` states.
+    qd: Vec<F64s<L>>,
+    qdd: Vec<F64s<L>>,
     pos: Vec<V3s<L>>,
     w: Vec<V3s<L>>,
     wd: Vec<V3s<L>>,
@@ -46,6 +49,8 @@ impl<const L: usize> LaneWork<L> {
             p0: joints.iter().map(|j| j.placement.pos).collect(),
             sin: vec![F64s::splat(0.0); n],
             cos: vec![F64s::splat(1.0); n],
+            qd: vec![F64s::splat(0.0); n],
+            qdd: vec![F64s::splat(0.0); n],
             pos: vec![zero; n],
             w: vec![zero; n],
             wd: vec![zero; n],
@@ -100,6 +105,24 @@ fn inertial_row<const L: usize>(stage: &mut [F64s<L>], off: usize, u: &V3s<L>, v
     put(stage, off + idx::M, v.dot(a));
 }
 
+/// [`inertial_row`] for a revolute joint's own link, `u = z`, `v = 0`: the same values with
+/// the products by 0 and 1 left out (`u x w = (-w.y, w.x, 0)`, `MS` gets `a x z`).
+#[inline(always)]
+fn own_row_revolute<const L: usize>(stage: &mut [F64s<L>], off: usize, w: &V3s<L>, wd: &V3s<L>, a: &V3s<L>) {
+    let zero = F64s::splat(0.0);
+    let nwy = -w.y;
+    put(stage, off + idx::XX, nwy * w.x);
+    put(stage, off + idx::XY, nwy * w.y + w.x * w.x);
+    put(stage, off + idx::XZ, wd.x + nwy * w.z);
+    put(stage, off + idx::YY, w.x * w.y);
+    put(stage, off + idx::YZ, wd.y + w.x * w.z);
+    put(stage, off + idx::ZZ, wd.z);
+    put(stage, off + idx::MX, a.y);
+    put(stage, off + idx::MY, -a.x);
+    put(stage, off + idx::MZ, zero);
+    put(stage, off + idx::M, zero);
+}
+
 /// The regressors of states `rows` (indices into the row-major `N x n` arrays) into
 /// `work.lanes`.
 #[inline(always)]
@@ -113,6 +136,7 @@ pub(super) fn regressor_lanes<const L: usize>(model: &Model, work: &mut LaneWork
         let joint = model.joint(j);
         let qj = F64s::gather(q, rows, n, j);
         let (qdj, qddj) = (F64s::gather(qd, rows, n, j), F64s::gather(qdd, rows, n, j));
+        (work.qd[j], work.qdd[j]) = (qdj, qddj);
         match joint.kind {
             JointType::Revolute => {
                 (work.sin[j], work.cos[j]) = sin_cos(qj);
@@ -155,8 +179,11 @@ pub(super) fn regressor_lanes<const L: usize>(model: &Model, work: &mut LaneWork
         work.u[i] = u;
         work.v[i] = v;
         let stage = &mut work.lanes;
-        inertial_row(stage, row + N_STD * i, &u, &v, &work.w[i], &work.wd[i], &work.a[i]);
-        let (qdi, qddi) = (F64s::gather(qd, rows, n, i), F64s::gather(qdd, rows, n, i));
+        match model.joint(i).kind {
+            JointType::Revolute => own_row_revolute(stage, row + N_STD * i, &work.w[i], &work.wd[i], &work.a[i]),
+            JointType::Prismatic => inertial_row(stage, row + N_STD * i, &u, &v, &work.w[i], &work.wd[i], &work.a[i]),
+        }
+        let (qdi, qddi) = (work.qd[i], work.qdd[i]);
         put(stage, row + N_STD * i + idx::IA, qddi);
         put(stage, row + N_STD * i + idx::FV, qdi);
         put(stage, row + N_STD * i + idx::FC, qdi.map(|x| coulomb.eval(x)));

@@ -5,7 +5,7 @@
 use super::config::{Derivatives, Processing};
 use super::settle::{settle, Settled};
 use super::log::Log;
-use crate::dynamics::Coulomb;
+use crate::dynamics::{self, Coulomb};
 use crate::parameters::{ParameterModel, RowsView};
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -237,24 +237,38 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threa
 const SERIES_BLOCK: usize = 256;
 
 /// [`observation_series`] over the samples `start..start + series[0].len()` of the range.
+/// The standard regressors of a block's samples come from the lane batch
+/// ([`dynamics::regressor_batch`], several samples per vector register), on this thread.
 fn series_part(model: &Model, pm: &ParameterModel, states: &States, start: usize, series: &mut [&mut [f64]], known: &mut [&mut [f64]]) {
-    let (n, np) = (model.dof(), pm.len());
+    let (n, np, ns) = (model.dof(), pm.len(), model.n_std());
     let Some(m) = series.first().map(|x| x.len()).or_else(|| known.first().map(|x| x.len())) else { return };
-    let mut ws = pm.workspace(model);
     let mut block = vec![0.0; SERIES_BLOCK * n * np];
-    let (mut qs, mut qds, mut qdds) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    // Standard regressors of up to 1 MiB at a time (all 256 samples for six joints).
+    let sub = ((1usize << 17) / (n * ns).max(1)).clamp(8, SERIES_BLOCK) / 8 * 8;
+    let mut standard = vec![0.0; sub * n * ns];
+    let (mut qs, mut qds, mut qdds) = (vec![0.0; sub * n], vec![0.0; sub * n], vec![0.0; sub * n]);
+    let mut known_at = vec![0.0; n];
     for b0 in (0..m).step_by(SERIES_BLOCK) {
         let len = SERIES_BLOCK.min(m - b0);
-        for s in 0..len {
-            let k = states.range.start + start + b0 + s;
-            for j in 0..n {
-                qs[j] = states.q[j][k];
-                qds[j] = states.qd[j][k];
-                qdds[j] = states.qdd[j][k];
+        for s0 in (0..len).step_by(sub) {
+            let count = sub.min(len - s0);
+            for s in 0..count {
+                let k = states.range.start + start + b0 + s0 + s;
+                for j in 0..n {
+                    qs[s * n + j] = states.q[j][k];
+                    qds[s * n + j] = states.qd[j][k];
+                    qdds[s * n + j] = states.qdd[j][k];
+                }
             }
-            pm.rows_into(model, &mut ws, &qs, &qds, &qdds, Coulomb::Sign, &mut block[s * n * np..(s + 1) * n * np]);
-            for (j, k) in known.iter_mut().enumerate() {
-                k[b0 + s] = ws.known_torque()[j];
+            let r = 0..count * n;
+            dynamics::regressor_batch(model, &qs[r.clone()], &qds[r.clone()], &qdds[r], Coulomb::Sign, &mut standard[..count * n * ns], 1);
+            for s in 0..count {
+                let (w, qd) = (&standard[s * n * ns..(s + 1) * n * ns], &qds[s * n..(s + 1) * n]);
+                let at = s0 + s;
+                pm.rows_from_standard(model, w, qd, &mut known_at, &mut block[at * n * np..(at + 1) * n * np]);
+                for (j, k) in known.iter_mut().enumerate() {
+                    k[b0 + at] = known_at[j];
+                }
             }
         }
         for (si, &e) in pm.structure.iter().enumerate() {

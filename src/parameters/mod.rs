@@ -198,9 +198,16 @@ impl ParameterModel {
     /// [`RowsWorkspace::known_torque`]. Allocates nothing.
     #[allow(clippy::too_many_arguments)]
     pub fn rows_into(&self, model: &Model, ws: &mut RowsWorkspace, q: &[f64], qd: &[f64], qdd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
-        let (n, p) = (self.n, self.columns.len());
         regressor_into(model, &mut ws.data, q, qd, qdd, coulomb, &mut ws.standard);
-        let std_rows = RowsView::new(&ws.standard, model.n_std());
+        self.rows_from_standard(model, &ws.standard, qd, &mut ws.known, out);
+    }
+
+    /// [`rows_into`](Self::rows_into) from the state's standard regressor `standard`
+    /// (`n x Ns`, computed with the same `coulomb`), as a batch of states provides it; the
+    /// known parameters' torque goes to `known` (`n`).
+    pub fn rows_from_standard(&self, model: &Model, standard: &[f64], qd: &[f64], known: &mut [f64], out: &mut [f64]) {
+        let (n, p) = (self.n, self.columns.len());
+        let std_rows = RowsView::new(standard, model.n_std());
         out.fill(0.0);
         let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
         let pos = |j: usize| 0.5 * (1.0 + sign(j));
@@ -227,8 +234,8 @@ impl ParameterModel {
             }
         }
         if !self.known.is_empty() {
-            for r in 0..n {
-                ws.known[r] = self.known.iter().map(|(c, v)| std_rows.get(Entry { row: r, col: *c }) * v).sum();
+            for (r, k) in known.iter_mut().enumerate().take(n) {
+                *k = self.known.iter().map(|(c, v)| std_rows.get(Entry { row: r, col: *c }) * v).sum();
             }
         }
     }

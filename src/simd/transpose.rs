@@ -21,7 +21,7 @@ pub fn lanes_to_rows<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64], stream
         transpose(lanes, rows, 0, false);
         return;
     }
-    if m % 8 == 0 {
+    if m.is_multiple_of(8) {
         // Entries before `start` end the line that the previous row began.
         let start = (8 - (rows.as_ptr() as usize % 64) / 8) % 8;
         if transpose(lanes, rows, start, true) {
@@ -59,12 +59,10 @@ fn transpose<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64], start: usize, 
     if !done && stream {
         return false;
     }
-    for (k, x) in lanes.iter().enumerate() {
-        if done && (start..end).contains(&k) {
-            continue;
-        }
+    let plain = if done { [0..start, end..m] } else { [0..m, m..m] };
+    for k in plain.into_iter().flatten() {
         for l in 0..L {
-            rows[l * m + k] = x.0[l];
+            rows[l * m + k] = lanes[k].0[l];
         }
     }
     true

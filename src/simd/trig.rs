@@ -11,6 +11,9 @@
 //! rounded value, checked against `f64::sin_cos` below. Lanes beyond `REDUCED` in magnitude,
 //! or not finite, are computed by `f64::sin_cos`.
 
+// The coefficients are quoted as fdlibm publishes them (21 significant digits).
+#![allow(clippy::excessive_precision)]
+
 use super::F64s;
 
 /// Largest `|x|` reduced here (`|k| < 2^17`, far inside the exact range).
