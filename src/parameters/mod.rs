@@ -51,6 +51,11 @@ pub struct ParameterModel {
     known: Vec<(usize, f64)>,
     /// The joints each coupled motor turns with, and their coefficients.
     motors: Vec<Vec<(usize, f64)>>,
+    /// How [`rows_from_standard`](Self::rows_from_standard) fills the rows: the entries
+    /// copied from the standard regressor (offset in the rows, offset in the standard
+    /// regressor), over the structural entries only; and the columns computed from `qd`.
+    copies: Vec<(usize, usize)>,
+    computed: Vec<(usize, Column)>,
 }
 
 impl ParameterModel {
@@ -130,8 +135,9 @@ impl ParameterModel {
             }
         }
         let offset = drive.iter().any(|d| d.off);
-        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors };
+        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors, copies: Vec::new(), computed: Vec::new() };
         pm.structure = pm.structure_of(model);
+        (pm.copies, pm.computed) = pm.rows_plan(model);
         Ok(pm)
     }
 
@@ -202,27 +208,39 @@ impl ParameterModel {
         self.rows_from_standard(model, &ws.standard, qd, &mut ws.known, out);
     }
 
+    /// The copies and computed columns of [`rows_from_standard`](Self::rows_from_standard).
+    fn rows_plan(&self, model: &Model) -> (Vec<(usize, usize)>, Vec<(usize, Column)>) {
+        let (n, p, ns) = (self.n, self.columns.len(), model.n_std());
+        let standard_column = |col: &Column| match *col {
+            Column::Rigid(i) => Some(self.rigid.independent[i]),
+            Column::MotorFv(k) => Some(N_STD * n + 3 * k + 1),
+            Column::MotorFc(k) => Some(N_STD * n + 3 * k + 2),
+            _ => None,
+        };
+        let copies = self.structure.iter().filter_map(|e| standard_column(&self.columns[e.col]).map(|sc| (e.row * p + e.col, e.row * ns + sc))).collect();
+        let computed = self.columns.iter().enumerate().filter(|(_, col)| standard_column(col).is_none()).map(|(c, col)| (c, *col)).collect();
+        (copies, computed)
+    }
+
     /// [`rows_into`](Self::rows_into) from the state's standard regressor `standard`
     /// (`n x Ns`, computed with the same `coulomb`), as a batch of states provides it; the
     /// known parameters' torque goes to `known` (`n`).
     pub fn rows_from_standard(&self, model: &Model, standard: &[f64], qd: &[f64], known: &mut [f64], out: &mut [f64]) {
         let (n, p) = (self.n, self.columns.len());
         let std_rows = RowsView::new(standard, model.n_std());
+        assert!(standard.len() == n * model.n_std() && out.len() == n * p && qd.len() == n, "rows_from_standard: slice lengths do not fit the model");
         out.fill(0.0);
+        // The entries outside the structure are zero in the standard regressor too.
+        for &(o, s) in &self.copies {
+            out[o] = standard[s];
+        }
         let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
         let pos = |j: usize| 0.5 * (1.0 + sign(j));
         let neg = |j: usize| 0.5 * (1.0 - sign(j));
-        let motor_std = |k: usize| N_STD * n + 3 * k;
-        for (c, col) in self.columns.iter().enumerate() {
-            let mut copy_std = |sc: usize| {
-                for r in 0..n {
-                    out[r * p + c] = std_rows.get(Entry { row: r, col: sc });
-                }
-            };
-            match *col {
-                Column::Rigid(i) => copy_std(self.rigid.independent[i]),
-                Column::MotorFv(k) => copy_std(motor_std(k) + 1),
-                Column::MotorFc(k) => copy_std(motor_std(k) + 2),
+        for &(c, col) in &self.computed {
+            match col {
+                // Copied above (never in `computed`).
+                Column::Rigid(_) | Column::MotorFv(_) | Column::MotorFc(_) => {}
                 Column::Fv(j) => out[j * p + c] = qd[j],
                 // The standard regressor's own entry: the same value, one atan fewer.
                 Column::Fc(j) => out[j * p + c] = std_rows.get(Entry { row: j, col: N_STD * j + idx::FC }),
