@@ -3,6 +3,8 @@ Pinocchio's Python `computeJointTorqueRegressor` in a loop over the same states 
 same machine, same run. idim's regressor has 14 columns per joint (the 10 inertial ones,
 rotor inertia, viscous and Coulomb friction, offset: 84 for the TX40); Pinocchio's has the 10
 inertial ones (60): idim computes more columns, the comparison counts them against idim.
+A new output array's cost is mostly the kernel zeroing 403 MB of fresh pages; `out=` reuses
+one, as a loop over many batches would.
 
     python python/bench/bench_regressor.py [--states 100000]
 
@@ -10,12 +12,17 @@ The Rust batch without Python is `cargo bench --bench dynamics -- tx40_100k_stat
 """
 
 import argparse
+import os
 import time
 from pathlib import Path
 
-import numpy as np
+# NumPy's OpenBLAS keeps a pool of spinning threads that, on a 2-core machine, take CPU from
+# idim's batch threads (0.032 s against 0.024 s here). No BLAS is used below, by either side.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import idim
+import numpy as np  # noqa: E402
+
+import idim  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 
