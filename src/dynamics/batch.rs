@@ -3,7 +3,8 @@
 //! `threads` scoped threads, each with its own [`Data`]. The IDM, the inertia matrix and
 //! forward dynamics are bit-identical to the one-state calls; the regressor runs several
 //! states per vector register ([`regressor_lanes`](super::regressor_lanes)) and agrees with
-//! the one-state call to a few ulps. No result depends on the thread count.
+//! the one-state call to within 8 ulps of its largest entry. No result depends on the thread
+//! count.
 
 use super::regressor_lanes::{regressor_lanes, LaneWork};
 use super::{forward_dynamics, mass_matrix, rnea, Coulomb, Data};
@@ -12,7 +13,7 @@ use crate::model::Model;
 use crate::simd::{self, LaneKernel};
 
 /// Outputs larger than this are written with non-temporal stores (they would not stay in
-/// the caches anyway): 4 times slower to write with plain stores here (NOTES.md, issue 15).
+/// the caches anyway): plain stores write them 2.5-3.3 times slower here (NOTES.md, issue 15).
 const STREAM_BYTES: usize = 32 << 20;
 
 pub use crate::parallel::thread_count;
