@@ -5,8 +5,15 @@
 /// Threads to use: `requested`, or the machine's parallelism when 0, never more than the
 /// `work` items there are.
 pub fn thread_count(requested: usize, work: usize) -> usize {
-    let t = if requested == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { requested };
+    let t = if requested == 0 { machine_parallelism() } else { requested };
     t.clamp(1, work.max(1))
+}
+
+/// `std::thread::available_parallelism`, asked once: on Linux it reads the cgroup's CPU
+/// quota files at every call (about 20 µs, more than a one-state kernel call from Python).
+fn machine_parallelism() -> usize {
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 /// A zeroed buffer of `len` values for a large working set (the observation's full-rate

@@ -29,6 +29,11 @@ where
         return Ok(());
     }
     let chunk = states.div_ceil(threads);
+    if chunk >= states {
+        // One part: on this thread (spawning one costs more than a few states).
+        let mut data = Data::new(model);
+        return out.chunks_mut(per).enumerate().try_for_each(|(s, o)| f(&mut data, s, o));
+    }
     std::thread::scope(|scope| {
         let handles: Vec<_> = out
             .chunks_mut(chunk * per)
@@ -104,16 +109,10 @@ impl LaneKernel for RegressorLanes<'_> {
             // A short last block repeats its last state in the spare lanes.
             let rows: [usize; L] = std::array::from_fn(|l| (start + l).min(last));
             regressor_lanes(self.model, &mut work, self.q, self.qd, self.qdd, &rows, self.coulomb);
-            if dst.len() == work.stage.len() {
+            if dst.len() == L * per {
                 simd::lanes_to_rows(&work.lanes, dst, self.stream, &mut work.stage);
             } else {
-                simd::lanes_to_rows(&work.lanes, &mut work.stage, false, &mut []);
-                let src = &work.stage[..dst.len()];
-                if self.stream {
-                    simd::copy_streaming(dst, src);
-                } else {
-                    dst.copy_from_slice(src);
-                }
+                simd::lanes_to_first_rows(&work.lanes, dst);
             }
         }
         if self.stream {

@@ -34,8 +34,8 @@ pub(super) struct LaneWork<const L: usize> {
     /// The regressors of the `L` states, entry after entry (`n x Ns` lanes). Entries that
     /// are zero by the tree's structure are never written, so they stay zero.
     pub(super) lanes: Vec<F64s<L>>,
-    /// Room for the `L` regressors state after state (`L x n x Ns`), as the output is laid
-    /// out, for a short last block and unaligned streamed output.
+    /// Room for the `L` regressors state after state, for streamed output whose rows do not
+    /// fall on cache lines (allocated only then).
     pub(super) stage: Vec<f64>,
 }
 
@@ -58,7 +58,7 @@ impl<const L: usize> LaneWork<L> {
             u: vec![zero; n],
             v: vec![zero; n],
             lanes: vec![F64s::splat(0.0); n * model.n_std()],
-            stage: vec![0.0; L * n * model.n_std()],
+            stage: Vec::new(),
         }
     }
 

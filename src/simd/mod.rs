@@ -45,7 +45,7 @@ mod trig;
 
 pub use lanes::{F64s, V3s};
 pub use stream::{copy_streaming, fence};
-pub use transpose::lanes_to_rows;
+pub use transpose::{lanes_to_first_rows, lanes_to_rows};
 pub use trig::sin_cos;
 
 /// Work written once for any lane count `L` (several independent problems side by side in

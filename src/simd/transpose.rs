@@ -10,11 +10,11 @@ use super::F64s;
 /// written with non-temporal stores (see [`copy_streaming`](super::copy_streaming)): the
 /// blocks are shifted so that each row's stores fall on 64-byte lines, which works for any
 /// `rows` when `m` is a multiple of 8 (all rows then share one offset within a line); for
-/// other `m` the values go through `scratch` (`L m` of them) and
+/// other `m` the values go through `scratch` (grown to `L m` values when needed) and
 /// [`copy_streaming`](super::copy_streaming). Call [`fence`](super::fence) after the last
 /// streamed block.
 #[inline]
-pub fn lanes_to_rows<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64], stream: bool, scratch: &mut [f64]) {
+pub fn lanes_to_rows<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64], stream: bool, scratch: &mut Vec<f64>) {
     let m = lanes.len();
     assert_eq!(rows.len(), L * m, "lanes_to_rows: {} rows of {m} do not fit {} values", L, rows.len());
     if !stream {
@@ -28,9 +28,24 @@ pub fn lanes_to_rows<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64], stream
             return;
         }
     }
-    assert_eq!(scratch.len(), L * m, "lanes_to_rows: scratch of {} for {} values", scratch.len(), L * m);
+    scratch.resize(L * m, 0.0);
     transpose(lanes, scratch, 0, false);
     super::copy_streaming(rows, scratch);
+}
+
+/// The first `rows.len() / m` lanes only (a batch's short last block), by plain stores.
+#[inline]
+pub fn lanes_to_first_rows<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64]) {
+    let m = lanes.len();
+    if m == 0 {
+        return;
+    }
+    assert!(rows.len() % m == 0 && rows.len() / m <= L, "lanes_to_first_rows: {} values are not whole rows of {m} within {L} lanes", rows.len());
+    for (l, row) in rows.chunks_exact_mut(m).enumerate() {
+        for (d, x) in row.iter_mut().zip(lanes) {
+            *d = x.0[l];
+        }
+    }
 }
 
 /// Entries `start..` in blocks of 8 by intrinsics where this width has them, the rest by
@@ -156,7 +171,7 @@ mod tests {
                 for offset in [0, 1, 2, 3, 7, 8] {
                     let mut buf = vec![f64::NAN; L * m + 16];
                     let start = (8 - (buf.as_ptr() as usize % 64) / 8) % 8 + offset;
-                    let mut scratch = vec![0.0; L * m];
+                    let mut scratch = Vec::new();
                     lanes_to_rows(&lanes, &mut buf[start..start + L * m], stream, &mut scratch);
                     crate::simd::fence();
                     for l in 0..L {
@@ -167,6 +182,16 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_short_block_writes_its_first_rows_only() {
+        let lanes: Vec<F64s<8>> = (0..13).map(|k| F64s(std::array::from_fn(|l| (k * 10 + l) as f64))).collect();
+        for count in 0..=8 {
+            let mut rows = vec![f64::NAN; count * 13];
+            lanes_to_first_rows(&lanes, &mut rows);
+            assert!((0..count).all(|l| (0..13).all(|k| rows[l * 13 + k] == (k * 10 + l) as f64)));
         }
     }
 
