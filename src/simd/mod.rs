@@ -12,30 +12,16 @@
 /// `#[inline(always)]` over functions that are too, or it runs at the baseline width.
 #[inline(always)]
 pub fn widest<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has just been found to support AVX-512F.
-            return unsafe { on_avx512(f) };
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has just been found to support AVX2.
-            return unsafe { on_avx2(f) };
+    /// A closure as a kernel that ignores its lane count.
+    struct Plain<F>(F);
+    impl<R, F: FnOnce() -> R> LaneKernel for Plain<F> {
+        type Output = R;
+        #[inline(always)]
+        fn run<const L: usize>(self) -> R {
+            (self.0)()
         }
     }
-    f()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn on_avx512<R>(f: impl FnOnce() -> R) -> R {
-    f()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn on_avx2<R>(f: impl FnOnce() -> R) -> R {
-    f()
+    dispatch(Plain(f))
 }
 
 mod lanes;
