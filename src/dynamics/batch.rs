@@ -23,30 +23,34 @@ fn for_each_state<F>(model: &Model, states: usize, per: usize, out: &mut [f64], 
 where
     F: Fn(&mut Data, usize, &mut [f64]) -> Result<()> + Sync,
 {
+    for_each_part(states, per, out, threads, 1, |first, part| {
+        let mut data = Data::new(model);
+        part.chunks_mut(per).enumerate().try_for_each(|(k, o)| f(&mut data, first + k, o))
+    })
+}
+
+/// Split `out` (`states x per`) into contiguous parts of whole `granule`s of states, one per
+/// thread, and run `f(first state, part)` on each: on this thread when there is one part
+/// (spawning one costs more than a few states). The first failure is returned.
+fn for_each_part<F>(states: usize, per: usize, out: &mut [f64], threads: usize, granule: usize, f: F) -> Result<()>
+where
+    F: Fn(usize, &mut [f64]) -> Result<()> + Sync,
+{
     assert_eq!(out.len(), states * per);
-    let threads = thread_count(threads, states);
-    if states == 0 {
+    if states == 0 || per == 0 {
         return Ok(());
     }
-    let chunk = states.div_ceil(threads);
+    let chunk = states.div_ceil(thread_count(threads, states)).div_ceil(granule) * granule;
     if chunk >= states {
-        // One part: on this thread (spawning one costs more than a few states).
-        let mut data = Data::new(model);
-        return out.chunks_mut(per).enumerate().try_for_each(|(s, o)| f(&mut data, s, o));
+        return f(0, out);
     }
     std::thread::scope(|scope| {
         let handles: Vec<_> = out
             .chunks_mut(chunk * per)
             .enumerate()
-            .map(|(c, block)| {
+            .map(|(c, part)| {
                 let f = &f;
-                scope.spawn(move || {
-                    let mut data = Data::new(model);
-                    for (k, o) in block.chunks_mut(per).enumerate() {
-                        f(&mut data, c * chunk + k, o)?;
-                    }
-                    Ok(())
-                })
+                scope.spawn(move || f(c * chunk, part))
             })
             .collect();
         handles.into_iter().try_for_each(|h| h.join().expect("a batch thread panicked"))
@@ -65,23 +69,14 @@ pub fn regressor_batch(model: &Model, q: &[f64], qd: &[f64], qdd: &[f64], coulom
     let states = q.len() / n.max(1);
     assert!(q.len() == states * n && qd.len() == q.len() && qdd.len() == q.len());
     let per = n * model.n_std();
-    assert_eq!(out.len(), states * per);
-    if states == 0 || per == 0 {
-        return;
-    }
     let stream = out.len() * 8 > STREAM_BYTES;
     // Whole blocks of 8 states per thread (a multiple of every lane count).
-    let chunk = states.div_ceil(thread_count(threads, states)).div_ceil(8) * 8;
-    if chunk >= states {
-        return simd::dispatch(RegressorLanes { model, q, qd, qdd, coulomb, first: 0, count: states, out, stream });
-    }
-    std::thread::scope(|scope| {
-        for (c, block) in out.chunks_mut(chunk * per).enumerate() {
-            let count = block.len() / per;
-            let job = RegressorLanes { model, q, qd, qdd, coulomb, first: c * chunk, count, out: block, stream };
-            scope.spawn(move || simd::dispatch(job));
-        }
-    });
+    for_each_part(states, per, out, threads, 8, |first, part| {
+        let count = part.len() / per;
+        simd::dispatch(RegressorLanes { model, q, qd, qdd, coulomb, first, count, out: part, stream });
+        Ok(())
+    })
+    .expect("the regressor does not fail")
 }
 
 /// The regressors of states `first .. first + count` into `out`, `L` at a time.
