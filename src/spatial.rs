@@ -57,6 +57,10 @@ impl Placement {
     #[inline(always)]
     pub fn act_wrench(&self, w: &Wrench) -> Wrench {
         let force = self.rot * w.force;
+        if self.pos == Vector3::zeros() {
+            // A common origin: the moment is only rotated (the same value as `p x f = 0`).
+            return Wrench { force, moment: self.rot * w.moment };
+        }
         Wrench { force, moment: self.rot * w.moment + self.pos.cross(&force) }
     }
 
@@ -68,6 +72,9 @@ impl Placement {
         let row = |i: usize, v: &Vector3<f64>| r[(i, 0)] * v.x + r[(i, 1)] * v.y + r[(i, 2)] * v.z;
         if force_z {
             return row(2, &w.force);
+        }
+        if self.pos.x == 0.0 && self.pos.y == 0.0 {
+            return row(2, &w.moment);
         }
         let (fx, fy) = (row(0, &w.force), row(1, &w.force));
         row(2, &w.moment) + (self.pos.x * fy - self.pos.y * fx)
@@ -82,12 +89,17 @@ impl Placement {
     /// A body given in the child's frame, expressed in the parent's (parallel-axis theorem in
     /// first-moment form): `J' = R J R' + (2 p.ms + M |p|^2) I - (ms p' + p ms' + M p p')` with
     /// `ms = R MS`, `MS' = ms + M p`, `M' = M`.
-    #[inline]
+    #[inline(always)]
     pub fn act_body(&self, b: &BodyInertia) -> BodyInertia {
         let r = &self.rot;
         let p = self.pos;
         let ms = r * b.first_moment;
         let rj = r * b.inertia;
+        if p == Vector3::zeros() {
+            // Frames with a common origin (a spherical wrist's): `R J R'` alone, the same
+            // values (up to the sign of a zero) as the general formula with `p = 0`.
+            return BodyInertia { inertia: rotate_symmetric(&rj, r), first_moment: ms, mass: b.mass };
+        }
         let s = 2.0 * p.dot(&ms) + b.mass * p.norm_squared();
         let h = ms + p * (0.5 * b.mass);
         let mut inertia = Matrix3::zeros();
@@ -104,6 +116,20 @@ impl Placement {
         }
         BodyInertia { inertia, first_moment: ms + p * b.mass, mass: b.mass }
     }
+}
+
+/// The symmetric `R J R'` from `rj = R J`: its upper triangle, mirrored.
+#[inline(always)]
+fn rotate_symmetric(rj: &Matrix3<f64>, r: &Matrix3<f64>) -> Matrix3<f64> {
+    let mut out = Matrix3::zeros();
+    for c in 0..3 {
+        for rr in 0..=c {
+            let v = rj[(rr, 0)] * r[(c, 0)] + rj[(rr, 1)] * r[(c, 1)] + rj[(rr, 2)] * r[(c, 2)];
+            out[(rr, c)] = v;
+            out[(c, rr)] = v;
+        }
+    }
+    out
 }
 
 impl std::ops::AddAssign for Wrench {

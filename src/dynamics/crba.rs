@@ -31,18 +31,32 @@ fn along_axis(kind: JointType, w: &Wrench) -> f64 {
 /// CRBA on the placements already in `data` (shared with forward dynamics).
 pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
     let n = model.dof();
-    if !model.is_chain() {
+    let chain = model.is_chain();
+    if !chain {
         // Entries between joints of different branches stay zero.
         data.mass.fill(0.0);
+        for (j, joint) in model.joints().iter().enumerate() {
+            data.composite[j] = BodyInertia::from_khalil(&joint.params.0[..10]);
+        }
     }
-    for (j, joint) in model.joints().iter().enumerate() {
-        data.composite[j] = BodyInertia::from_khalil(&joint.params.0[..10]);
-    }
+    let Data { placement, composite, mass, .. } = data;
+    let mass = mass.as_mut_slice();
     let z = Vector3::z();
-    let mass = data.mass.as_mut_slice();
+    // In a chain the composite body of j + 1, moved to frame j, is carried to the next step
+    // in registers: read back from memory just after its scattered stores, it stalled the
+    // loop on store forwarding (a third of the time).
+    let mut carried: Option<BodyInertia> = None;
     for j in (0..n).rev() {
         let joint = model.joint(j);
-        let body = &data.composite[j];
+        let body = if chain {
+            let mut b = BodyInertia::from_khalil(&joint.params.0[..10]);
+            if let Some(c) = carried.take() {
+                b += c;
+            }
+            b
+        } else {
+            composite[j]
+        };
         // Column j: the wrench needed at origin j for a unit acceleration of joint j.
         let mut w = match joint.kind {
             JointType::Revolute => Wrench { force: z.cross(&body.first_moment), moment: body.inertia.column(2).into_owned() },
@@ -51,7 +65,7 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
         mass[j * n + j] = along_axis(joint.kind, &w) + joint.params.0[idx::IA];
         let mut child = j;
         while let Some(a) = model.joint(child).parent {
-            let x = &data.placement[child];
+            let x = &placement[child];
             let v = if model.joint(a).parent.is_some() {
                 w = x.act_wrench(&w);
                 along_axis(model.joint(a).kind, &w)
@@ -65,8 +79,12 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
         }
         // Fold the composite body of j into its antecedent.
         if let Some(a) = joint.parent {
-            let moved = data.placement[j].act_body(&data.composite[j]);
-            data.composite[a] += moved;
+            let moved = placement[j].act_body(&body);
+            if chain {
+                carried = Some(moved);
+            } else {
+                composite[a] += moved;
+            }
         }
     }
     // Coupled motors' rotor inertias: Iam c c'.
