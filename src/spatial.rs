@@ -92,30 +92,56 @@ impl Placement {
     #[inline(always)]
     pub fn act_body(&self, b: &BodyInertia) -> BodyInertia {
         let r = &self.rot;
-        let p = self.pos;
-        let ms = r * b.first_moment;
         let rj = r * b.inertia;
-        if p == Vector3::zeros() {
-            // Frames with a common origin (a spherical wrist's): `R J R'` alone, the same
-            // values (up to the sign of a zero) as the general formula with `p = 0`.
-            return BodyInertia { inertia: rotate_symmetric(&rj, r), first_moment: ms, mass: b.mass };
-        }
-        let s = 2.0 * p.dot(&ms) + b.mass * p.norm_squared();
-        let h = ms + p * (0.5 * b.mass);
-        let mut inertia = Matrix3::zeros();
-        // Symmetric: the upper triangle of R J R' - (h p' + p h') + s I, mirrored.
-        for c in 0..3 {
-            for rr in 0..=c {
-                let mut v = rj[(rr, 0)] * r[(c, 0)] + rj[(rr, 1)] * r[(c, 1)] + rj[(rr, 2)] * r[(c, 2)] - (h[rr] * p[c] + p[rr] * h[c]);
-                if rr == c {
-                    v += s;
-                }
-                inertia[(rr, c)] = v;
-                inertia[(c, rr)] = v;
-            }
-        }
-        BodyInertia { inertia, first_moment: ms + p * b.mass, mass: b.mass }
+        let turned = BodyInertia { inertia: rotate_symmetric(&rj, r), first_moment: r * b.first_moment, mass: b.mass };
+        turned.shifted_by(&self.pos)
     }
+
+    /// [`act_body`](Self::act_body) for a placement whose rotation is `Rx(alpha) Rz(phi)`
+    /// (the MDH form, `twist` its `Rx(alpha)`): the two plane rotations of the tensor by
+    /// their double angles, about half the products of the full `R J R'`.
+    #[inline(always)]
+    pub fn act_body_mdh(&self, twist: &TwistRotation, b: &BodyInertia) -> BodyInertia {
+        // Row 0 of Rx(alpha) Rz(phi) is (cos phi, -sin phi, 0).
+        let (c, s) = (self.rot[(0, 0)], -self.rot[(0, 1)]);
+        b.turned_about_z(c, s).turned_about_x(twist).shifted_by(&self.pos)
+    }
+}
+
+/// The fixed rotation `Rx(alpha)` of a joint frame of MDH form `Rx(alpha) Rz(phi)` ([KD]
+/// ch. 3): the cosine and sine of the twist angle `alpha`, their squares and product.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwistRotation {
+    pub cos: f64,
+    pub sin: f64,
+    pub cos_sq: f64,
+    pub sin_sq: f64,
+    pub cos_sin: f64,
+}
+
+impl TwistRotation {
+    /// The `Rx(alpha)` of `rot` when it is a rotation `Rx(alpha) Rz(theta)`: its `(0, 2)`
+    /// entry exactly zero (MDH frames, URDF origins turned about `x` only). `None` for any
+    /// other rotation, and for a matrix that is not a rotation to 1e-12.
+    pub fn of(rot: &Matrix3<f64>) -> Option<TwistRotation> {
+        let orthonormal = (rot.transpose() * rot - Matrix3::identity()).abs().max() <= 1e-12 && rot.determinant() > 0.0;
+        if rot[(0, 2)] != 0.0 || !orthonormal {
+            return None;
+        }
+        // Column 2 of Rx(alpha) Rz(theta) is (0, -sin alpha, cos alpha).
+        let (cos, sin) = (rot[(2, 2)], -rot[(1, 2)]);
+        Some(TwistRotation { cos, sin, cos_sq: cos * cos, sin_sq: sin * sin, cos_sin: cos * sin })
+    }
+}
+
+/// The symmetric 2x2 block `[[a, h], [h, b]]` turned by an angle of cosine `c` and sine
+/// `s`, given `c^2, s^2, c s`: `R [[a, h], [h, b]] R'` as `(a', h', b')`. Written as sums of
+/// products of the block's entries (not through the double angle): the composite bodies of
+/// the CRBA pass through one such turn per joint in sequence, so the latency counts.
+#[inline(always)]
+fn turn_plane(a: f64, h: f64, b: f64, cc: f64, ss: f64, cs: f64) -> (f64, f64, f64) {
+    let cs2h = (cs + cs) * h;
+    ((cc * a + ss * b) - cs2h, cs * (a - b) + (cc - ss) * h, (ss * a + cc * b) + cs2h)
 }
 
 /// The symmetric `R J R'` from `rj = R J`: its upper triangle, mirrored.
@@ -150,6 +176,65 @@ impl std::ops::AddAssign for BodyInertia {
 }
 
 impl BodyInertia {
+    /// This body turned by `Rz(phi)`, given `cos phi`, `sin phi`: `Rz J Rz'`, `Rz MS`.
+    #[inline(always)]
+    pub fn turned_about_z(&self, c: f64, s: f64) -> BodyInertia {
+        let j = &self.inertia;
+        let (xx, xy, yy) = turn_plane(j[(0, 0)], j[(0, 1)], j[(1, 1)], c * c, s * s, c * s);
+        let (xz, yz) = (c * j[(0, 2)] - s * j[(1, 2)], s * j[(0, 2)] + c * j[(1, 2)]);
+        let ms = &self.first_moment;
+        BodyInertia {
+            inertia: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, j[(2, 2)]),
+            first_moment: Vector3::new(c * ms.x - s * ms.y, s * ms.x + c * ms.y, ms.z),
+            mass: self.mass,
+        }
+    }
+
+    /// This body turned by `Rx(alpha)`: `Rx J Rx'`, `Rx MS`.
+    #[inline(always)]
+    pub fn turned_about_x(&self, t: &TwistRotation) -> BodyInertia {
+        let j = &self.inertia;
+        let (c, s) = (t.cos, t.sin);
+        let (yy, yz, zz) = turn_plane(j[(1, 1)], j[(1, 2)], j[(2, 2)], t.cos_sq, t.sin_sq, t.cos_sin);
+        let (xy, xz) = (c * j[(0, 1)] - s * j[(0, 2)], s * j[(0, 1)] + c * j[(0, 2)]);
+        let ms = &self.first_moment;
+        BodyInertia {
+            inertia: Matrix3::new(j[(0, 0)], xy, xz, xy, yy, yz, xz, yz, zz),
+            first_moment: Vector3::new(ms.x, c * ms.y - s * ms.z, s * ms.y + c * ms.z),
+            mass: self.mass,
+        }
+    }
+
+    /// This body, given about an origin at `p` (in the same axes), about the origin instead
+    /// (the parallel-axis theorem in first-moment form):
+    /// `J' = J + M (|p|^2 I - p p') + 2 (p.MS) I - (MS p' + p MS')`, `MS' = MS + M p`.
+    /// The mass term is summed first: it does not wait for `J` or `MS`, which in the CRBA
+    /// arrive one joint after another.
+    #[inline(always)]
+    pub fn shifted_by(&self, p: &Vector3<f64>) -> BodyInertia {
+        if *p == Vector3::zeros() {
+            // Frames with a common origin (a spherical wrist's): the formula with `p = 0`.
+            return *self;
+        }
+        let (ms, m) = (self.first_moment, self.mass);
+        let mut inertia = self.inertia;
+        for c in 0..3 {
+            for r in 0..=c {
+                let v = if r == c {
+                    // 2 (p.MS - p_r MS_r) = 2 (p_a MS_a + p_b MS_b) over the other two axes.
+                    let (a, b) = ((r + 1) % 3, (r + 2) % 3);
+                    let mass_term = m * (p[a] * p[a] + p[b] * p[b]);
+                    (self.inertia[(r, r)] + mass_term) + 2.0 * (p[a] * ms[a] + p[b] * ms[b])
+                } else {
+                    (self.inertia[(r, c)] - m * (p[r] * p[c])) - (ms[r] * p[c] + p[r] * ms[c])
+                };
+                inertia[(r, c)] = v;
+                inertia[(c, r)] = v;
+            }
+        }
+        BodyInertia { inertia, first_moment: ms + p * m, mass: m }
+    }
+
     pub fn zero() -> BodyInertia {
         BodyInertia { inertia: Matrix3::zeros(), first_moment: Vector3::zeros(), mass: 0.0 }
     }
@@ -205,6 +290,8 @@ impl BodyInertia {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation3;
+    use std::f64::consts::FRAC_PI_2;
 
     fn placement() -> Placement {
         let rot = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1).into_inner();
@@ -232,6 +319,44 @@ mod tests {
         assert!((back.inertia - b.inertia).norm() < 1e-13 && (back.first_moment - b.first_moment).norm() < 1e-14);
         let c = x.compose(&x.inverse());
         assert!((c.rot - Matrix3::identity()).norm() < 1e-14 && c.pos.norm() < 1e-14);
+    }
+
+    /// A body of centre `c`, central inertia `I_c`, seen through `x`: by the parallel-axis
+    /// theorem from its centre, `R I_c R' + M (|c'|^2 I - c' c'')` with `c' = R c + p`.
+    fn moved_from_centre(x: &Placement, mass: f64, c: Vector3<f64>, i_c: Matrix3<f64>) -> BodyInertia {
+        BodyInertia::from_centre_of_mass(mass, x.rot * c + x.pos, x.rot * i_c * x.rot.transpose())
+    }
+
+    fn assert_close(a: &BodyInertia, b: &BodyInertia, what: &str) {
+        let scale = b.inertia.abs().max().max(b.first_moment.abs().max());
+        assert!((a.inertia - b.inertia).abs().max() <= 1e-14 * scale, "{what}: {} vs {}", a.inertia, b.inertia);
+        assert!((a.first_moment - b.first_moment).abs().max() <= 1e-14 * scale, "{what}: first moment");
+        assert_eq!(a.mass, b.mass);
+    }
+
+    #[test]
+    fn bodies_move_as_the_parallel_axis_theorem_from_their_centre_says() {
+        let (mass, c) = (2.5, Vector3::new(0.1, 0.02, -0.3));
+        let i_c = Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.2, 0.02, -0.02, 0.02, 0.1);
+        let body = BodyInertia::from_centre_of_mass(mass, c, i_c);
+        let general = placement();
+        assert_close(&general.act_body(&body), &moved_from_centre(&general, mass, c, i_c), "general");
+        assert!(TwistRotation::of(&general.rot).is_none());
+        // MDH frames Rx(alpha) Rz(theta + q), with and without an offset, alpha 0 included.
+        for (alpha, phi, pos) in [(0.7, -2.1, Vector3::new(0.3, -0.1, 0.2)), (-FRAC_PI_2, 0.4, Vector3::zeros()), (0.0, 1.3, Vector3::new(0.0, 0.0, 0.32)), (3.0, 0.0, Vector3::new(-0.2, 0.0, 0.0))] {
+            let rot = (Rotation3::from_axis_angle(&Vector3::x_axis(), alpha) * Rotation3::from_axis_angle(&Vector3::z_axis(), phi)).into_inner();
+            let mut rot = rot;
+            rot[(0, 2)] = 0.0; // exact, as an MDH placement builds it
+            let x = Placement { rot, pos };
+            let twist = TwistRotation::of(&x.rot).expect("an Rx Rz rotation");
+            assert!((twist.cos - alpha.cos()).abs() < 1e-15 && (twist.sin - alpha.sin()).abs() < 1e-15);
+            let want = moved_from_centre(&x, mass, c, i_c);
+            assert_close(&x.act_body_mdh(&twist, &body), &want, "mdh");
+            assert_close(&x.act_body(&body), &want, "general formula on an mdh frame");
+        }
+        // A matrix with a zero (0, 2) entry that is not a rotation takes the general path.
+        assert!(TwistRotation::of(&(Matrix3::identity() * 1.1)).is_none());
+        assert!(TwistRotation::of(&Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0))).is_none());
     }
 
     #[test]

@@ -45,18 +45,30 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
     // In a chain the composite body of j + 1, moved to frame j, is carried to the next step
     // in registers: read back from memory just after its scattered stores, it stalled the
     // loop on store forwarding (a third of the time).
-    let mut carried: Option<BodyInertia> = None;
+    let mut carried = BodyInertia::zero();
     for j in (0..n).rev() {
         let joint = model.joint(j);
         let body = if chain {
             let mut b = BodyInertia::from_khalil(&joint.params.0[..10]);
-            if let Some(c) = carried.take() {
-                b += c;
-            }
+            b += carried;
             b
         } else {
             composite[j]
         };
+        // Fold the composite body of j into its antecedent, first: the next joint's column
+        // waits on it, this column's wrench only on `body`, so the two chains overlap.
+        if let Some(a) = joint.parent {
+            let x = &placement[j];
+            let moved = match model.twist_rotation(j) {
+                Some(twist) => x.act_body_mdh(twist, &body),
+                None => x.act_body(&body),
+            };
+            if chain {
+                carried = moved;
+            } else {
+                composite[a] += moved;
+            }
+        }
         // Column j: the wrench needed at origin j for a unit acceleration of joint j.
         let mut w = match joint.kind {
             JointType::Revolute => Wrench { force: z.cross(&body.first_moment), moment: body.inertia.column(2).into_owned() },
@@ -76,15 +88,6 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
             mass[j * n + a] = v;
             mass[a * n + j] = v;
             child = a;
-        }
-        // Fold the composite body of j into its antecedent.
-        if let Some(a) = joint.parent {
-            let moved = placement[j].act_body(&body);
-            if chain {
-                carried = Some(moved);
-            } else {
-                composite[a] += moved;
-            }
         }
     }
     // Coupled motors' rotor inertias: Iam c c'.

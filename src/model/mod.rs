@@ -21,7 +21,7 @@ pub use source::ModelSource;
 pub use transmission::{CoupledMotor, MotorDrive, Transmission, MOTOR_NAMES};
 
 use crate::error::{Error, Result};
-use crate::spatial::Placement;
+use crate::spatial::{Placement, TwistRotation};
 use nalgebra::{Matrix3, Vector3};
 use std::sync::Arc;
 
@@ -140,6 +140,9 @@ pub struct Model {
     joints: Vec<Joint>,
     /// For every joint `i`, the joints of its subtree after `i`, in order.
     descendants: Vec<Vec<usize>>,
+    /// For every joint whose fixed rotation has the MDH form `Rx(alpha) Rz(theta)`, its
+    /// `Rx(alpha)` (the CRBA turns bodies through such frames by plane rotations).
+    twists: Vec<Option<TwistRotation>>,
     chain: bool,
     transmission: Option<Transmission>,
     /// The URDF text the model was read from (for writing identified values back into it).
@@ -191,11 +194,13 @@ impl Model {
             }
         }
         let chain = joints.iter().enumerate().all(|(j, joint)| joint.parent == j.checked_sub(1));
+        let twists = joints.iter().map(|j| TwistRotation::of(&j.placement.rot)).collect();
         Ok(Model {
             name: name.into(),
             gravity: Vector3::from(gravity),
             joints,
             descendants,
+            twists,
             chain,
             transmission: None,
             urdf: None,
@@ -245,6 +250,11 @@ impl Model {
     /// Joints of the subtree below `i` (excluding `i`), in increasing order.
     pub fn descendants(&self, i: usize) -> &[usize] {
         &self.descendants[i]
+    }
+    /// The `Rx(alpha)` of joint `j`'s fixed rotation when it has the MDH form
+    /// `Rx(alpha) Rz(theta)`.
+    pub fn twist_rotation(&self, j: usize) -> Option<&TwistRotation> {
+        self.twists[j].as_ref()
     }
     /// True when every joint's antecedent is the joint before it (a serial chain).
     pub fn is_chain(&self) -> bool {
