@@ -49,7 +49,7 @@ fn peak_rss_mib() -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = || -> ! {
-        eprintln!("usage: scale JOINTS SECONDS [chain|tree] [THREADS]   (1 <= JOINTS <= 64, 2 <= SECONDS <= 36000)");
+        eprintln!("usage: scale JOINTS SECONDS [chain|tree] [THREADS] [SERIES_MIB]   (1 <= JOINTS <= 64, 2 <= SECONDS <= 36000; SERIES_MIB: processing.series_memory_mib)");
         std::process::exit(1)
     };
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).filter(|n| (1..=64).contains(n)).unwrap_or_else(|| usage());
@@ -62,6 +62,10 @@ fn main() {
     let threads: usize = match args.get(4) {
         None => 0,
         Some(a) => a.parse().ok().filter(|t| *t <= idim::identification::MAX_THREADS).unwrap_or_else(|| usage()),
+    };
+    let series_mib: usize = match args.get(5) {
+        None => idim::identification::SERIES_MEMORY_MIB,
+        Some(a) => a.parse().ok().filter(|m| *m >= 1).unwrap_or_else(|| usage()),
     };
     let model = random_model(n, tree, 7);
     let traj = Fourier::exciting(&model, 2.0 * std::f64::consts::PI / 10.0, 5, 3, 0.5).expect("an excitation");
@@ -88,6 +92,7 @@ fn main() {
     opts.processing.drop_end = Some(20);
     opts.processing.min_velocity = Some(0.0.into());
     opts.processing.threads = threads;
+    opts.processing.series_memory_mib = series_mib;
     let start = std::time::Instant::now();
     let id = identify(&model, &pm, &log, &opts).unwrap_or_else(|e| {
         eprintln!("error: {e}");
@@ -95,7 +100,7 @@ fn main() {
     });
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "{{\"joints\": {n}, \"tree\": {tree}, \"seconds_of_log\": {seconds}, \"samples\": {samples}, \"parameters\": {}, \"series\": {}, \"rows\": {}, \"identify_s\": {secs:.4}, \"peak_rss_mib_before\": {before:.1}, \"peak_rss_mib\": {:.1}, \"relative_error_pct\": {:.2e}}}",
+        "{{\"joints\": {n}, \"tree\": {tree}, \"seconds_of_log\": {seconds}, \"samples\": {samples}, \"parameters\": {}, \"series\": {}, \"rows\": {}, \"series_memory_mib\": {series_mib}, \"identify_s\": {secs:.4}, \"peak_rss_mib_before\": {before:.1}, \"peak_rss_mib\": {:.1}, \"relative_error_pct\": {:.2e}}}",
         pm.len(),
         pm.structure.len(),
         id.observation.w.nrows(),

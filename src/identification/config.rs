@@ -124,7 +124,15 @@ pub struct Processing {
     /// The result is the same bit for bit whatever the count (each thread owns whole rows or
     /// whole columns). 1 for many identifications side by side (a fleet).
     pub threads: usize,
+    /// Memory for the full-rate regressor series [MiB]. A log whose series need more (an
+    /// hour at 1 kHz on six joints needs 4.4 GiB) is processed in blocks of time, each block
+    /// computed twice: the same result bit for bit, in about the same time (the blocks stay
+    /// in cache). Default 256.
+    pub series_memory_mib: usize,
 }
+
+/// The default of `processing.series_memory_mib`.
+pub const SERIES_MEMORY_MIB: usize = 256;
 
 impl Default for Processing {
     fn default() -> Self {
@@ -144,6 +152,7 @@ impl Default for Processing {
             torque_delay: None,
             torque_delay_max: 0.02,
             threads: 0,
+            series_memory_mib: SERIES_MEMORY_MIB,
         }
     }
 }
@@ -179,6 +188,9 @@ impl Processing {
         }
         if self.threads > MAX_THREADS {
             return Err(Error::setting("processing.threads", format!("{}: expected 0 (one per core) to {MAX_THREADS}", self.threads)));
+        }
+        if self.series_memory_mib == 0 || self.series_memory_mib > 1 << 30 {
+            return Err(Error::setting("processing.series_memory_mib", format!("{}: expected 1 to {} MiB", self.series_memory_mib, 1usize << 30)));
         }
         check_min_velocity("processing.min_velocity", self.min_velocity.as_ref())
     }

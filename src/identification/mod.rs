@@ -12,7 +12,7 @@ mod observation;
 pub mod settle;
 
 pub(crate) use config::check_min_velocity;
-pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS};
+pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS, SERIES_MEMORY_MIB};
 pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
 pub use ls::{solve, solve_blocks, solve_blocks_factored, solve_reduced, LsSolution};
 use crate::consistency::{prior_of, ConsistencyMode, ConsistentSolution};

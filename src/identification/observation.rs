@@ -279,6 +279,63 @@ fn series_part(model: &Model, pm: &ParameterModel, states: &States, start: usize
     }
 }
 
+/// The decimated inputs of the observation, `[Y (the torque minus the known parameters'),
+/// every series of W, |qd| (with a dead band)]`, from the whole full-rate series in memory;
+/// and the known parameters' torque at full rate.
+fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, states: &States, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let (n, range) = (model.dof(), states.range.clone());
+    let (series, known) = observation_series(model, pm, states, p.threads);
+    // Known parameters: their torque is not to be explained by the identified ones.
+    let tau: Vec<Vec<f64>> = (0..n).map(|j| torque_less_known(&log.tau[j][range.clone()], known.get(j).map(|k| k.as_slice()))).collect();
+    let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
+    inputs.extend(series.chunks(range.len()));
+    if dead_band {
+        inputs.extend((0..n).map(|j| &states.qd[j][range.clone()]));
+    }
+    let outputs = crate::signal::decimate_many_on(&inputs, r, p.padding, p.decimate_offset, p.threads)?;
+    Ok((outputs, known))
+}
+
+/// [`decimate_whole`] with the series produced block by block of time, twice
+/// ([`decimate_blocks`](crate::signal::decimate_blocks)): the same result bit for bit, the
+/// series of one block in memory at a time (`processing.series_memory_mib`).
+fn decimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, states: &States, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let (n, range) = (model.dof(), states.range.clone());
+    let count = n + pm.structure.len() + if dead_band { n } else { 0 };
+    // A block's inputs and its series are held together: a quarter of the budget each.
+    let block = ((p.series_memory_mib << 20) / 4 / (8 * count)).max(1);
+    let keep_known = p.torque_delay.is_some() && !pm.known().is_empty();
+    let mut known_full = if keep_known { vec![vec![0.0; range.len()]; n] } else { Vec::new() };
+    let mut fill = |sub: std::ops::Range<usize>, out: &mut [Vec<f64>]| {
+        let part = States { q: states.q, qd: states.qd, qdd: states.qdd, range: range.start + sub.start..range.start + sub.end };
+        let (series, known) = observation_series(model, pm, &part, p.threads);
+        for j in 0..n {
+            out[j].copy_from_slice(&torque_less_known(&log.tau[j][part.range.clone()], known.get(j).map(|k| k.as_slice())));
+        }
+        for (o, x) in out[n..n + pm.structure.len()].iter_mut().zip(series.chunks(sub.len())) {
+            o.copy_from_slice(x);
+        }
+        if dead_band {
+            for j in 0..n {
+                out[n + pm.structure.len() + j].copy_from_slice(&states.qd[j][part.range.clone()]);
+            }
+        }
+        for (full, k) in known_full.iter_mut().zip(&known) {
+            full[sub.clone()].copy_from_slice(k);
+        }
+    };
+    let outputs = crate::signal::decimate_blocks(count, range.len(), r, p.padding, p.decimate_offset, block, &mut fill)?;
+    Ok((outputs, known_full))
+}
+
+/// The logged torque minus the known parameters' (`a - b`, sample by sample), or a copy.
+fn torque_less_known(tau: &[f64], known: Option<&[f64]>) -> Vec<f64> {
+    match known {
+        Some(k) => tau.iter().zip(k).map(|(a, b)| a - b).collect(),
+        None => tau.to_vec(),
+    }
+}
+
 /// The samples kept after dropping the borders.
 fn kept_range(log: &Log, st: &Settled) -> Result<std::ops::Range<usize>> {
     let total = log.len();
@@ -300,18 +357,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     let (q, qd, qdd) = states_with_cutoff(log, p, st.dt, st.lowpass_cutoff)?;
     st.settle_dead_band(p, &qd, pm.has_coulomb());
     let range = kept_range(log, &st)?;
-    let (series, known) = observation_series(model, pm, &States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() }, p.threads);
-    // Known parameters: their torque is not to be explained by the identified ones.
-    let tau: Vec<Vec<f64>> = (0..n)
-        .map(|j| {
-            let t = &log.tau[j][range.clone()];
-            match known.get(j) {
-                Some(k) => t.iter().zip(k).map(|(a, b)| a - b).collect(),
-                None => t.to_vec(),
-            }
-        })
-        .collect();
-    // Parallel decimation: Y and every non-zero column of W through the same filter.
+    let states = States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() };
     let r = st.decimate;
     let dec = |xs: &[&[f64]]| crate::signal::decimate_many_on(xs, r, p.padding, p.decimate_offset, p.threads);
     let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
@@ -320,13 +366,13 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     if rows_total <= np {
         return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
     }
-    let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
-    inputs.extend(series.chunks(range.len()));
     let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
-    if dead_band {
-        inputs.extend((0..n).map(|j| &qd[j][range.clone()]));
-    }
-    let outputs = dec(&inputs)?;
+    let series_bytes = range.len().saturating_mul(pm.structure.len()).saturating_mul(8);
+    let (outputs, known) = if series_bytes <= p.series_memory_mib << 20 {
+        decimate_whole(model, pm, log, p, &states, dead_band, r)?
+    } else {
+        decimate_in_blocks(model, pm, log, p, &states, dead_band, r)?
+    };
     let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, &range, &st, p)).transpose()?;
     let mut obs = Observation {
         w: DMatrix::zeros(rows_total, np),

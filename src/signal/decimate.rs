@@ -1,6 +1,8 @@
 //! Down-sampling after an anti-aliasing low-pass (MATLAB `decimate`), the "parallel
 //! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
 
+use super::blocks::{filtfilt_blocks, Fill};
+use super::filtfilt::{prepare_sos, prepare_tf};
 use super::{cheby1, cheby1_sos, filtfilt_many_kept, sosfiltfilt_many_kept, Keep, Padding};
 use crate::error::{Error, Result};
 
@@ -58,6 +60,37 @@ pub fn decimate_many_on(xs: &[&[f64]], r: usize, padding: Padding, offset: Decim
     }
     let (start, _) = decimate_len(xs.first().map_or(0, |x| x.len()), r, offset);
     decimation_filtfilt_kept(xs, r, padding, Keep { start, step: r }, threads)
+}
+
+/// [`decimate_many`] of `count` signals of `n` samples that are never held whole: `fill(range,
+/// out)` writes samples `range` of every signal into `out[s]`, about `block` samples at a
+/// time, and is called twice per block (once per pass). The same result bit for bit as
+/// [`decimate_many`] on the whole signals (see `signal/blocks.rs`), in memory for `count`
+/// signals of one block instead of `n` samples.
+pub fn decimate_blocks(count: usize, n: usize, r: usize, padding: Padding, offset: DecimateOffset, block: usize, fill: &mut Fill) -> Result<Vec<Vec<f64>>> {
+    if r == 0 {
+        return Err(Error::setting("decimate", "the factor must be at least 1"));
+    }
+    if count == 0 {
+        return Ok(Vec::new());
+    }
+    let (start, _) = decimate_len(n, r, offset);
+    let keep = if r == 1 { Keep::ALL } else { Keep { start, step: r } };
+    let (f, pad) = if r == 1 {
+        // A pure gain of one, no padding: the blocks are copied through.
+        (prepare_tf(&super::TransferFunction { b: vec![1.0], a: vec![1.0] })?, 0)
+    } else if r > SOS_ABOVE {
+        let sos = cheby1_sos(8, 0.05, 0.8 / r as f64)?;
+        let nfilt = 2 * sos.len() + 1;
+        (prepare_sos(&sos), match padding { Padding::Matlab => 3 * (nfilt - 1), Padding::Scipy => 3 * nfilt })
+    } else {
+        let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
+        (prepare_tf(&tf)?, padding.len(&tf))
+    };
+    if n <= pad {
+        return Err(Error::numerical(format!("filtfilt needs more than {pad} samples (the edge padding), got {n}")));
+    }
+    Ok(filtfilt_blocks(&f, count, n, pad, keep, block, fill))
 }
 
 /// The anti-aliasing filter of `decimate(x, r)` applied zero-phase (MATLAB's transfer

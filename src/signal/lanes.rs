@@ -126,7 +126,7 @@ impl<const L: usize> Lanes<L> for Portable<L> {
 /// The x86-64 registers. Their methods are only reached from functions compiled with the
 /// matching target feature, after the CPU was found to have it.
 #[cfg(target_arch = "x86_64")]
-mod x86 {
+pub(super) mod x86 {
     use super::Lanes;
     use std::arch::x86_64::*;
 
@@ -232,7 +232,8 @@ pub(super) fn impulse_response(f: &Prepared, len: usize) -> Vec<f64> {
 
 /// The state of a pass, of a size known at compile time for the common filters (so that it
 /// stays in registers and the loops unroll), or on the heap.
-enum State<const L: usize> {
+#[derive(Clone)]
+pub(super) enum State<const L: usize> {
     Tf4([[f64; L]; 4]),
     Tf6([[f64; L]; 6]),
     Tf8([[f64; L]; 8]),
@@ -244,7 +245,7 @@ enum State<const L: usize> {
 impl<const L: usize> State<L> {
     /// The steady state for a constant input `x0` in every lane (`filtfilt`'s edge).
     #[inline(always)]
-    fn initial(f: &Prepared, x0: [f64; L]) -> State<L> {
+    pub(super) fn initial(f: &Prepared, x0: [f64; L]) -> State<L> {
         match f {
             Prepared::Tf { zi, .. } => {
                 let init = |i: usize| -> [f64; L] { std::array::from_fn(|l| zi[i] * x0[l]) };
@@ -268,7 +269,7 @@ impl<const L: usize> State<L> {
 
     /// Filter `ext` in place (backward when `reverse`), carrying the state on.
     #[inline(always)]
-    fn advance<V: Lanes<L>>(&mut self, f: &Prepared, ext: &mut [[f64; L]], reverse: bool) {
+    pub(super) fn advance<V: Lanes<L>>(&mut self, f: &Prepared, ext: &mut [[f64; L]], reverse: bool) {
         match (f, self) {
             (Prepared::Tf { b, a, .. }, State::Tf4(z)) => df2t_fixed::<4, L, V>(ext, b, a, z, reverse),
             (Prepared::Tf { b, a, .. }, State::Tf6(z)) => df2t_fixed::<6, L, V>(ext, b, a, z, reverse),

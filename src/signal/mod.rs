@@ -5,6 +5,7 @@
 //! Hand-written: the Rust crates measured here either lack Chebyshev designs (sci-rs panics
 //! with `todo!()`), or reproduce neither MATLAB's `decimate` nor its edge handling.
 
+mod blocks;
 mod decimate;
 mod design;
 mod diff;
@@ -13,7 +14,8 @@ mod lanes;
 mod resample;
 mod streaming;
 
-pub use decimate::{decimate, decimate_len, decimate_many, decimate_many_on, decimation_filtfilt, DecimateOffset, SOS_ABOVE};
+pub use blocks::Fill;
+pub use decimate::{decimate, decimate_blocks, decimate_len, decimate_many, decimate_many_on, decimation_filtfilt, DecimateOffset, SOS_ABOVE};
 pub use design::{butter, butter_sos, cheby1, cheby1_sos, Biquad, TransferFunction};
 pub use diff::central_difference;
 pub use filtfilt::{filtfilt, filtfilt_many, filtfilt_many_kept, lfilter, lfilter_zi, sos_impulse_response, sosfiltfilt_many, sosfiltfilt_many_kept, Padding};
