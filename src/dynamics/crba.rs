@@ -31,30 +31,28 @@ fn along_axis(kind: JointType, w: &Wrench) -> f64 {
 /// CRBA on the placements already in `data` (shared with forward dynamics).
 pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
     let n = model.dof();
-    let chain = model.is_chain();
-    if !chain {
+    if !model.is_chain() {
         // Entries between joints of different branches stay zero.
         data.mass.fill(0.0);
-        for (j, joint) in model.joints().iter().enumerate() {
-            data.composite[j] = BodyInertia::from_khalil(&joint.params.0[..10]);
-        }
+    }
+    for (j, joint) in model.joints().iter().enumerate() {
+        data.composite[j] = BodyInertia::from_khalil(&joint.params.0[..10]);
     }
     let Data { placement, composite, mass, .. } = data;
     let mass = mass.as_mut_slice();
     let z = Vector3::z();
-    // In a chain the composite body of j + 1, moved to frame j, is carried to the next step
-    // in registers: read back from memory just after its scattered stores, it stalled the
-    // loop on store forwarding (a third of the time).
-    let mut carried = BodyInertia::zero();
+    // `composite[j]` gathers the body of j and its children's composite bodies, except that of
+    // j + 1 when j is its antecedent (every joint of a chain, most of a tree listed depth
+    // first): that one is carried to the next step in registers. Read back from memory just
+    // after its scattered stores, it stalled the loop on store forwarding (a third of the
+    // time). It is added last, as it was when it went through memory.
+    let mut carried: Option<BodyInertia> = None;
     for j in (0..n).rev() {
         let joint = model.joint(j);
-        let body = if chain {
-            let mut b = BodyInertia::from_khalil(&joint.params.0[..10]);
-            b += carried;
-            b
-        } else {
-            composite[j]
-        };
+        let mut body = composite[j];
+        if let Some(c) = carried.take() {
+            body += c;
+        }
         // Fold the composite body of j into its antecedent, first: the next joint's column
         // waits on it, this column's wrench only on `body`, so the two chains overlap.
         if let Some(a) = joint.parent {
@@ -63,8 +61,8 @@ pub(crate) fn mass_matrix_at_placements(model: &Model, data: &mut Data) {
                 Some(twist) => x.act_body_mdh(twist, &body),
                 None => x.act_body(&body),
             };
-            if chain {
-                carried = moved;
+            if a + 1 == j {
+                carried = Some(moved);
             } else {
                 composite[a] += moved;
             }
