@@ -126,8 +126,8 @@ pub struct Processing {
     pub threads: usize,
     /// Memory for the full-rate regressor series [MiB]. A log whose series need more (an
     /// hour at 1 kHz on six joints needs 4.4 GiB) is processed in blocks of time, each block
-    /// computed twice: the same result bit for bit, in about the same time (the blocks stay
-    /// in cache). Default 256.
+    /// computed twice: the same result bit for bit, in 1.1x the time for that hour at the
+    /// default (1.5x with blocks of a few thousand samples, from a budget of 16). Default 256.
     pub series_memory_mib: usize,
 }
 
