@@ -98,8 +98,8 @@ impl Placement {
     }
 
     /// [`act_body`](Self::act_body) for a placement whose rotation is `Rx(alpha) Rz(phi)`
-    /// (the MDH form, `twist` its `Rx(alpha)`): the two plane rotations of the tensor by
-    /// their double angles, about half the products of the full `R J R'`.
+    /// (the MDH form, `twist` its `Rx(alpha)`): the tensor turned in the `xy` plane, then in
+    /// the `yz` plane, about half the products of the full `R J R'`.
     #[inline(always)]
     pub fn act_body_mdh(&self, twist: &TwistRotation, b: &BodyInertia) -> BodyInertia {
         // Row 0 of Rx(alpha) Rz(phi) is (cos phi, -sin phi, 0).
