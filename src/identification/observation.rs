@@ -286,7 +286,13 @@ fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing,
     let (n, range) = (model.dof(), states.range.clone());
     let (series, known) = observation_series(model, pm, states, p.threads);
     // Known parameters: their torque is not to be explained by the identified ones.
-    let tau: Vec<Vec<f64>> = (0..n).map(|j| torque_less_known(&log.tau[j][range.clone()], known.get(j).map(|k| k.as_slice()))).collect();
+    let tau: Vec<Vec<f64>> = (0..n)
+        .map(|j| {
+            let mut t = vec![0.0; range.len()];
+            torque_less_known(&log.tau[j][range.clone()], known.get(j).map(|k| k.as_slice()), &mut t);
+            t
+        })
+        .collect();
     let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
     inputs.extend(series.chunks(range.len()));
     if dead_band {
@@ -310,7 +316,7 @@ fn decimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Process
         let part = States { q: states.q, qd: states.qd, qdd: states.qdd, range: range.start + sub.start..range.start + sub.end };
         let (series, known) = observation_series(model, pm, &part, p.threads);
         for j in 0..n {
-            out[j].copy_from_slice(&torque_less_known(&log.tau[j][part.range.clone()], known.get(j).map(|k| k.as_slice())));
+            torque_less_known(&log.tau[j][part.range.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
         }
         for (o, x) in out[n..n + pm.structure.len()].iter_mut().zip(series.chunks(sub.len())) {
             o.copy_from_slice(x);
@@ -328,11 +334,16 @@ fn decimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Process
     Ok((outputs, known_full))
 }
 
-/// The logged torque minus the known parameters' (`a - b`, sample by sample), or a copy.
-fn torque_less_known(tau: &[f64], known: Option<&[f64]>) -> Vec<f64> {
+/// The logged torque minus the known parameters' (`a - b`, sample by sample), or a copy, into
+/// `out`.
+fn torque_less_known(tau: &[f64], known: Option<&[f64]>, out: &mut [f64]) {
     match known {
-        Some(k) => tau.iter().zip(k).map(|(a, b)| a - b).collect(),
-        None => tau.to_vec(),
+        Some(k) => {
+            for ((o, a), b) in out.iter_mut().zip(tau).zip(k) {
+                *o = a - b;
+            }
+        }
+        None => out.copy_from_slice(tau),
     }
 }
 

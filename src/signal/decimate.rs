@@ -2,8 +2,9 @@
 //! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
 
 use super::blocks::{filtfilt_blocks, Fill};
-use super::filtfilt::{prepare_sos, prepare_tf};
-use super::{cheby1, cheby1_sos, filtfilt_many_kept, sosfiltfilt_many_kept, Keep, Padding};
+use super::filtfilt::{check_length, check_lengths, prepare_sos, prepare_tf};
+use super::lanes::{filtfilt_lanes, Prepared};
+use super::{cheby1, cheby1_sos, Keep, Padding};
 use crate::error::{Error, Result};
 
 /// Which samples are kept after filtering.
@@ -79,17 +80,10 @@ pub fn decimate_blocks(count: usize, n: usize, r: usize, padding: Padding, offse
     let (f, pad) = if r == 1 {
         // A pure gain of one, no padding: the blocks are copied through.
         (prepare_tf(&super::TransferFunction { b: vec![1.0], a: vec![1.0] })?, 0)
-    } else if r > SOS_ABOVE {
-        let sos = cheby1_sos(8, 0.05, 0.8 / r as f64)?;
-        let nfilt = 2 * sos.len() + 1;
-        (prepare_sos(&sos), match padding { Padding::Matlab => 3 * (nfilt - 1), Padding::Scipy => 3 * nfilt })
     } else {
-        let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
-        (prepare_tf(&tf)?, padding.len(&tf))
+        decimation_filter(r, padding)?
     };
-    if n <= pad {
-        return Err(Error::numerical(format!("filtfilt needs more than {pad} samples (the edge padding), got {n}")));
-    }
+    check_length(n, pad)?;
     Ok(filtfilt_blocks(&f, count, n, pad, keep, block, fill))
 }
 
@@ -101,9 +95,19 @@ pub fn decimation_filtfilt(xs: &[&[f64]], r: usize, padding: Padding) -> Result<
 
 /// [`decimation_filtfilt`] returning only the samples `keep` names.
 fn decimation_filtfilt_kept(xs: &[&[f64]], r: usize, padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
+    let (f, pad) = decimation_filter(r, padding)?;
+    check_lengths(xs, pad, keep)?;
+    Ok(filtfilt_lanes(&f, xs, pad, keep, threads))
+}
+
+/// The anti-aliasing filter of `decimate(x, r)`, prepared for the lanes (the transfer
+/// function up to [`SOS_ABOVE`], second-order sections above), and its edge padding.
+fn decimation_filter(r: usize, padding: Padding) -> Result<(Prepared, usize)> {
     if r > SOS_ABOVE {
-        sosfiltfilt_many_kept(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, xs, padding, keep, threads)
+        let sos = cheby1_sos(8, 0.05, 0.8 / r as f64)?;
+        Ok((prepare_sos(&sos), padding.len_sos(&sos)))
     } else {
-        filtfilt_many_kept(&cheby1(8, 0.05, 0.8 / r as f64)?, xs, padding, keep, threads)
+        let tf = cheby1(8, 0.05, 0.8 / r as f64)?;
+        Ok((prepare_tf(&tf)?, padding.len(&tf)))
     }
 }

@@ -21,6 +21,15 @@ impl Padding {
             Padding::Scipy => 3 * tf.nfilt(),
         }
     }
+
+    /// The padding of a cascade of sections (`nfilt = 2 sections + 1`).
+    pub fn len_sos(self, sections: &[Biquad]) -> usize {
+        let nfilt = 2 * sections.len() + 1;
+        match self {
+            Padding::Matlab => 3 * (nfilt - 1),
+            Padding::Scipy => 3 * nfilt,
+        }
+    }
 }
 
 /// Direct form II transposed filter (MATLAB `filter`) with initial state `zi`
@@ -93,16 +102,22 @@ pub fn filtfilt_many_kept(tf: &TransferFunction, xs: &[&[f64]], padding: Padding
 }
 
 /// Equal lengths, longer than the padding; a step of at least one.
-fn check_lengths(xs: &[&[f64]], pad: usize, keep: Keep) -> Result<()> {
+pub(super) fn check_lengths(xs: &[&[f64]], pad: usize, keep: Keep) -> Result<()> {
     let n = xs.first().map_or(pad + 1, |x| x.len());
     if xs.iter().any(|x| x.len() != n) {
         return Err(Error::numerical("filtfilt: signals of different lengths"));
     }
-    if n <= pad {
-        return Err(Error::numerical(format!("filtfilt needs more than {pad} samples (the edge padding), got {n}")));
-    }
+    check_length(n, pad)?;
     if keep.step == 0 {
         return Err(Error::numerical("filtfilt: a step of 0 between kept samples"));
+    }
+    Ok(())
+}
+
+/// A signal of `n` samples is longer than the padding `pad`.
+pub(super) fn check_length(n: usize, pad: usize) -> Result<()> {
+    if n <= pad {
+        return Err(Error::numerical(format!("filtfilt needs more than {pad} samples (the edge padding), got {n}")));
     }
     Ok(())
 }
@@ -144,11 +159,7 @@ pub fn sosfiltfilt_many(sections: &[Biquad], xs: &[&[f64]], padding: Padding) ->
 /// [`sosfiltfilt_many`] returning only the samples `keep` names (threads as in
 /// [`filtfilt_many_kept`]).
 pub fn sosfiltfilt_many_kept(sections: &[Biquad], xs: &[&[f64]], padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
-    let nfilt = 2 * sections.len() + 1;
-    let pad = match padding {
-        Padding::Matlab => 3 * (nfilt - 1),
-        Padding::Scipy => 3 * nfilt,
-    };
+    let pad = padding.len_sos(sections);
     check_lengths(xs, pad, keep)?;
     Ok(filtfilt_lanes(&prepare_sos(sections), xs, pad, keep, threads))
 }
