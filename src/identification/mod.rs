@@ -9,6 +9,7 @@ mod ls;
 pub mod json;
 pub mod model_out;
 mod observation;
+mod states;
 pub mod settle;
 
 pub(crate) use config::check_min_velocity;
@@ -17,7 +18,8 @@ pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
 pub use ls::{solve, solve_blocks, solve_blocks_factored, solve_reduced, LsSolution};
 use crate::consistency::{prior_of, ConsistencyMode, ConsistentSolution};
 use crate::linalg::{condition_number, RowBlock};
-pub use observation::{build_observation, joint_states, ExperimentRows, Observation, TorqueSampler};
+pub use observation::{build_observation, ExperimentRows, Observation, TorqueSampler};
+pub use states::joint_states;
 pub use delay::DelayScan;
 pub use json::run_json;
 pub use settle::Choice;

@@ -5,11 +5,11 @@
 use super::config::{Derivatives, Processing};
 use super::settle::{settle, Settled};
 use super::log::Log;
+use super::states::{JointStates, States};
 use crate::dynamics::{self, Coulomb};
 use crate::parameters::{ParameterModel, RowsView};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::signal::{butter, central_difference, filtfilt};
 use nalgebra::{DMatrix, DVector};
 
 /// The sampled, filtered system `Y = W chi` of one or several experiments stacked: each
@@ -126,71 +126,6 @@ impl Observation {
     }
 }
 
-/// Positions, velocities and accelerations per the processing settings (full length), the
-/// low-pass cut-off derived from the data when the config leaves it out.
-pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>)> {
-    let dt = p.dt.unwrap_or(log.dt);
-    let fc = if p.derivatives == Derivatives::Logged { 0.0 } else { super::settle::lowpass_cutoff(p, log)? };
-    states_with_cutoff(log, p, dt, fc)
-}
-
-/// [`joint_states`] at a given cut-off `fc` [Hz].
-fn states_with_cutoff(log: &Log, p: &Processing, dt: f64, fc: f64) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>)> {
-    let logged = |x: &Option<Vec<Vec<f64>>>, what: &str| x.clone().ok_or_else(|| Error::data(&log.source, format!("no {what} columns")));
-    if p.derivatives == Derivatives::Logged {
-        return Ok((log.q.clone(), logged(&log.qd, "velocity")?, logged(&log.qdd, "acceleration")?));
-    }
-    let wn = fc * 2.0 * dt;
-    if wn >= 1.0 {
-        return Err(Error::setting("processing.lowpass_cutoff", format!("{fc} Hz is not below the Nyquist frequency {} Hz", 0.5 / dt)));
-    }
-    let tf = butter(p.lowpass_order, wn)?;
-    let logged_qd = if p.derivatives == Derivatives::LoggedVelocity { Some(logged(&log.qd, "velocity")?) } else { None };
-    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
-    for (j, qj) in log.q.iter().enumerate() {
-        let mut qf = filtfilt(&tf, qj, p.padding)?;
-        if p.hold_midpoint {
-            // The torque logged at t_k was held over [t_k, t_k + T]: pair it with the
-            // state at t_k + T/2 (linear interpolation, a gain of cos(w T / 2) ~ 1).
-            to_midpoints(&mut qf);
-        }
-        let v = match &logged_qd {
-            // A logged velocity through the same low-pass as the positions (aligned with them).
-            Some(l) => {
-                let mut vf = filtfilt(&tf, &l[j], p.padding)?;
-                if p.hold_midpoint {
-                    to_midpoints(&mut vf);
-                }
-                vf
-            }
-            None => central_difference(&qf, dt),
-        };
-        qdd.push(central_difference(&v, dt));
-        qd.push(v);
-        q.push(qf);
-    }
-    Ok((q, qd, qdd))
-}
-
-/// `x_k <- (x_k + x_(k+1)) / 2`, the last midpoint extrapolated.
-fn to_midpoints(x: &mut [f64]) {
-    for k in 0..x.len().saturating_sub(1) {
-        x[k] = 0.5 * (x[k] + x[k + 1]);
-    }
-    if let [.., a, b] = x {
-        // q_N + (q_N - q_(N-1)) / 2, with *a already the midpoint (q_(N-1) + q_N) / 2.
-        *b = 2.0 * *b - *a;
-    }
-}
-
-/// Joint states `q, qd, qdd` per joint over a range of samples.
-struct States<'a> {
-    q: &'a [Vec<f64>],
-    qd: &'a [Vec<f64>],
-    qdd: &'a [Vec<f64>],
-    range: std::ops::Range<usize>,
-}
-
 /// The structurally non-zero entries of the observation rows over the samples of `states`:
 /// series `s` (samples `s m..(s + 1) m` of one buffer, `m` the samples in the range) is entry
 /// `pm.structure[s]` over time; then, with known parameters, their torque per joint. The
@@ -282,9 +217,11 @@ fn series_part(model: &Model, pm: &ParameterModel, states: &States, start: usize
 /// The decimated inputs of the observation, `[Y (the torque minus the known parameters'),
 /// every series of W, |qd| (with a dead band)]`, from the whole full-rate series in memory;
 /// and the known parameters' torque at full rate.
-fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, states: &States, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
-    let (n, range) = (model.dof(), states.range.clone());
-    let (series, known) = observation_series(model, pm, states, p.threads);
+fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let n = model.dof();
+    let whole = js.whole();
+    let states = States { range: range.clone(), ..whole.states() };
+    let (series, known) = observation_series(model, pm, &states, p.threads);
     // Known parameters: their torque is not to be explained by the identified ones.
     let tau: Vec<Vec<f64>> = (0..n)
         .map(|j| {
@@ -305,25 +242,27 @@ fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing,
 /// [`decimate_whole`] with the series produced block by block of time, twice
 /// ([`decimate_blocks`](crate::signal::decimate_blocks)): the same result bit for bit, the
 /// series of one block in memory at a time (`processing.series_memory_mib`).
-fn decimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, states: &States, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
-    let (n, range) = (model.dof(), states.range.clone());
+fn decimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let n = model.dof();
     let count = n + pm.structure.len() + if dead_band { n } else { 0 };
     // A block's inputs and its series are held together: a quarter of the budget each.
     let block = ((p.series_memory_mib << 20) / 4 / (8 * count)).max(1);
     let keep_known = p.torque_delay.is_some() && !pm.known().is_empty();
     let mut known_full = if keep_known { vec![vec![0.0; range.len()]; n] } else { Vec::new() };
     let mut fill = |sub: std::ops::Range<usize>, out: &mut [Vec<f64>]| {
-        let part = States { q: states.q, qd: states.qd, qdd: states.qdd, range: range.start + sub.start..range.start + sub.end };
-        let (series, known) = observation_series(model, pm, &part, p.threads);
+        let at = range.start + sub.start..range.start + sub.end;
+        // The block's states, derived here from the filtered positions (never held whole).
+        let states = js.block(at.clone());
+        let (series, known) = observation_series(model, pm, &states.states(), p.threads);
         for j in 0..n {
-            torque_less_known(&log.tau[j][part.range.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
+            torque_less_known(&log.tau[j][at.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
         }
         for (o, x) in out[n..n + pm.structure.len()].iter_mut().zip(series.chunks(sub.len())) {
             o.copy_from_slice(x);
         }
         if dead_band {
             for j in 0..n {
-                out[n + pm.structure.len() + j].copy_from_slice(&states.qd[j][part.range.clone()]);
+                out[n + pm.structure.len() + j].copy_from_slice(&states.qd[j]);
             }
         }
         for (full, k) in known_full.iter_mut().zip(&known) {
@@ -365,10 +304,9 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         b.per_joint(n, "processing.min_velocity")?;
     }
     let mut st = settle(p, log, pm.has_coulomb(), np)?;
-    let (q, qd, qdd) = states_with_cutoff(log, p, st.dt, st.lowpass_cutoff)?;
-    st.settle_dead_band(p, &qd, pm.has_coulomb());
+    let js = JointStates::new(log, p, st.dt, st.lowpass_cutoff)?;
+    st.settle_dead_band(p, n, pm.has_coulomb(), || (0..n).map(|j| super::settle::robust_peak_speed(&js.qd(j))).collect());
     let range = kept_range(log, &st)?;
-    let states = States { q: &q, qd: &qd, qdd: &qdd, range: range.clone() };
     let r = st.decimate;
     let dec = |xs: &[&[f64]]| crate::signal::decimate_many_on(xs, r, p.padding, p.decimate_offset, p.threads);
     let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
@@ -380,9 +318,9 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
     let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
     let series_bytes = range.len().saturating_mul(pm.structure.len()).saturating_mul(8);
     let (outputs, known) = if series_bytes <= p.series_memory_mib << 20 {
-        decimate_whole(model, pm, log, p, &states, dead_band, r)?
+        decimate_whole(model, pm, log, p, &js, range.clone(), dead_band, r)?
     } else {
-        decimate_in_blocks(model, pm, log, p, &states, dead_band, r)?
+        decimate_in_blocks(model, pm, log, p, &js, range.clone(), dead_band, r)?
     };
     let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, &range, &st, p)).transpose()?;
     let mut obs = Observation {
@@ -390,7 +328,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         y: DVector::zeros(rows_total),
         joint: (0..rows_total).map(|r| r / nout).collect(),
         used: vec![true; rows_total],
-        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &qd, &range), settled: st.clone(), sampler, jitter: log.jitter }],
+        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &js, &range), settled: st.clone(), sampler, jitter: log.jitter }],
     };
     for j in 0..n {
         for k in 0..nout {
@@ -415,12 +353,13 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
 /// What silently biases an experiment's result: rows at rest with a Coulomb term and no dead
 /// band, a cut-off outside the band between the excitation and the decimation filter,
 /// torque segments flat at their extreme (saturation).
-fn experiment_warnings(log: &Log, p: &Processing, pm: &ParameterModel, st: &Settled, qd: &[Vec<f64>], range: &std::ops::Range<usize>) -> Vec<String> {
+fn experiment_warnings(log: &Log, p: &Processing, pm: &ParameterModel, st: &Settled, js: &JointStates, range: &std::ops::Range<usize>) -> Vec<String> {
     let mut out = Vec::new();
     let name = &log.source;
     if pm.has_coulomb() && st.min_velocity.iter().all(|v| *v == 0.0) {
         let (mut rest, mut total) = (0usize, 0usize);
-        for v in qd {
+        for j in 0..js.dof() {
+            let v = js.qd(j);
             let s = &v[range.clone()];
             let peak = super::settle::robust_peak_speed(s);
             rest += s.iter().filter(|x| x.abs() < 0.02 * peak).count();

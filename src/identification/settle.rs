@@ -192,8 +192,10 @@ pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result
 
 impl Settled {
     /// The velocity dead band from the (filtered) joint velocities `qd`.
-    pub fn settle_dead_band(&mut self, p: &Processing, qd: &[Vec<f64>], coulomb: bool) {
-        let v = dead_band(p, qd, coulomb, &mut self.choices);
+    /// The dead band of `n` joints, from their robust peak speeds (`peaks`, asked for only
+    /// when the band is derived).
+    pub fn settle_dead_band(&mut self, p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Vec<f64>) {
+        let v = dead_band(p, n, coulomb, peaks, &mut self.choices);
         if !v.is_empty() {
             self.min_velocity = v;
         }
@@ -237,8 +239,7 @@ pub(super) fn robust_peak_speed(v: &[f64]) -> f64 {
 
 /// The velocity dead band per joint: configured (one value for all), or 2 % of each
 /// joint's peak speed when a Coulomb term is identified (empty: none).
-fn dead_band(p: &Processing, qd: &[Vec<f64>], coulomb: bool, choices: &mut Vec<Choice>) -> Vec<f64> {
-    let n = qd.len();
+fn dead_band(p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Vec<f64>, choices: &mut Vec<Choice>) -> Vec<f64> {
     match &p.min_velocity {
         Some(b) => {
             // Checked against the model's joint count when the observation is built.
@@ -249,10 +250,7 @@ fn dead_band(p: &Processing, qd: &[Vec<f64>], coulomb: bool, choices: &mut Vec<C
         }
         None if !coulomb => Vec::new(),
         None => {
-            let v: Vec<f64> = qd
-                .iter()
-                .map(|v| 0.02 * robust_peak_speed(v))
-                .collect();
+            let v: Vec<f64> = peaks().iter().map(|p| 0.02 * p).collect();
             let shown: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
             choices.push(Choice { key: "min_velocity".into(), value: format!("[{}]", shown.join(", ")), derived: true, reason: "2 % of each joint's peak speed: below it sign(qd) follows the noise of the estimated velocity".into() });
             v
