@@ -16,6 +16,11 @@ use std::ops::Range;
 /// `s` into `out[s]`, which is `range.len()` long.
 pub type Fill<'a> = dyn FnMut(Range<usize>, &mut [Vec<f64>]) + 'a;
 
+/// Where the results go: `sink(kept, out)` receives the kept samples `kept` (indices among
+/// the kept ones) of every signal `s` in `out[s]`, one block of time at a time, the blocks in
+/// reverse order (the backward pass's).
+pub type Sink<'a> = dyn FnMut(Range<usize>, &[Vec<f64>]) + 'a;
+
 /// The blocks of samples `0..n`: `block` long (at least `pad + 1`), the last one at least
 /// `pad + 1` long too (a shorter tail joins the block before it), so that the reflections at
 /// both ends of the signal fall inside the first and the last block.
@@ -33,34 +38,55 @@ fn blocks(n: usize, pad: usize, block: usize) -> Vec<Range<usize>> {
 /// both ends), the samples `keep` names returned, the signals produced `block` samples at a
 /// time by `fill`. At the widest lane count the machine runs.
 pub(super) fn filtfilt_blocks(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill) -> Vec<Vec<f64>> {
+    let kept = kept_len(n, keep);
+    let mut out = vec![vec![0.0; kept]; count];
+    filtfilt_blocks_into(f, count, n, pad, keep, block, fill, &mut |at, part| {
+        for (o, p) in out.iter_mut().zip(part) {
+            o[at.clone()].copy_from_slice(p);
+        }
+    });
+    out
+}
+
+/// The number of samples `keep` names among `n`.
+fn kept_len(n: usize, keep: Keep) -> usize {
+    if keep.start < n { (n - keep.start).div_ceil(keep.step) } else { 0 }
+}
+
+/// [`filtfilt_blocks`] with the results handed to `sink` block by block, never held whole.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn filtfilt_blocks_into(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill, sink: &mut Sink) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has just been found to support AVX-512F.
-            return unsafe { run_avx512(f, count, n, pad, keep, block, fill) };
+            return unsafe { run_avx512(f, count, n, pad, keep, block, fill, sink) };
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has just been found to support AVX2.
-            return unsafe { run_avx2(f, count, n, pad, keep, block, fill) };
+            return unsafe { run_avx2(f, count, n, pad, keep, block, fill, sink) };
         }
     }
-    run::<4, Portable<4>>(f, count, n, pad, keep, block, fill)
+    run::<4, Portable<4>>(f, count, n, pad, keep, block, fill, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn run_avx512(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill) -> Vec<Vec<f64>> {
-    run::<8, super::lanes::x86::Avx512>(f, count, n, pad, keep, block, fill)
+#[allow(clippy::too_many_arguments)]
+unsafe fn run_avx512(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill, sink: &mut Sink) {
+    run::<8, super::lanes::x86::Avx512>(f, count, n, pad, keep, block, fill, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_avx2(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill) -> Vec<Vec<f64>> {
-    run::<4, super::lanes::x86::Avx2>(f, count, n, pad, keep, block, fill)
+#[allow(clippy::too_many_arguments)]
+unsafe fn run_avx2(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill, sink: &mut Sink) {
+    run::<4, super::lanes::x86::Avx2>(f, count, n, pad, keep, block, fill, sink)
 }
 
 #[inline(always)]
-fn run<const L: usize, V: Lanes<L>>(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill) -> Vec<Vec<f64>> {
+#[allow(clippy::too_many_arguments)]
+fn run<const L: usize, V: Lanes<L>>(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill, sink: &mut Sink) {
     let spans = blocks(n, pad, block);
     let groups = count.div_ceil(L);
     let longest = spans.iter().map(|r| r.len()).max().unwrap_or(0);
@@ -92,13 +118,19 @@ fn run<const L: usize, V: Lanes<L>>(f: &Prepared, count: usize, n: usize, pad: u
         }
         starts.push(at_start);
     }
-    let kept = if keep.start < n { (n - keep.start).div_ceil(keep.step) } else { 0 };
-    let mut out = vec![vec![0.0; kept]; count];
+    let kept = kept_len(n, keep);
+    let mut out: Vec<Vec<f64>> = vec![Vec::new(); count];
     let mut back: Vec<Option<State<L>>> = vec![None; groups];
     for (k, r) in spans.iter().enumerate().rev() {
         produce(r, &mut x);
         let last = k + 1 == spans.len();
         let e0 = if k == 0 { 0 } else { pad + r.start };
+        // Kept samples of this block: sample s at index pad + s - e0.
+        let first = if r.start > keep.start { (r.start - keep.start).div_ceil(keep.step) } else { 0 };
+        let end = (first..kept).take_while(|i| keep.start + i * keep.step < r.end).last().map_or(first, |i| i + 1);
+        for o in out.iter_mut() {
+            o.resize(end - first, 0.0);
+        }
         for g in 0..groups {
             let chunk = &x[g * L..((g + 1) * L).min(count)];
             let e = extend_block(&mut ext, chunk, n, pad, r, k == 0, last);
@@ -106,17 +138,15 @@ fn run<const L: usize, V: Lanes<L>>(f: &Prepared, count: usize, n: usize, pad: u
             st.advance::<V>(f, &mut ext[..e], false);
             let b = back[g].get_or_insert_with(|| State::initial(f, ext[e - 1]));
             b.advance::<V>(f, &mut ext[..e], true);
-            // Kept samples of this block: sample s at index pad + s - e0.
-            let first = if r.start > keep.start { (r.start - keep.start).div_ceil(keep.step) } else { 0 };
-            for i in (first..kept).take_while(|i| keep.start + i * keep.step < r.end) {
+            for i in first..end {
                 let at = pad + keep.start + i * keep.step - e0;
                 for (lane, o) in out[g * L..g * L + chunk.len()].iter_mut().enumerate() {
-                    o[i] = ext[at][lane];
+                    o[i - first] = ext[at][lane];
                 }
             }
         }
+        sink(first..end, &out);
     }
-    out
 }
 
 /// Samples `r` of up to `L` signals (`chunk[s]` holds samples `r` of signal `s`) into the
@@ -155,7 +185,7 @@ fn extend_block<const L: usize>(ext: &mut [[f64; L]], chunk: &[Vec<f64>], n: usi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::signal::{decimate_blocks, decimate_many, DecimateOffset, Padding};
+    use crate::signal::{decimate_blocks, decimate_blocks_into, decimate_many, DecimateOffset, Padding};
 
     fn signals(count: usize, n: usize) -> Vec<Vec<f64>> {
         (0..count).map(|s| (0..n).map(|k| ((k * (s + 3)) as f64 * 0.0137).sin() + 0.3 * ((k * 7 + s * 11) as f64 * 0.71).cos() + s as f64).collect()).collect()
@@ -196,6 +226,27 @@ mod tests {
                             assert!(g.iter().zip(w).all(|(a, b)| a.to_bits() == b.to_bits()), "r {r} block {block} {padding:?}: {g:?} vs {w:?}");
                         }
                         assert!(calls >= 2 && calls % 2 == 0, "every block produced twice: {calls} calls");
+                        // Handed out block by block, in reverse, each kept sample once.
+                        let mut parts: Vec<Range<usize>> = Vec::new();
+                        let mut assembled = vec![vec![f64::NAN; whole[0].len()]; count];
+                        let mut sink = |at: Range<usize>, part: &[Vec<f64>]| {
+                            parts.push(at.clone());
+                            for (a, p) in assembled.iter_mut().zip(part) {
+                                assert_eq!(p.len(), at.len());
+                                a[at.clone()].copy_from_slice(p);
+                            }
+                        };
+                        let mut fill = |range: Range<usize>, out: &mut [Vec<f64>]| {
+                            for (o, x) in out.iter_mut().zip(&xs) {
+                                o.copy_from_slice(&x[range.clone()]);
+                            }
+                        };
+                        decimate_blocks_into(count, n, r, padding, offset, block, &mut fill, &mut sink).unwrap();
+                        assert!(parts.windows(2).all(|w| w[1].end == w[0].start), "{parts:?}");
+                        assert!(parts.last().is_some_and(|p| p.start == 0) && parts[0].end == whole[0].len(), "{parts:?}");
+                        for (a, w) in assembled.iter().zip(&whole) {
+                            assert!(a.iter().zip(w).all(|(a, b)| a.to_bits() == b.to_bits()), "sink: r {r} block {block}");
+                        }
                     }
                 }
             }

@@ -1,7 +1,7 @@
 //! Down-sampling after an anti-aliasing low-pass (MATLAB `decimate`), the "parallel
 //! decimation" of IDIM-LS when applied to `Y` and to every column of `W` alike.
 
-use super::blocks::{filtfilt_blocks, Fill};
+use super::blocks::{filtfilt_blocks, filtfilt_blocks_into, Fill, Sink};
 use super::filtfilt::{check_length, check_lengths, prepare_sos, prepare_tf};
 use super::lanes::{filtfilt_lanes, Prepared};
 use super::{cheby1, cheby1_sos, Keep, Padding};
@@ -69,12 +69,36 @@ pub fn decimate_many_on(xs: &[&[f64]], r: usize, padding: Padding, offset: Decim
 /// [`decimate_many`] on the whole signals (see `signal/blocks.rs`), in memory for `count`
 /// signals of one block instead of `n` samples.
 pub fn decimate_blocks(count: usize, n: usize, r: usize, padding: Padding, offset: DecimateOffset, block: usize, fill: &mut Fill) -> Result<Vec<Vec<f64>>> {
+    if count == 0 {
+        check_factor(r)?;
+        return Ok(Vec::new());
+    }
+    let (f, pad, keep) = blocked_filter(n, r, padding, offset)?;
+    Ok(filtfilt_blocks(&f, count, n, pad, keep, block, fill))
+}
+
+/// [`decimate_blocks`] with the decimated samples handed to `sink` one block of time at a
+/// time, in reverse order ([`Sink`]): neither the signals nor the results are held whole.
+#[allow(clippy::too_many_arguments)]
+pub fn decimate_blocks_into(count: usize, n: usize, r: usize, padding: Padding, offset: DecimateOffset, block: usize, fill: &mut Fill, sink: &mut Sink) -> Result<()> {
+    if count == 0 {
+        return check_factor(r);
+    }
+    let (f, pad, keep) = blocked_filter(n, r, padding, offset)?;
+    filtfilt_blocks_into(&f, count, n, pad, keep, block, fill, sink);
+    Ok(())
+}
+
+fn check_factor(r: usize) -> Result<()> {
     if r == 0 {
         return Err(Error::setting("decimate", "the factor must be at least 1"));
     }
-    if count == 0 {
-        return Ok(Vec::new());
-    }
+    Ok(())
+}
+
+/// The filter, padding and kept samples of the blocked decimation of `n` samples by `r`.
+fn blocked_filter(n: usize, r: usize, padding: Padding, offset: DecimateOffset) -> Result<(Prepared, usize, Keep)> {
+    check_factor(r)?;
     let (start, _) = decimate_len(n, r, offset);
     let keep = if r == 1 { Keep::ALL } else { Keep { start, step: r } };
     let (f, pad) = if r == 1 {
@@ -84,7 +108,7 @@ pub fn decimate_blocks(count: usize, n: usize, r: usize, padding: Padding, offse
         decimation_filter(r, padding)?
     };
     check_length(n, pad)?;
-    Ok(filtfilt_blocks(&f, count, n, pad, keep, block, fill))
+    Ok((f, pad, keep))
 }
 
 /// The anti-aliasing filter of `decimate(x, r)` applied zero-phase (MATLAB's transfer

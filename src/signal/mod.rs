@@ -14,8 +14,8 @@ mod lanes;
 mod resample;
 mod streaming;
 
-pub use blocks::Fill;
-pub use decimate::{decimate, decimate_blocks, decimate_len, decimate_many, decimate_many_on, decimation_filtfilt, DecimateOffset, SOS_ABOVE};
+pub use blocks::{Fill, Sink};
+pub use decimate::{decimate, decimate_blocks, decimate_blocks_into, decimate_len, decimate_many, decimate_many_on, decimation_filtfilt, DecimateOffset, SOS_ABOVE};
 pub use design::{butter, butter_sos, cheby1, cheby1_sos, Biquad, TransferFunction};
 pub use diff::{central_difference, central_difference_at};
 pub use filtfilt::{filtfilt, filtfilt_many, filtfilt_many_kept, lfilter, lfilter_zi, sos_impulse_response, sosfiltfilt_many, sosfiltfilt_many_kept, Padding};
