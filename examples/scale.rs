@@ -3,7 +3,7 @@
 //! excitation of 5 harmonics, noise-free torques from the IDM at 1 kHz, then `identify` with
 //! the settings of `examples/seed3_dof6` (200 Hz low-pass, decimation by 20, OLS).
 //!
-//!   cargo run --release --example scale -- JOINTS SECONDS [chain|tree] [THREADS]
+//!   cargo run --release --example scale -- JOINTS SECONDS [chain|tree] [THREADS] [SERIES_MIB] [W_MIB]
 //!
 //! Prints one JSON line: the observation's size, the seconds spent and the peak resident
 //! memory of the process (`VmHWM`, so run one configuration per process).
@@ -49,7 +49,7 @@ fn peak_rss_mib() -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = || -> ! {
-        eprintln!("usage: scale JOINTS SECONDS [chain|tree] [THREADS] [SERIES_MIB]   (1 <= JOINTS <= 64, 2 <= SECONDS <= 36000; SERIES_MIB: processing.series_memory_mib)");
+        eprintln!("usage: scale JOINTS SECONDS [chain|tree] [THREADS] [SERIES_MIB] [W_MIB]   (1 <= JOINTS <= 64, 2 <= SECONDS <= 36000; SERIES_MIB: processing.series_memory_mib, W_MIB: processing.observation_memory_mib)");
         std::process::exit(1)
     };
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).filter(|n| (1..=64).contains(n)).unwrap_or_else(|| usage());
@@ -66,6 +66,10 @@ fn main() {
     let series_mib: usize = match args.get(5) {
         None => idim::identification::SERIES_MEMORY_MIB,
         Some(a) => a.parse().ok().filter(|m| *m >= 1).unwrap_or_else(|| usage()),
+    };
+    let w_mib: usize = match args.get(6) {
+        None => idim::identification::OBSERVATION_MEMORY_MIB,
+        Some(a) => a.parse().ok().unwrap_or_else(|| usage()),
     };
     let model = random_model(n, tree, 7);
     let traj = Fourier::exciting(&model, 2.0 * std::f64::consts::PI / 10.0, 5, 3, 0.5).expect("an excitation");
@@ -93,6 +97,7 @@ fn main() {
     opts.processing.min_velocity = Some(0.0.into());
     opts.processing.threads = threads;
     opts.processing.series_memory_mib = series_mib;
+    opts.processing.observation_memory_mib = w_mib;
     let start = std::time::Instant::now();
     let id = identify(&model, &pm, &log, &opts).unwrap_or_else(|e| {
         eprintln!("error: {e}");
@@ -100,10 +105,11 @@ fn main() {
     });
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "{{\"joints\": {n}, \"tree\": {tree}, \"seconds_of_log\": {seconds}, \"samples\": {samples}, \"parameters\": {}, \"series\": {}, \"rows\": {}, \"series_memory_mib\": {series_mib}, \"identify_s\": {secs:.4}, \"peak_rss_mib_before\": {before:.1}, \"peak_rss_mib\": {:.1}, \"relative_error_pct\": {:.2e}}}",
+        "{{\"joints\": {n}, \"tree\": {tree}, \"seconds_of_log\": {seconds}, \"samples\": {samples}, \"parameters\": {}, \"series\": {}, \"rows\": {}, \"series_memory_mib\": {series_mib}, \"observation_memory_mib\": {w_mib}, \"w_held\": {}, \"identify_s\": {secs:.4}, \"peak_rss_mib_before\": {before:.1}, \"peak_rss_mib\": {:.1}, \"relative_error_pct\": {:.2e}}}",
         pm.len(),
         pm.structure.len(),
-        id.observation.w.nrows(),
+        id.observation.y.len(),
+        id.observation.w.dense().is_some(),
         peak_rss_mib(),
         id.fit.relative_error_pct
     );

@@ -198,7 +198,7 @@ fn velocity_dead_band_leaves_out_rows_near_rest_and_is_checked() {
     // Rows left out are zero, and are not counted in the degrees of freedom.
     for (r, u) in obs.used.iter().enumerate() {
         if !u {
-            assert!(obs.y[r] == 0.0 && obs.w.row(r).iter().all(|v| *v == 0.0));
+            assert!(obs.y[r] == 0.0 && obs.w.dense().unwrap().row(r).iter().all(|v| *v == 0.0));
         }
     }
     // The mass hardly moves (its information is in the motion); the friction pair changes,

@@ -17,8 +17,9 @@ fn with_budget(example: &str, edit: impl Fn(&str) -> String, mib: usize) -> Iden
 
 fn assert_same_bits(a: &IdentifyRun, b: &IdentifyRun, what: &str) {
     let (oa, ob) = (&a.identification.observation, &b.identification.observation);
-    assert_eq!(oa.w.shape(), ob.w.shape(), "{what}");
-    assert!(oa.w.iter().zip(ob.w.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "{what}: W differs");
+    let (wa, wb) = (oa.w.dense().unwrap(), ob.w.dense().unwrap());
+    assert_eq!(wa.shape(), wb.shape(), "{what}");
+    assert!(wa.iter().zip(wb.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "{what}: W differs");
     assert!(oa.y.iter().zip(ob.y.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "{what}: Y differs");
     assert_eq!(oa.used, ob.used, "{what}: dead band");
     let (va, vb) = (a.identification.values(), b.identification.values());

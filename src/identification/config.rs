@@ -129,10 +129,19 @@ pub struct Processing {
     /// computed twice: the same result bit for bit, in 1.1x the time for that hour at the
     /// default (1.5x with blocks of a few thousand samples, from a budget of 16). Default 256.
     pub series_memory_mib: usize,
+    /// Memory for the decimated observation matrix `W` [MiB]. Above it (`W` of a 24-joint
+    /// hour at 1 kHz decimated by 20 is 9 GiB) `W` is never held: its rows go through the QR
+    /// block by block as they are decimated, and only each joint's triangular factor is kept
+    /// (the result agrees to round-off, not bit for bit). The estimate `W chi` for the report
+    /// then costs one more pass over the log; `torque_delay = "auto"` is refused (its scan
+    /// needs `W`; a delay in seconds works). 0: never hold `W`. Default 1024.
+    pub observation_memory_mib: usize,
 }
 
 /// The default of `processing.series_memory_mib`.
 pub const SERIES_MEMORY_MIB: usize = 256;
+/// The default of `processing.observation_memory_mib`.
+pub const OBSERVATION_MEMORY_MIB: usize = 1024;
 
 impl Default for Processing {
     fn default() -> Self {
@@ -153,6 +162,7 @@ impl Default for Processing {
             torque_delay_max: 0.02,
             threads: 0,
             series_memory_mib: SERIES_MEMORY_MIB,
+            observation_memory_mib: OBSERVATION_MEMORY_MIB,
         }
     }
 }
@@ -191,6 +201,9 @@ impl Processing {
         }
         if self.series_memory_mib == 0 || self.series_memory_mib > 1 << 30 {
             return Err(Error::setting("processing.series_memory_mib", format!("{}: expected 1 to {} MiB", self.series_memory_mib, 1usize << 30)));
+        }
+        if self.observation_memory_mib > 1 << 30 {
+            return Err(Error::setting("processing.observation_memory_mib", format!("{}: expected 0 (never hold W) to {} MiB", self.observation_memory_mib, 1usize << 30)));
         }
         check_min_velocity("processing.min_velocity", self.min_velocity.as_ref())
     }

@@ -12,7 +12,6 @@ use super::config::{Estimation, Processing, TorqueDelay};
 use super::observation::Observation;
 use crate::error::{Error, Result};
 use crate::linalg::{rank_revealing_qr, stacked_factor, Pivoting, RowBlock};
-use crate::parameters::ParameterModel;
 use nalgebra::{DMatrix, DVector};
 
 /// The delays tried and the relative error (%) of each, the one used, and how it was chosen.
@@ -45,6 +44,7 @@ fn y_for(obs: &Observation, n: usize, d: f64) -> DVector<f64> {
 /// The residual of every delay from the factor of `W` alone.
 struct Residual<'a> {
     obs: &'a Observation,
+    w: &'a DMatrix<f64>,
     n: usize,
     blocks: Vec<RowBlock>,
     cols: Vec<usize>,
@@ -52,9 +52,9 @@ struct Residual<'a> {
 }
 
 impl<'a> Residual<'a> {
-    fn new(obs: &'a Observation, pm: &ParameterModel, blocks: Vec<RowBlock>, est: &Estimation) -> Result<Residual<'a>> {
+    fn new(obs: &'a Observation, w: &'a DMatrix<f64>, blocks: Vec<RowBlock>, est: &Estimation) -> Result<Residual<'a>> {
         let n = obs.joint.iter().max().map_or(0, |j| j + 1);
-        let full = stacked_factor(&obs.w, None, &blocks);
+        let full = stacked_factor(w, None, &blocks);
         let split = rank_revealing_qr(&full, est.rank_tol, est.rank_tol, Pivoting::Priority);
         let mut cols = split.independent;
         cols.sort_unstable();
@@ -62,18 +62,17 @@ impl<'a> Residual<'a> {
             return Err(Error::numerical("the trajectory excites no parameter: W is zero"));
         }
         let r = full.select_columns(&cols).qr().r();
-        let _ = pm;
-        Ok(Residual { obs, n, blocks, cols, r })
+        Ok(Residual { obs, w, n, blocks, cols, r })
     }
 
     /// The relative residual (%) of delay `d`.
     fn at(&self, d: f64) -> f64 {
         let y = y_for(self.obs, self.n, d);
-        let p = self.obs.w.ncols();
+        let p = self.w.ncols();
         let mut wty = vec![0.0; p];
         for b in &self.blocks {
             for &c in &b.cols {
-                wty[c] += self.obs.w.column(c).rows(b.rows.start, b.rows.len()).dot(&y.rows(b.rows.start, b.rows.len()));
+                wty[c] += self.w.column(c).rows(b.rows.start, b.rows.len()).dot(&y.rows(b.rows.start, b.rows.len()));
             }
         }
         let rhs = DVector::from_iterator(self.cols.len(), self.cols.iter().map(|&c| wty[c]));
@@ -86,8 +85,9 @@ impl<'a> Residual<'a> {
     }
 }
 
-/// Apply the configured delay to `obs` (its `Y` replaced), scanning for it when `"auto"`.
-pub fn align(obs: &mut Observation, pm: &ParameterModel, blocks: Vec<RowBlock>, p: &Processing, est: &Estimation, shortest_log_s: f64) -> Result<Option<DelayScan>> {
+/// Apply the configured delay to `obs` (its `Y` replaced), scanning for it when `"auto"`. A
+/// factored observation has its `Y` delayed as it was built (`"auto"` was refused there).
+pub fn align(obs: &mut Observation, p: &Processing, est: &Estimation, shortest_log_s: f64) -> Result<Option<DelayScan>> {
     let Some(delay) = p.torque_delay else { return Ok(None) };
     let limit = 0.1 * shortest_log_s;
     let n = obs.joint.iter().max().map_or(0, |j| j + 1);
@@ -101,7 +101,10 @@ pub fn align(obs: &mut Observation, pm: &ParameterModel, blocks: Vec<RowBlock>, 
         }
         TorqueDelay::Auto(_) => {
             let max = p.torque_delay_max.min(limit);
-            let res = Residual::new(obs, pm, blocks, est)?;
+            let Some(w) = obs.w.dense() else {
+                return Err(Error::setting("processing.torque_delay", "\"auto\" needs the observation matrix W in memory (processing.observation_memory_mib)"));
+            };
+            let res = Residual::new(obs, w, obs.row_blocks(), est)?;
             let step = (max / 10.0).max(dt);
             let mut scan: Vec<(f64, f64)> = Vec::new();
             let mut d = -max;
@@ -115,7 +118,9 @@ pub fn align(obs: &mut Observation, pm: &ParameterModel, blocks: Vec<RowBlock>, 
             DelayScan { delay_s: delay, auto: true, scan }
         }
     };
-    obs.y = y_for(obs, n, scan.delay_s);
+    if obs.w.dense().is_some() {
+        obs.y = y_for(obs, n, scan.delay_s);
+    }
     Ok(Some(scan))
 }
 

@@ -100,8 +100,48 @@ fn confounding(r: &DMatrix<f64>, cols: &[usize], dependent: &[usize], residual: 
 /// [`solve_reduced`] on data already checked to be finite; the statistics over the `used`
 /// rows only (all when `None`).
 fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, used: Option<&[bool]>, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
-    let p = w.ncols();
     let r = used.map_or(w.nrows(), |u| u.iter().filter(|x| **x).count());
+    solve_with(r_aug, r, sigma, rank_tol, |cols, chi| {
+        let mut resid = y.clone();
+        for (k, &c) in cols.iter().enumerate() {
+            resid.axpy(-chi[k], &w.column(c), 1.0);
+        }
+        let in_use = |k: usize| used.is_none_or(|u| u[k]);
+        let mean = resid.iter().enumerate().filter(|(k, _)| in_use(*k)).map(|(_, e)| e).sum::<f64>() / r as f64;
+        let centred = resid.iter().enumerate().filter(|(k, _)| in_use(*k)).map(|(_, e)| (e - mean).powi(2)).sum::<f64>();
+        let ss = resid.norm_squared();
+        (resid.iter().copied().collect(), ss, centred)
+    })
+}
+
+/// LS from the triangular factor `r_aug` of `[W | y]` alone, `W` never held (a long log's
+/// observation, [`ObservationMatrix::Factored`](super::ObservationMatrix)): the residual's
+/// square norm is `||r_aug [chi; -1]||^2`, its sum over the `rows` used `sum_y - sums' chi`
+/// (`sums`: the column sums of `[W | y]`). The residual itself is left empty.
+pub fn solve_from_factor(r_aug: &DMatrix<f64>, sums: &[f64], rows: usize, sigma: SigmaEstimate, rank_tol: f64) -> Result<LsSolution> {
+    if let Some(i) = r_aug.iter().chain(sums).position(|v| !v.is_finite()) {
+        return Err(Error::numerical(format!("the observation system's factor holds a non-finite value (entry {i})")));
+    }
+    let p = r_aug.ncols() - 1;
+    solve_with(r_aug, rows, sigma, rank_tol, |cols, chi| {
+        let mut x = DVector::zeros(p + 1);
+        x[p] = -1.0;
+        let mut sum = sums[p];
+        for (k, &c) in cols.iter().enumerate() {
+            x[c] = chi[k];
+            sum -= sums[c] * chi[k];
+        }
+        let ss = (r_aug * x).norm_squared();
+        let mean = sum / rows as f64;
+        (Vec::new(), ss, (ss - rows as f64 * mean * mean).max(0.0))
+    })
+}
+
+/// The LS of `r` rows from the factor `r_aug`, the residual's statistics from `stats(cols,
+/// chi)`: the residual (or nothing), its square norm, and its square norm about its mean over
+/// the rows used.
+fn solve_with(r_aug: &DMatrix<f64>, r: usize, sigma: SigmaEstimate, rank_tol: f64, stats: impl FnOnce(&[usize], &DVector<f64>) -> (Vec<f64>, f64, f64)) -> Result<LsSolution> {
+    let p = r_aug.ncols() - 1;
     let rw = r_aug.view((0, 0), (p + 1, p)).into_owned();
     let split = rank_revealing_qr(&rw, rank_tol, rank_tol, Pivoting::Priority);
     let mut cols = split.independent.clone();
@@ -115,17 +155,10 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, used
     }
     let ls = TriangularLs::solve(r_aug, &cols).map_err(|e| Error::numerical(format!("the base columns are dependent on this data: {e}")))?;
     let chi = &ls.x;
-    let mut resid = y.clone();
-    for (k, &c) in cols.iter().enumerate() {
-        resid.axpy(-chi[k], &w.column(c), 1.0);
-    }
-    let in_use = |k: usize| used.is_none_or(|u| u[k]);
+    let (residual, ss, centred) = stats(&cols, chi);
     let sigma_rho = match sigma {
-        SigmaEstimate::Unbiased => (resid.norm_squared() / (r - b) as f64).sqrt(),
-        SigmaEstimate::MatlabStd => {
-            let mean = resid.iter().enumerate().filter(|(k, _)| in_use(*k)).map(|(_, e)| e).sum::<f64>() / r as f64;
-            (resid.iter().enumerate().filter(|(k, _)| in_use(*k)).map(|(_, e)| (e - mean).powi(2)).sum::<f64>() / (r - 1) as f64).sqrt()
-        }
+        SigmaEstimate::Unbiased => (ss / (r - b) as f64).sqrt(),
+        SigmaEstimate::MatlabStd => (centred / (r - 1) as f64).sqrt(),
     };
     // diag((W'W)^-1) = row norms^2 of R^-1.
     let rinv_norms = ls.inverse_row_norms().map_err(|e| Error::numerical(format!("R is {e}")))?;
@@ -142,6 +175,5 @@ fn solve_factored(r_aug: &DMatrix<f64>, w: &DMatrix<f64>, y: &DVector<f64>, used
         return Err(Error::numerical("least squares produced a non-finite value (rank-deficient data?)"));
     }
     let confounded = confounding(&rw, &cols, &split.dependent, &split.residual);
-    Ok(LsSolution { values, std, excited, residual: resid.iter().copied().collect(), sigma_rho, condition_number, rank: b, confounded })
+    Ok(LsSolution { values, std, excited, residual, sigma_rho, condition_number, rank: b, confounded })
 }
-

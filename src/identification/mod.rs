@@ -10,15 +10,17 @@ pub mod json;
 pub mod model_out;
 mod observation;
 mod states;
+mod factored;
 pub mod settle;
 
 pub(crate) use config::check_min_velocity;
-pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS, SERIES_MEMORY_MIB};
+pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS, OBSERVATION_MEMORY_MIB, SERIES_MEMORY_MIB};
 pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
-pub use ls::{solve, solve_blocks, solve_blocks_factored, solve_reduced, LsSolution};
+pub use ls::{solve, solve_blocks, solve_blocks_factored, solve_from_factor, solve_reduced, LsSolution};
 use crate::consistency::{prior_of, ConsistencyMode, ConsistentSolution};
-use crate::linalg::{condition_number, RowBlock};
-pub use observation::{build_observation, ExperimentRows, Observation, TorqueSampler};
+use crate::linalg::condition_number;
+pub use observation::{build_observation, estimate_in_blocks, ExperimentRows, Observation, TorqueSampler};
+pub use factored::{FactoredBlock, ObservationMatrix};
 pub use states::joint_states;
 pub use delay::DelayScan;
 pub use json::run_json;
@@ -104,7 +106,8 @@ fn relative_pct(e: &DVector<f64>, y: &DVector<f64>, rows: impl Iterator<Item = u
 }
 
 fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
-    let est = &obs.w * DVector::from_column_slice(values);
+    let ObservationMatrix::Dense(w) = &obs.w else { return fit_of_factors(obs, values, n, condition_number) };
+    let est = w * DVector::from_column_slice(values);
     let e = &obs.y - &est;
     let rows = obs.used_rows();
     let mean = e.sum() / rows as f64;
@@ -132,18 +135,88 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
     }
 }
 
-/// The blocks of rows of an observation: each joint of each experiment on the joint's
-/// structurally non-zero columns.
-fn row_blocks(obs: &Observation, pm: &ParameterModel) -> Vec<RowBlock> {
-    let n = obs.joint.iter().max().map_or(0, |j| j + 1);
-    let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
-    (0..obs.experiments.len()).flat_map(|e| (0..n).map(move |j| (e, j))).map(|(e, j)| RowBlock { rows: obs.rows_of(e, j), cols: cols[j].clone() }).collect()
+/// `100 sqrt(en / yn)`, the zero cases as [`relative_pct`] decides them.
+fn pct_of(en: f64, yn: f64) -> f64 {
+    if yn > 0.0 {
+        100.0 * (en / yn).sqrt()
+    } else if en == 0.0 {
+        0.0
+    } else {
+        f64::NAN
+    }
+}
+
+/// [`fit_of`] of a factored observation: each block's residual from its factor.
+fn fit_of_factors(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
+    let ObservationMatrix::Factored { blocks, .. } = &obs.w else { unreachable!("a factored observation") };
+    let yy = |r: std::ops::Range<usize>| obs.y.rows(r.start, r.len()).norm_squared();
+    // Per experiment and joint (block e n + j, the order of `row_blocks`): the residual's
+    // square norm, y's, the residual's sum, the rows used.
+    let all: Vec<Vec<(f64, f64, f64, usize)>> = (0..obs.experiments.len())
+        .map(|e| {
+            (0..n)
+                .map(|j| {
+                    let b = &blocks[e * n + j];
+                    debug_assert_eq!(b.rows, obs.rows_of(e, j));
+                    (b.residual_sq(values), yy(b.rows.clone()), b.residual_sum(values), b.used)
+                })
+                .collect()
+        })
+        .collect();
+    let per_joint = (0..n)
+        .map(|j| {
+            let (en, yn, used) = all.iter().fold((0.0, 0.0, 0), |(a, b, u), x| (a + x[j].0, b + x[j].1, u + x[j].3));
+            JointFit { joint: j + 1, relative_error_pct: pct_of(en, yn), rms: (en / used.max(1) as f64).sqrt() }
+        })
+        .collect();
+    let per_experiment = all
+        .iter()
+        .enumerate()
+        .map(|(e, x)| {
+            let (en, yn, used) = x.iter().fold((0.0, 0.0, 0), |(a, b, u), s| (a + s.0, b + s.1, u + s.3));
+            ExperimentFit { name: obs.experiments[e].name.clone(), relative_error_pct: pct_of(en, yn), rows: used }
+        })
+        .collect();
+    let rows = obs.used_rows();
+    let (en, sum) = all.iter().flatten().fold((0.0, 0.0), |(a, b), s| (a + s.0, b + s.2));
+    let mean = sum / rows as f64;
+    Fit {
+        relative_error_pct: 100.0 * en.sqrt() / obs.y.norm(),
+        error_norm: en.sqrt(),
+        residual_std: ((en - rows as f64 * mean * mean).max(0.0) / (rows - 1) as f64).sqrt(),
+        condition_number,
+        rows,
+        per_joint,
+        per_experiment,
+    }
 }
 
 /// LS on the rows in use (rows in a velocity dead band are zero and not counted), factored
-/// by blocks of rows; with the triangular factor of `[W | Y]`.
-fn solve_used(obs: &Observation, pm: &ParameterModel, w: &DMatrix<f64>, y: &DVector<f64>, est: &Estimation) -> Result<(LsSolution, DMatrix<f64>)> {
-    solve_blocks_factored(w, y, &row_blocks(obs, pm), &obs.used, est.sigma, est.rank_tol)
+/// by blocks of rows, each joint's rows scaled by `weights` (IDIM-WLS); with the triangular
+/// factor of `[W | Y]`.
+fn solve_used(obs: &Observation, weights: Option<&[f64]>, est: &Estimation) -> Result<(LsSolution, DMatrix<f64>)> {
+    match (&obs.w, weights) {
+        (ObservationMatrix::Dense(w), None) => solve_blocks_factored(w, &obs.y, &obs.row_blocks(), &obs.used, est.sigma, est.rank_tol),
+        (ObservationMatrix::Dense(w), Some(weights)) => {
+            let mut ww = w.clone();
+            let mut yw = obs.y.clone();
+            for r in 0..obs.y.len() {
+                let g = weights[obs.joint[r]];
+                ww.row_mut(r).scale_mut(g);
+                yw[r] *= g;
+            }
+            solve_blocks_factored(&ww, &yw, &obs.row_blocks(), &obs.used, est.sigma, est.rank_tol)
+        }
+        (ObservationMatrix::Factored { cols, blocks }, weights) => {
+            let scaled: Vec<FactoredBlock> = match weights {
+                Some(g) => blocks.iter().map(|b| b.scaled(g[obs.joint[b.rows.start]])).collect(),
+                None => blocks.clone(),
+            };
+            let (r_aug, sums) = factored::stacked(&scaled, *cols);
+            let s = solve_from_factor(&r_aug, &sums, obs.used_rows(), est.sigma, est.rank_tol)?;
+            Ok((s, r_aug))
+        }
+    }
 }
 
 /// The estimate's warnings: parameters with a large `%sigma`, a large condition number.
@@ -167,7 +240,10 @@ fn wls_weights(obs: &Observation, first: &LsSolution, n: usize) -> Vec<f64> {
     (0..n)
         .map(|j| {
             let rj = obs.joint_rows(j).filter(|r| obs.used[*r]).count() as f64;
-            let ss: f64 = obs.joint_rows(j).map(|r| first.residual[r].powi(2)).sum();
+            let ss: f64 = match &obs.w {
+                ObservationMatrix::Dense(_) => obs.joint_rows(j).map(|r| first.residual[r].powi(2)).sum(),
+                ObservationMatrix::Factored { blocks, .. } => blocks.iter().filter(|x| obs.joint[x.rows.start] == j).map(|x| x.residual_sq(&first.values)).sum(),
+            };
             let sj = (ss / (rj - b * rj / rows).max(1.0)).sqrt();
             if sj > 0.0 { 1.0 / sj } else { 1.0 }
         })
@@ -186,19 +262,13 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
     check_torque(&obs)?;
     let est = &opts.estimation;
     let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
-    let blocks = row_blocks(&obs, pm);
-    let delay = delay::align(&mut obs, pm, blocks, &opts.processing, est, shortest)?;
-    let (mut solution, mut factor) = solve_used(&obs, pm, &obs.w, &obs.y, est)?;
+    let delay = delay::align(&mut obs, &opts.processing, est, shortest)?;
+    let (mut solution, mut factor) = solve_used(&obs, None, est)?;
+    let mut weights = None;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
-        let weights = wls_weights(&obs, &solution, model.dof());
-        let mut ww = obs.w.clone();
-        let mut yw = obs.y.clone();
-        for r in 0..obs.y.len() {
-            let g = weights[obs.joint[r]];
-            ww.row_mut(r).scale_mut(g);
-            yw[r] *= g;
-        }
-        (solution, factor) = solve_used(&obs, pm, &ww, &yw, est)?;
+        let g = wls_weights(&obs, &solution, model.dof());
+        (solution, factor) = solve_used(&obs, Some(&g), est)?;
+        weights = Some(g);
     }
     let mut fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let mut warnings: Vec<String> = obs.experiments.iter().flat_map(|x| x.warnings.clone()).collect();
@@ -210,9 +280,33 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
         unconstrained_fit = Some(std::mem::replace(&mut fit, fit_of(&obs, &c.values, model.dof(), solution.condition_number)));
         consistent = Some(c);
     }
-    let values = consistent.as_ref().map_or(&solution.values, |c| &c.values);
-    let estimate = (&obs.w * DVector::from_column_slice(values)).iter().copied().collect();
+    let values = consistent.as_ref().map_or(&solution.values, |c| &c.values).clone();
+    let estimate = match &obs.w {
+        ObservationMatrix::Dense(w) => (w * DVector::from_column_slice(&values)).iter().copied().collect(),
+        ObservationMatrix::Factored { .. } => {
+            // W is not held: W chi by one more pass over each log, the LS residual with it.
+            let mut sets = estimates_in_blocks(model, pm, logs, &opts.processing, &obs, &[&solution.values, &values])?;
+            let estimate = sets.pop().expect("two estimates");
+            // The residual of the system solved: each joint's rows weighted with IDIM-WLS.
+            let g = |r: usize| weights.as_ref().map_or(1.0, |g| g[obs.joint[r]]);
+            solution.residual = obs.y.iter().zip(&sets[0]).enumerate().map(|(r, (y, e))| g(r) * y - g(r) * e).collect();
+            estimate
+        }
+    };
     Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings, consistent, unconstrained_fit })
+}
+
+/// `W chi` of each of `values` on every row of a stacked observation, by a pass over each
+/// experiment's log ([`estimate_in_blocks`]).
+fn estimates_in_blocks(model: &Model, pm: &ParameterModel, logs: &[Log], p: &Processing, obs: &Observation, values: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+    let mut out = vec![Vec::with_capacity(obs.y.len()); values.len()];
+    for (e, (log, x)) in logs.iter().zip(&obs.experiments).enumerate() {
+        let rows = obs.experiment_rows(e);
+        for (o, part) in out.iter_mut().zip(estimate_in_blocks(model, pm, log, p, x, &obs.used[rows], values)?) {
+            o.extend(part);
+        }
+    }
+    Ok(out)
 }
 
 /// A zero torque on every row used leaves the relative error undefined (and nothing to fit).
@@ -248,10 +342,13 @@ pub fn cross_validate_experiments(model: &Model, pm: &ParameterModel, values: &[
         return Err(Error::setting("processing.torque_delay", "cross-validation takes the delay of the estimation (an \"auto\" delay is estimated there)"));
     }
     let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
-    let blocks = row_blocks(&obs, pm);
-    delay::align(&mut obs, pm, blocks, processing, &Estimation::default(), shortest)?;
+    delay::align(&mut obs, processing, &Estimation::default(), shortest)?;
     check_torque(&obs)?;
-    Ok(fit_of(&obs, values, model.dof(), condition_number(&obs.w)))
+    let cond = match &obs.w {
+        ObservationMatrix::Dense(w) => condition_number(w),
+        ObservationMatrix::Factored { cols, blocks } => condition_number(&factored::stacked(blocks, *cols).0.view((0, 0), (*cols, *cols)).into_owned()),
+    };
+    Ok(fit_of(&obs, values, model.dof(), cond))
 }
 
 /// A whole IDIM-LS run from a config: the model, its parameterisation, the identification on

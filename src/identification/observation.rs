@@ -2,10 +2,12 @@
 //! positions, observation rows at every kept sample, then parallel decimation of `Y` and of
 //! every column of `W` (section III, after eq. 10).
 
-use super::config::{Derivatives, Processing};
+use super::config::{Derivatives, Processing, TorqueDelay};
 use super::settle::{settle, Settled};
 use super::log::Log;
 use super::states::{JointStates, States};
+use super::factored::{BlockAccumulator, FactoredBlock, ObservationMatrix};
+use crate::linalg::RowBlock;
 use crate::dynamics::{self, Coulomb};
 use crate::parameters::{ParameterModel, RowsView};
 use crate::error::{Error, Result};
@@ -16,8 +18,10 @@ use nalgebra::{DMatrix, DVector};
 /// experiment a block of rows grouped by joint (joint 0's samples first).
 #[derive(Debug, Clone)]
 pub struct Observation {
-    pub w: DMatrix<f64>,
+    pub w: ObservationMatrix,
     pub y: DVector<f64>,
+    /// Per joint, the columns its rows can be non-zero in (its structural entries).
+    pub cols: Vec<Vec<usize>>,
     /// Joint of each row.
     pub joint: Vec<usize>,
     /// Whether each row enters the least squares (false: inside the velocity dead band
@@ -77,10 +81,14 @@ impl TorqueSampler {
     }
     /// `Y` of joint `j` for a delay `d` (the torque lags the positions by `d`).
     pub fn y(&self, j: usize, d: f64, out: &mut [f64]) {
-        let f = &self.filtered[j];
         for (k, o) in out.iter_mut().enumerate() {
-            *o = crate::signal::uniform_cubic_at(f, self.dt, self.at[k] + d) - self.known.get(j).map_or(0.0, |x| x[k]);
+            *o = self.torque_at(j, d, k) - self.known.get(j).map_or(0.0, |x| x[k]);
         }
+    }
+    /// The filtered torque of joint `j` at decimated sample `k` delayed by `d` (the known
+    /// parameters' not taken off).
+    fn torque_at(&self, j: usize, d: f64, k: usize) -> f64 {
+        crate::signal::uniform_cubic_at(&self.filtered[j], self.dt, self.at[k] + d)
     }
 }
 
@@ -106,17 +114,46 @@ impl Observation {
         self.used.iter().filter(|u| **u).count()
     }
 
-    /// Several experiments' systems one below the other.
+    /// The blocks of rows: each joint of each experiment on the joint's structurally
+    /// non-zero columns.
+    pub fn row_blocks(&self) -> Vec<RowBlock> {
+        let n = self.cols.len();
+        (0..self.experiments.len()).flat_map(|e| (0..n).map(move |j| (e, j))).map(|(e, j)| RowBlock { rows: self.rows_of(e, j), cols: self.cols[j].clone() }).collect()
+    }
+
+    /// The blocks' factors (of a factored observation, or of the rows of a dense one).
+    pub fn factored_blocks(&self) -> Vec<FactoredBlock> {
+        match &self.w {
+            ObservationMatrix::Factored { blocks, .. } => blocks.clone(),
+            ObservationMatrix::Dense(w) => self.row_blocks().iter().map(|b| FactoredBlock::of_rows(w, &self.y, b, &self.used)).collect(),
+        }
+    }
+
+    /// Several experiments' systems one below the other: `W` whole when every one holds it,
+    /// else factored.
     pub fn stack(parts: Vec<Observation>) -> Observation {
+        let all_dense = parts.iter().all(|o| o.w.dense().is_some());
         let mut parts = parts.into_iter();
         let Some(mut out) = parts.next() else { panic!("stack needs at least one observation") };
+        if !all_dense {
+            out.w = ObservationMatrix::Factored { cols: out.w.ncols(), blocks: out.factored_blocks() };
+        }
         for o in parts {
             let base = out.y.len();
             let p = out.w.ncols();
-            let mut w = DMatrix::zeros(base + o.y.len(), p);
-            w.rows_mut(0, base).copy_from(&out.w);
-            w.rows_mut(base, o.y.len()).copy_from(&o.w);
-            out.w = w;
+            out.w = match (out.w, &o.w) {
+                (ObservationMatrix::Dense(a), ObservationMatrix::Dense(b)) => {
+                    let mut w = DMatrix::zeros(base + o.y.len(), p);
+                    w.rows_mut(0, base).copy_from(&a);
+                    w.rows_mut(base, o.y.len()).copy_from(b);
+                    ObservationMatrix::Dense(w)
+                }
+                (ObservationMatrix::Factored { cols, mut blocks }, _) => {
+                    blocks.extend(o.factored_blocks().into_iter().map(|b| FactoredBlock { rows: b.rows.start + base..b.rows.end + base, ..b }));
+                    ObservationMatrix::Factored { cols, blocks }
+                }
+                (ObservationMatrix::Dense(_), ObservationMatrix::Factored { .. }) => unreachable!("made factored above"),
+            };
             out.y = out.y.iter().chain(o.y.iter()).copied().collect::<Vec<_>>().into();
             out.joint.extend(o.joint);
             out.used.extend(o.used);
@@ -239,38 +276,176 @@ fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing,
     Ok((outputs, known))
 }
 
+/// One pass over a log in blocks of time: the inputs of the decimation `[Y (the torque minus
+/// the known parameters'), every series of W, |qd| (with a dead band), the known parameters'
+/// torque (with `known_channels`)]` produced a block at a time from the filtered positions.
+struct Pass<'a> {
+    model: &'a Model,
+    pm: &'a ParameterModel,
+    log: &'a Log,
+    p: &'a Processing,
+    js: &'a JointStates<'a>,
+    range: std::ops::Range<usize>,
+    dead_band: bool,
+    known_channels: bool,
+}
+
+impl Pass<'_> {
+    fn count(&self) -> usize {
+        let n = self.model.dof();
+        n + self.pm.structure.len() + if self.dead_band { n } else { 0 } + if self.known_channels { n } else { 0 }
+    }
+    /// Samples per block: a block's inputs and its series are held together, a quarter of
+    /// `processing.series_memory_mib` each.
+    fn block(&self) -> usize {
+        ((self.p.series_memory_mib << 20) / 4 / (8 * self.count())).max(1)
+    }
+    /// Samples `sub` of the range of every input into `out`; the block's known torque per
+    /// joint (empty without known parameters) returned.
+    fn fill(&self, sub: std::ops::Range<usize>, out: &mut [Vec<f64>]) -> Vec<Vec<f64>> {
+        let (n, ns) = (self.model.dof(), self.pm.structure.len());
+        let at = self.range.start + sub.start..self.range.start + sub.end;
+        // The block's states, derived here from the filtered positions (never held whole).
+        let states = self.js.block(at.clone());
+        let (series, known) = observation_series(self.model, self.pm, &states.states(), self.p.threads);
+        for j in 0..n {
+            torque_less_known(&self.log.tau[j][at.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
+        }
+        for (o, x) in out[n..n + ns].iter_mut().zip(series.chunks(sub.len())) {
+            o.copy_from_slice(x);
+        }
+        let mut next = n + ns;
+        if self.dead_band {
+            for j in 0..n {
+                out[next + j].copy_from_slice(&states.qd[j]);
+            }
+            next += n;
+        }
+        if self.known_channels {
+            for j in 0..n {
+                match known.get(j) {
+                    Some(k) => out[next + j].copy_from_slice(k),
+                    None => out[next + j].fill(0.0),
+                }
+            }
+        }
+        known
+    }
+    /// Every input decimated, handed to `sink` block by block.
+    fn run(&self, r: usize, sink: &mut crate::signal::Sink) -> Result<()> {
+        let mut fill = |sub: std::ops::Range<usize>, out: &mut [Vec<f64>]| {
+            self.fill(sub, out);
+        };
+        crate::signal::decimate_blocks_into(self.count(), self.range.len(), r, self.p.padding, self.p.decimate_offset, self.block(), &mut fill, sink)
+    }
+}
+
 /// [`decimate_whole`] with the series produced block by block of time, twice
 /// ([`decimate_blocks`](crate::signal::decimate_blocks)): the same result bit for bit, the
 /// series of one block in memory at a time (`processing.series_memory_mib`).
-fn decimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
-    let n = model.dof();
-    let count = n + pm.structure.len() + if dead_band { n } else { 0 };
-    // A block's inputs and its series are held together: a quarter of the budget each.
-    let block = ((p.series_memory_mib << 20) / 4 / (8 * count)).max(1);
-    let keep_known = p.torque_delay.is_some() && !pm.known().is_empty();
-    let mut known_full = if keep_known { vec![vec![0.0; range.len()]; n] } else { Vec::new() };
+fn decimate_in_blocks(pass: &Pass, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let (n, len) = (pass.model.dof(), pass.range.len());
+    let keep_known = pass.p.torque_delay.is_some() && !pass.pm.known().is_empty();
+    let mut known_full = if keep_known { vec![vec![0.0; len]; n] } else { Vec::new() };
     let mut fill = |sub: std::ops::Range<usize>, out: &mut [Vec<f64>]| {
-        let at = range.start + sub.start..range.start + sub.end;
-        // The block's states, derived here from the filtered positions (never held whole).
-        let states = js.block(at.clone());
-        let (series, known) = observation_series(model, pm, &states.states(), p.threads);
-        for j in 0..n {
-            torque_less_known(&log.tau[j][at.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
-        }
-        for (o, x) in out[n..n + pm.structure.len()].iter_mut().zip(series.chunks(sub.len())) {
-            o.copy_from_slice(x);
-        }
-        if dead_band {
-            for j in 0..n {
-                out[n + pm.structure.len() + j].copy_from_slice(&states.qd[j]);
-            }
-        }
+        let known = pass.fill(sub.clone(), out);
         for (full, k) in known_full.iter_mut().zip(&known) {
             full[sub.clone()].copy_from_slice(k);
         }
     };
-    let outputs = crate::signal::decimate_blocks(count, range.len(), r, p.padding, p.decimate_offset, block, &mut fill)?;
+    let outputs = crate::signal::decimate_blocks(pass.count(), len, r, pass.p.padding, pass.p.decimate_offset, pass.block(), &mut fill)?;
     Ok((outputs, known_full))
+}
+
+/// The factored observation of one log (`W` never held, [`ObservationMatrix::Factored`]):
+/// each block of decimated rows pushed into its joint's triangular factor as it comes, `Y`
+/// kept (delayed by a torque delay in seconds), the dead band applied on the way. The
+/// joints' factors are updated on `threads` threads.
+fn observe_factored(pass: &Pass, st: &Settled, nout: usize, sampler: Option<(&TorqueSampler, f64)>) -> Result<(Vec<FactoredBlock>, DVector<f64>, Vec<bool>)> {
+    let (n, ns) = (pass.model.dof(), pass.pm.structure.len());
+    // Per joint: the series of its structural entries, in the order of its columns.
+    let series: Vec<Vec<usize>> = (0..n).map(|j| (0..ns).filter(|&s| pass.pm.structure[s].row == j).collect()).collect();
+    let mut acc: Vec<BlockAccumulator> = (0..n).map(|j| BlockAccumulator::new(j * nout..(j + 1) * nout, series[j].iter().map(|&s| pass.pm.structure[s].col).collect())).collect();
+    let mut y = vec![0.0; n * nout];
+    let mut used = vec![true; n * nout];
+    let known_at = n + ns + if pass.dead_band { n } else { 0 };
+    let v_min = &st.min_velocity;
+    let threads = crate::parallel::thread_count(pass.p.threads, n);
+    let mut sink = |at: std::ops::Range<usize>, part: &[Vec<f64>]| {
+        // One joint's rows of this block into its factor.
+        let joint = |j: usize, acc: &mut BlockAccumulator, y: &mut [f64], used: &mut [bool]| {
+            let mut row = vec![0.0; series[j].len() + 1];
+            for (i, k) in at.clone().enumerate() {
+                if pass.dead_band && part[n + ns + j][i].abs() < v_min[j] {
+                    used[k] = false;
+                    continue;
+                }
+                let yk = match sampler {
+                    Some((s, d)) => s.torque_at(j, d, k) - if pass.known_channels { part[known_at + j][i] } else { 0.0 },
+                    None => part[j][i],
+                };
+                for (x, &si) in row.iter_mut().zip(&series[j]) {
+                    *x = part[n + si][i];
+                }
+                row[series[j].len()] = yk;
+                acc.push(&row);
+                y[k] = yk;
+            }
+        };
+        let mut work: Vec<(usize, &mut BlockAccumulator, &mut [f64], &mut [bool])> = acc.iter_mut().zip(y.chunks_mut(nout)).zip(used.chunks_mut(nout)).enumerate().map(|(j, ((a, y), u))| (j, a, y, u)).collect();
+        if threads <= 1 {
+            for (j, a, y, u) in work.iter_mut() {
+                joint(*j, a, y, u);
+            }
+        } else {
+            // Joints dealt round-robin: the first ones (the widest rows of a chain) spread.
+            let mut groups: Vec<Vec<_>> = (0..threads).map(|_| Vec::new()).collect();
+            for (i, w) in work.drain(..).enumerate() {
+                groups[i % threads].push(w);
+            }
+            std::thread::scope(|scope| {
+                for g in groups.iter_mut() {
+                    let joint = &joint;
+                    scope.spawn(move || {
+                        for (j, a, y, u) in g.iter_mut() {
+                            joint(*j, a, y, u);
+                        }
+                    });
+                }
+            });
+        }
+    };
+    pass.run(st.decimate, &mut sink)?;
+    Ok((acc.into_iter().map(BlockAccumulator::finish).collect(), DVector::from_vec(y), used))
+}
+
+/// `W chi` for each of `values` on the rows of the experiment `x` of a factored observation,
+/// by one more pass over its log (`used`: the experiment's rows in use; 0 on the others).
+pub fn estimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, x: &ExperimentRows, used: &[bool], values: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+    let (n, ns, nout) = (model.dof(), pm.structure.len(), x.t.len());
+    let st = &x.settled;
+    let js = JointStates::new(log, p, st.dt, st.lowpass_cutoff)?;
+    let pass = Pass { model, pm, log, p, js: &js, range: kept_range(log, st)?, dead_band: false, known_channels: false };
+    let mut out = vec![vec![0.0; n * nout]; values.len()];
+    let mut sink = |at: std::ops::Range<usize>, part: &[Vec<f64>]| {
+        for (o, v) in out.iter_mut().zip(values) {
+            for (si, e) in pm.structure.iter().enumerate().take(ns) {
+                let c = v[e.col];
+                for (i, k) in at.clone().enumerate() {
+                    o[e.row * nout + k] += part[n + si][i] * c;
+                }
+            }
+        }
+    };
+    pass.run(st.decimate, &mut sink)?;
+    for o in out.iter_mut() {
+        for (e, u) in o.iter_mut().zip(used) {
+            if !u {
+                *e = 0.0;
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The logged torque minus the known parameters' (`a - b`, sample by sample), or a copy, into
@@ -316,16 +491,48 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
         return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
     }
     let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
+    let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
+    let w_bytes = rows_total.saturating_mul(np).saturating_mul(8);
+    let pass = |known_channels: bool| Pass { model, pm, log, p, js: &js, range: range.clone(), dead_band, known_channels };
+    if p.observation_memory_mib == 0 || w_bytes > p.observation_memory_mib << 20 {
+        let delay = match p.torque_delay {
+            None => None,
+            Some(TorqueDelay::Seconds(d)) => Some(d),
+            Some(TorqueDelay::Auto(_)) => {
+                return Err(Error::setting("processing.torque_delay", format!("\"auto\" scans the delay on the observation matrix W, and {}'s W ({} MiB) is above processing.observation_memory_mib = {}: give the delay in seconds (scan it on a part of the log), or raise the budget", log.source, w_bytes >> 20, p.observation_memory_mib)))
+            }
+        };
+        let sampler = delay.map(|_| TorqueSampler::new(&log.tau, &[], &range, &st, p)).transpose()?;
+        let (blocks, y, used) = observe_factored(&pass(delay.is_some() && !pm.known().is_empty()), &st, nout, sampler.as_ref().zip(delay))?;
+        let obs = Observation {
+            w: ObservationMatrix::Factored { cols: np, blocks },
+            y,
+            cols,
+            joint: (0..rows_total).map(|r| r / nout).collect(),
+            used,
+            // Y is delayed already: no sampler.
+            experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &js, &range), settled: st.clone(), sampler: None, jitter: log.jitter }],
+        };
+        check_dead_band_rows(&obs, log, &st, np)?;
+        return Ok(obs);
+    }
     let series_bytes = range.len().saturating_mul(pm.structure.len()).saturating_mul(8);
     let (outputs, known) = if series_bytes <= p.series_memory_mib << 20 {
         decimate_whole(model, pm, log, p, &js, range.clone(), dead_band, r)?
     } else {
-        decimate_in_blocks(model, pm, log, p, &js, range.clone(), dead_band, r)?
+        decimate_in_blocks(&pass(false), r)?
     };
     let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, &range, &st, p)).transpose()?;
+    let mut w = DMatrix::zeros(rows_total, np);
+    for (si, e) in pm.structure.iter().enumerate() {
+        for k in 0..nout {
+            w[(e.row * nout + k, e.col)] = outputs[n + si][k];
+        }
+    }
     let mut obs = Observation {
-        w: DMatrix::zeros(rows_total, np),
+        w: ObservationMatrix::Dense(w),
         y: DVector::zeros(rows_total),
+        cols,
         joint: (0..rows_total).map(|r| r / nout).collect(),
         used: vec![true; rows_total],
         experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &js, &range), settled: st.clone(), sampler, jitter: log.jitter }],
@@ -335,19 +542,20 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
             obs.y[j * nout + k] = outputs[j][k];
         }
     }
-    for (si, e) in pm.structure.iter().enumerate() {
-        for k in 0..nout {
-            obs.w[(e.row * nout + k, e.col)] = outputs[n + si][k];
-        }
-    }
     if dead_band {
         obs.apply_dead_band(&outputs[n + pm.structure.len()..], &st.min_velocity);
-        if obs.used_rows() <= np {
-            let shown: Vec<String> = st.min_velocity.iter().map(|v| format!("{v}")).collect();
-            return Err(Error::data(&log.source, format!("fewer rows than parameters outside the velocity dead band |qd| < [{}]", shown.join(", "))));
-        }
+        check_dead_band_rows(&obs, log, &st, np)?;
     }
     Ok(obs)
+}
+
+/// More rows than parameters outside the velocity dead band.
+fn check_dead_band_rows(obs: &Observation, log: &Log, st: &Settled, np: usize) -> Result<()> {
+    if obs.used_rows() <= np {
+        let shown: Vec<String> = st.min_velocity.iter().map(|v| format!("{v}")).collect();
+        return Err(Error::data(&log.source, format!("fewer rows than parameters outside the velocity dead band |qd| < [{}]", shown.join(", "))));
+    }
+    Ok(())
 }
 
 /// What silently biases an experiment's result: rows at rest with a Coulomb term and no dead
@@ -417,7 +625,9 @@ impl Observation {
                     let r = j * nout + k;
                     self.used[r] = false;
                     self.y[r] = 0.0;
-                    self.w.row_mut(r).fill(0.0);
+                    if let ObservationMatrix::Dense(w) = &mut self.w {
+                        w.row_mut(r).fill(0.0);
+                    }
                 }
             }
         }

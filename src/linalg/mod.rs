@@ -7,11 +7,13 @@ mod cholesky;
 mod lstsq;
 mod priority;
 mod qr;
+mod rows;
 
 pub use cholesky::{cholesky_in_place, cholesky_solve, is_positive_definite};
 pub use lstsq::{condition_number, lstsq, stacked_factor, triangular_factor, RowBlock, TriangularLs};
 pub use priority::{priority_split, PrioritySplit};
 pub use qr::{rank_revealing_qr, ColumnSplit, Pivoting};
+pub use rows::RowFactor;
 
 /// A numerical failure, in terms of the matrix (the caller names what the matrix is).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
