@@ -175,13 +175,25 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threa
     let m = states.range.len();
     let mut series = crate::parallel::large_zeroed(m * pm.structure.len());
     let mut known = if pm.known().is_empty() { Vec::new() } else { vec![vec![0.0; m]; n] };
+    {
+        let mut s: Vec<&mut [f64]> = series.chunks_mut(m.max(1)).collect();
+        let mut k: Vec<&mut [f64]> = known.iter_mut().map(|x| x.as_mut_slice()).collect();
+        series_into(model, pm, states, threads, &mut s, &mut k);
+    }
+    (series, known)
+}
+
+/// [`observation_series`] into the caller's slices: `series[s]` (every structural entry) and,
+/// with known parameters, `known[j]`, each as long as the range (every sample written).
+fn series_into(model: &Model, pm: &ParameterModel, states: &States, threads: usize, series: &mut [&mut [f64]], known: &mut [&mut [f64]]) {
+    let m = states.range.len();
     if m == 0 {
-        return (series, known);
+        return;
     }
     let threads = crate::parallel::thread_count(threads, m.div_ceil(SERIES_BLOCK));
     let part = m.div_ceil(threads).div_ceil(SERIES_BLOCK) * SERIES_BLOCK;
     let mut parts: Vec<(Vec<&mut [f64]>, Vec<&mut [f64]>)> = (0..m.div_ceil(part)).map(|_| (Vec::new(), Vec::new())).collect();
-    for x in series.chunks_mut(m) {
+    for x in series.iter_mut() {
         for (t, c) in x.chunks_mut(part).enumerate() {
             parts[t].0.push(c);
         }
@@ -201,7 +213,6 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threa
             }
         });
     }
-    (series, known)
 }
 
 /// Samples per block of rows: computed, then copied series by series (a cache-friendly
@@ -307,12 +318,16 @@ impl Pass<'_> {
         let at = self.range.start + sub.start..self.range.start + sub.end;
         // The block's states, derived here from the filtered positions (never held whole).
         let states = self.js.block(at.clone());
-        let (series, known) = observation_series(self.model, self.pm, &states.states(), self.p.threads);
+        // The series straight into the decimation's inputs: no buffer of fresh pages per block
+        // (their zeroing by the kernel was a sixth of a factored pass), no copy.
+        let mut known = if self.pm.known().is_empty() { Vec::new() } else { vec![vec![0.0; sub.len()]; n] };
+        {
+            let mut s: Vec<&mut [f64]> = out[n..n + ns].iter_mut().map(|x| x.as_mut_slice()).collect();
+            let mut k: Vec<&mut [f64]> = known.iter_mut().map(|x| x.as_mut_slice()).collect();
+            series_into(self.model, self.pm, &states.states(), self.p.threads, &mut s, &mut k);
+        }
         for j in 0..n {
             torque_less_known(&self.log.tau[j][at.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
-        }
-        for (o, x) in out[n..n + ns].iter_mut().zip(series.chunks(sub.len())) {
-            o.copy_from_slice(x);
         }
         let mut next = n + ns;
         if self.dead_band {
