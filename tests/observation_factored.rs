@@ -110,6 +110,22 @@ fn a_known_parameter_a_delay_wls_and_sections_agree_without_w() {
     agree(&d, &f, 1e-9, 1e-9, "seed3 dof6");
 }
 
+/// Two experiments, the longer one's `W` above the budget and the shorter one's below it:
+/// the stack is factored (the held part factored on the way), and agrees with both held.
+#[test]
+fn a_held_and_a_factored_experiment_stack() {
+    let split = |t: &str| t.replace("name = \"tx40 (0-6.5 s)\"", "name = \"tx40 (0-6 s)\"").replace("span = [0.0, 6.5]", "span = [0.0, 6.0]\n\n[[data]]\nname = \"tx40 (6-6.5 s)\"\npositions = \"real/pos_read_data.csv\"\ntorques = \"real/curr_data.csv\"\nrate = 5000.0\nspan = [6.0, 6.5]");
+    let cfg = config("examples/tx40/identify-real-consistent.toml", split);
+    assert_eq!(cfg.data.len(), 2);
+    let dense = run(&cfg).unwrap();
+    let mut f = cfg.clone();
+    f.options.processing.observation_memory_mib = 1;
+    let mixed = run(&f).unwrap();
+    assert!(mixed.identification.observation.w.dense().is_none());
+    assert_eq!(mixed.identification.fit.per_experiment.len(), 2);
+    agree(&dense, &mixed, 1e-9, 1e-5, "tx40 split");
+}
+
 #[test]
 fn an_auto_delay_without_w_is_refused_by_name() {
     let mut cfg = config("examples/seed3_dof6/identify.toml", |t| t.replace("[processing]\n", "[processing]\ntorque_delay = \"auto\"\n"));

@@ -157,7 +157,7 @@ fn fit_of_factors(obs: &Observation, values: &[f64], n: usize, condition_number:
             (0..n)
                 .map(|j| {
                     let b = &blocks[e * n + j];
-                    debug_assert_eq!(b.rows, obs.rows_of(e, j));
+                    assert_eq!(b.rows, obs.rows_of(e, j), "factored blocks in row order");
                     (b.residual_sq(values), yy(b.rows.clone()), b.residual_sum(values), b.used)
                 })
                 .collect()
