@@ -110,11 +110,12 @@ fn a_known_parameter_a_delay_wls_and_sections_agree_without_w() {
     agree(&d, &f, 1e-9, 1e-9, "seed3 dof6");
 }
 
-/// Two experiments, the longer one's `W` above the budget and the shorter one's below it:
-/// the stack is factored (the held part factored on the way), and agrees with both held.
+/// Two experiments, the longer one's `W` above the budget and the shorter one's below it,
+/// with a torque delay: the stack is factored (the held part, delayed, factored on the way),
+/// and agrees with both held.
 #[test]
 fn a_held_and_a_factored_experiment_stack() {
-    let split = |t: &str| t.replace("name = \"tx40 (0-6.5 s)\"", "name = \"tx40 (0-6 s)\"").replace("span = [0.0, 6.5]", "span = [0.0, 6.0]\n\n[[data]]\nname = \"tx40 (6-6.5 s)\"\npositions = \"real/pos_read_data.csv\"\ntorques = \"real/curr_data.csv\"\nrate = 5000.0\nspan = [6.0, 6.5]");
+    let split = |t: &str| t.replace("name = \"tx40 (0-6.5 s)\"", "name = \"tx40 (0-6 s)\"").replace("span = [0.0, 6.5]", "span = [0.0, 6.0]\n\n[[data]]\nname = \"tx40 (6-6.5 s)\"\npositions = \"real/pos_read_data.csv\"\ntorques = \"real/curr_data.csv\"\nrate = 5000.0\nspan = [6.0, 6.5]").replace("[processing]\n", "[processing]\ntorque_delay = 0.002\n");
     let cfg = config("examples/tx40/identify-real-consistent.toml", split);
     assert_eq!(cfg.data.len(), 2);
     let dense = run(&cfg).unwrap();
@@ -123,6 +124,7 @@ fn a_held_and_a_factored_experiment_stack() {
     let mixed = run(&f).unwrap();
     assert!(mixed.identification.observation.w.dense().is_none());
     assert_eq!(mixed.identification.fit.per_experiment.len(), 2);
+    assert!(dense.identification.delay.as_ref().is_some_and(|d| d.delay_s == 0.002));
     agree(&dense, &mixed, 1e-9, 1e-5, "tx40 split");
 }
 

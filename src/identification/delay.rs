@@ -41,6 +41,13 @@ fn y_for(obs: &Observation, n: usize, d: f64) -> DVector<f64> {
     y
 }
 
+/// `Y` of a held observation delayed by `d` now (before it is stacked with factored ones,
+/// whose `Y` is delayed as it is built).
+pub fn delay_y(obs: &mut Observation, d: f64) {
+    let n = obs.joint.iter().max().map_or(0, |j| j + 1);
+    obs.y = y_for(obs, n, d);
+}
+
 /// The residual of every delay from the factor of `W` alone.
 struct Residual<'a> {
     obs: &'a Observation,

@@ -323,7 +323,16 @@ fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], processing: &Proces
     if logs.is_empty() {
         return Err(Error::setting("data", "no experiment to identify from"));
     }
-    let parts = logs.iter().map(|l| build_observation(model, pm, l, processing)).collect::<Result<Vec<_>>>()?;
+    let mut parts = logs.iter().map(|l| build_observation(model, pm, l, processing)).collect::<Result<Vec<_>>>()?;
+    if parts.iter().any(|o| o.w.dense().is_none()) {
+        // The held parts are factored into the stack: their Y must carry the delay first
+        // (a factored part's does already; "auto" was refused when it was built).
+        if let Some(TorqueDelay::Seconds(d)) = processing.torque_delay {
+            for o in parts.iter_mut().filter(|o| o.w.dense().is_some()) {
+                delay::delay_y(o, d);
+            }
+        }
+    }
     Ok(Observation::stack(parts))
 }
 

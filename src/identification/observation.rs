@@ -130,7 +130,8 @@ impl Observation {
     }
 
     /// Several experiments' systems one below the other: `W` whole when every one holds it,
-    /// else factored.
+    /// else factored (then a held part's `Y` must carry its torque delay already, as a
+    /// factored part's does: `identify` sees to it).
     pub fn stack(parts: Vec<Observation>) -> Observation {
         let all_dense = parts.iter().all(|o| o.w.dense().is_some());
         let mut parts = parts.into_iter();

@@ -191,8 +191,7 @@ pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result
 }
 
 impl Settled {
-    /// The velocity dead band from the (filtered) joint velocities `qd`.
-    /// The dead band of `n` joints, from their robust peak speeds (`peaks`, asked for only
+    /// The velocity dead band of `n` joints, from their robust peak speeds (`peaks`, asked for only
     /// when the band is derived).
     pub fn settle_dead_band(&mut self, p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Vec<f64>) {
         let v = dead_band(p, n, coulomb, peaks, &mut self.choices);
