@@ -96,13 +96,7 @@ fn relative_pct(e: &DVector<f64>, y: &DVector<f64>, rows: impl Iterator<Item = u
         en += e[r] * e[r];
         yn += y[r] * y[r];
     }
-    if yn > 0.0 {
-        100.0 * (en / yn).sqrt()
-    } else if en == 0.0 {
-        0.0
-    } else {
-        f64::NAN
-    }
+    pct_of(en, yn)
 }
 
 fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) -> Fit {
@@ -135,7 +129,7 @@ fn fit_of(obs: &Observation, values: &[f64], n: usize, condition_number: f64) ->
     }
 }
 
-/// `100 sqrt(en / yn)`, the zero cases as [`relative_pct`] decides them.
+/// `100 sqrt(en / yn)`: 0 when both are zero, NaN when only `yn` is.
 fn pct_of(en: f64, yn: f64) -> f64 {
     if yn > 0.0 {
         100.0 * (en / yn).sqrt()
