@@ -97,7 +97,6 @@ impl<'a> Residual<'a> {
 pub fn align(obs: &mut Observation, p: &Processing, est: &Estimation, shortest_log_s: f64) -> Result<Option<DelayScan>> {
     let Some(delay) = p.torque_delay else { return Ok(None) };
     let limit = 0.1 * shortest_log_s;
-    let n = obs.joint.iter().max().map_or(0, |j| j + 1);
     let dt = obs.experiments.iter().filter_map(|x| x.sampler.as_ref().map(|s| s.dt())).fold(f64::INFINITY, f64::min);
     let scan = match delay {
         TorqueDelay::Seconds(d) => {
@@ -126,7 +125,7 @@ pub fn align(obs: &mut Observation, p: &Processing, est: &Estimation, shortest_l
         }
     };
     if obs.w.dense().is_some() {
-        obs.y = y_for(obs, n, scan.delay_s);
+        delay_y(obs, scan.delay_s);
     }
     Ok(Some(scan))
 }

@@ -377,11 +377,11 @@ fn decimate_in_blocks(pass: &Pass, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f
 /// each block of decimated rows pushed into its joint's triangular factor as it comes, `Y`
 /// kept (delayed by a torque delay in seconds), the dead band applied on the way. The
 /// joints' factors are updated on `threads` threads.
-fn observe_factored(pass: &Pass, st: &Settled, nout: usize, sampler: Option<(&TorqueSampler, f64)>) -> Result<(Vec<FactoredBlock>, DVector<f64>, Vec<bool>)> {
+fn observe_factored(pass: &Pass, st: &Settled, nout: usize, cols: &[Vec<usize>], sampler: Option<(&TorqueSampler, f64)>) -> Result<(Vec<FactoredBlock>, DVector<f64>, Vec<bool>)> {
     let (n, ns) = (pass.model.dof(), pass.pm.structure.len());
-    // Per joint: the series of its structural entries, in the order of its columns.
+    // Per joint: the series of its structural entries, in the order of its columns `cols[j]`.
     let series: Vec<Vec<usize>> = (0..n).map(|j| (0..ns).filter(|&s| pass.pm.structure[s].row == j).collect()).collect();
-    let mut acc: Vec<BlockAccumulator> = (0..n).map(|j| BlockAccumulator::new(j * nout..(j + 1) * nout, series[j].iter().map(|&s| pass.pm.structure[s].col).collect())).collect();
+    let mut acc: Vec<BlockAccumulator> = (0..n).map(|j| BlockAccumulator::new(j * nout..(j + 1) * nout, cols[j].clone())).collect();
     let mut y = vec![0.0; n * nout];
     let mut used = vec![true; n * nout];
     let known_at = n + ns + if pass.dead_band { n } else { 0 };
@@ -438,14 +438,14 @@ fn observe_factored(pass: &Pass, st: &Settled, nout: usize, sampler: Option<(&To
 /// `W chi` for each of `values` on the rows of the experiment `x` of a factored observation,
 /// by one more pass over its log (`used`: the experiment's rows in use; 0 on the others).
 pub fn estimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, x: &ExperimentRows, used: &[bool], values: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
-    let (n, ns, nout) = (model.dof(), pm.structure.len(), x.t.len());
+    let (n, nout) = (model.dof(), x.t.len());
     let st = &x.settled;
     let js = JointStates::new(log, p, st.dt, st.lowpass_cutoff)?;
     let pass = Pass { model, pm, log, p, js: &js, range: kept_range(log, st)?, dead_band: false, known_channels: false };
     let mut out = vec![vec![0.0; n * nout]; values.len()];
     let mut sink = |at: std::ops::Range<usize>, part: &[Vec<f64>]| {
         for (o, v) in out.iter_mut().zip(values) {
-            for (si, e) in pm.structure.iter().enumerate().take(ns) {
+            for (si, e) in pm.structure.iter().enumerate() {
                 let c = v[e.col];
                 for (i, k) in at.clone().enumerate() {
                     o[e.row * nout + k] += part[n + si][i] * c;
@@ -519,7 +519,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
             }
         };
         let sampler = delay.map(|_| TorqueSampler::new(&log.tau, &[], &range, &st, p)).transpose()?;
-        let (blocks, y, used) = observe_factored(&pass(delay.is_some() && !pm.known().is_empty()), &st, nout, sampler.as_ref().zip(delay))?;
+        let (blocks, y, used) = observe_factored(&pass(delay.is_some() && !pm.known().is_empty()), &st, nout, &cols, sampler.as_ref().zip(delay))?;
         let obs = Observation {
             w: ObservationMatrix::Factored { cols: np, blocks },
             y,

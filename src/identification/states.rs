@@ -20,8 +20,8 @@ pub fn joint_states(log: &Log, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec
     let dt = p.dt.unwrap_or(log.dt);
     let fc = if p.derivatives == Derivatives::Logged { 0.0 } else { super::settle::lowpass_cutoff(p, log)? };
     let js = JointStates::new(log, p, dt, fc)?;
-    let n = js.dof();
-    Ok(((0..n).map(|j| js.q[j].clone()).collect(), (0..n).map(|j| js.qd(j).into_owned()).collect(), (0..n).map(|j| js.qdd(j).into_owned()).collect()))
+    let b = js.whole();
+    Ok((b.q.into_owned(), b.qd.into_owned(), b.qdd.into_owned()))
 }
 
 /// The states of one log: what is stored (filtered positions; velocities when logged;
@@ -98,14 +98,6 @@ impl<'l> JointStates<'l> {
         match &self.qd {
             Some(v) => Cow::Borrowed(&v[j]),
             None => Cow::Owned(central_difference(&self.q[j], self.dt)),
-        }
-    }
-
-    /// The whole acceleration of joint `j`.
-    pub fn qdd(&self, j: usize) -> Cow<'_, [f64]> {
-        match self.qdd {
-            Some(a) => Cow::Borrowed(&a[j]),
-            None => Cow::Owned(central_difference(&self.qd(j), self.dt)),
         }
     }
 

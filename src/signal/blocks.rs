@@ -38,19 +38,13 @@ fn blocks(n: usize, pad: usize, block: usize) -> Vec<Range<usize>> {
 /// both ends), the samples `keep` names returned, the signals produced `block` samples at a
 /// time by `fill`. At the widest lane count the machine runs.
 pub(super) fn filtfilt_blocks(f: &Prepared, count: usize, n: usize, pad: usize, keep: Keep, block: usize, fill: &mut Fill) -> Vec<Vec<f64>> {
-    let kept = kept_len(n, keep);
-    let mut out = vec![vec![0.0; kept]; count];
+    let mut out = vec![vec![0.0; keep.count(n)]; count];
     filtfilt_blocks_into(f, count, n, pad, keep, block, fill, &mut |at, part| {
         for (o, p) in out.iter_mut().zip(part) {
             o[at.clone()].copy_from_slice(p);
         }
     });
     out
-}
-
-/// The number of samples `keep` names among `n`.
-fn kept_len(n: usize, keep: Keep) -> usize {
-    if keep.start < n { (n - keep.start).div_ceil(keep.step) } else { 0 }
 }
 
 /// [`filtfilt_blocks`] with the results handed to `sink` block by block, never held whole.
@@ -118,7 +112,7 @@ fn run<const L: usize, V: Lanes<L>>(f: &Prepared, count: usize, n: usize, pad: u
         }
         starts.push(at_start);
     }
-    let kept = kept_len(n, keep);
+    let kept = keep.count(n);
     let mut out: Vec<Vec<f64>> = vec![Vec::new(); count];
     let mut back: Vec<Option<State<L>>> = vec![None; groups];
     for (k, r) in spans.iter().enumerate().rev() {

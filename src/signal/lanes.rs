@@ -24,6 +24,11 @@ pub struct Keep {
 impl Keep {
     /// Every sample.
     pub const ALL: Keep = Keep { start: 0, step: 1 };
+
+    /// How many of `n` samples it names.
+    pub fn count(self, n: usize) -> usize {
+        if self.start < n { (n - self.start).div_ceil(self.step) } else { 0 }
+    }
 }
 
 /// A filter ready for the lanes: coefficients normalised by `a0`, and the steady state per
@@ -203,7 +208,7 @@ const BLOCK: usize = 256;
 pub(super) fn run<const L: usize, V: Lanes<L>>(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
     let n = xs.first().map_or(0, |x| x.len());
     let len = n + 2 * pad;
-    let kept = if keep.start < n { (n - keep.start).div_ceil(keep.step) } else { 0 };
+    let kept = keep.count(n);
     let mut out = Vec::with_capacity(xs.len());
     let mut ext = vec![[0.0f64; L]; len];
     for chunk in xs.chunks(L) {
