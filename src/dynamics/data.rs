@@ -32,6 +32,9 @@ pub struct Data {
     /// Cholesky factor of `M(q)` (lower triangle) used by forward dynamics.
     pub(crate) chol: DMatrix<f64>,
     pub(crate) zeros: Vec<f64>,
+    /// `sin q_j`, `cos q_j` at the last placements.
+    pub(crate) sin: Vec<f64>,
+    pub(crate) cos: Vec<f64>,
 }
 
 impl Data {
@@ -50,6 +53,8 @@ impl Data {
             mass: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
             zeros: vec![0.0; n],
+            sin: vec![0.0; n],
+            cos: vec![0.0; n],
         }
     }
     pub fn dof(&self) -> usize {

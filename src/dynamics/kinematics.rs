@@ -3,18 +3,24 @@
 
 use super::Data;
 use crate::model::{JointType, Model};
+use crate::simd;
 use nalgebra::Vector3;
 
 /// Update `placement[j]` (frame j in its antecedent's frame) for positions `q`.
+///
+/// The sines and cosines of all joints come from [`simd::sin_cos_slice`] (four lanes at a
+/// time, within 1 ulp of libm's): six scalar `sincos` calls were a fifth of the mass matrix
+/// on the TX40 (`perf`, NOTES.md issue 15).
 #[inline]
 pub(crate) fn placements(model: &Model, data: &mut Data, q: &[f64]) {
+    simd::sin_cos_slice(q, &mut data.sin, &mut data.cos);
     for (j, joint) in model.joints().iter().enumerate() {
         let x0 = &joint.placement;
         let x = &mut data.placement[j];
         match joint.kind {
             JointType::Revolute => {
                 // rot = R0 * Rz(q): only the first two columns change.
-                let (s, c) = q[j].sin_cos();
+                let (s, c) = (data.sin[j], data.cos[j]);
                 let c0 = x0.rot.column(0);
                 let c1 = x0.rot.column(1);
                 x.rot.set_column(0, &(c0 * c + c1 * s));

@@ -1,6 +1,6 @@
 //! Vector-width helpers: run-time dispatch to the widest instructions ([`widest`] for one
 //! loop, [`dispatch`] for a kernel written over `L` lanes), the lane type [`F64s`] and its
-//! functions ([`sin_cos`]), and cache-bypassing output stores ([`copy_streaming`]).
+//! functions ([`sin_cos`], [`sin_cos_slice`]), and cache-bypassing output stores ([`copy_streaming`]).
 //!
 //! [`widest`] runs a loop-heavy function compiled for the widest vector instructions the CPU
 //! has, chosen at run time (AVX-512, then AVX2, else the build's baseline). The function is
@@ -32,7 +32,7 @@ mod trig;
 pub use lanes::{F64s, V3s};
 pub use stream::{copy_streaming, fence};
 pub use transpose::{lanes_to_first_rows, lanes_to_rows};
-pub use trig::sin_cos;
+pub use trig::{sin_cos, sin_cos_slice};
 
 /// Work written once for any lane count `L` (several independent problems side by side in
 /// one register), run by [`dispatch`] at the widest width the CPU has.

@@ -63,20 +63,26 @@ pub fn sin_cos<const L: usize>(x: F64s<L>) -> (F64s<L>, F64s<L>) {
     // fdlibm's compensation: the rounding error of `1 - z/2`, and the tail's `-r y`.
     let cos_r = one_minus + (((F64s::splat(1.0) - one_minus) - hz) + (z * pc - r * y));
     let (sb, cb, rb) = (sin_r.to_bits(), cos_r.to_bits(), r.to_bits());
-    let mut s = [0u64; L];
-    let mut c = [0u64; L];
-    for l in 0..L {
-        let swap = quadrant[l] & 1 != 0;
+    // The quadrant's choices as bit masks, lane by lane without branches, so that they
+    // vectorise with the rest (a branch per lane made the AVX-512 build scalar throughout).
+    let s: [u64; L] = std::array::from_fn(|l| {
         // A zero `r` keeps its sign (`r + 0` would lose a negative zero).
-        let sr = if r.0[l] == 0.0 { rb[l] } else { sb[l] };
-        let (a, b) = if swap { (cb[l], sr) } else { (sr, cb[l]) };
-        // sin: +s, +c, -s, -c; cos: +c, -s, -c, +s for k mod 4 = 0, 1, 2, 3.
-        s[l] = a ^ ((quadrant[l] & 2) << 62);
-        c[l] = b ^ (((quadrant[l] + 1) & 2) << 62);
-    }
+        let zero = 0u64.wrapping_sub(((rb[l] << 1) == 0) as u64);
+        let sr = (rb[l] & zero) | (sb[l] & !zero);
+        let swap = 0u64.wrapping_sub(quadrant[l] & 1);
+        // sin: +s, +c, -s, -c for k mod 4 = 0, 1, 2, 3.
+        ((cb[l] & swap) | (sr & !swap)) ^ ((quadrant[l] & 2) << 62)
+    });
+    let c: [u64; L] = std::array::from_fn(|l| {
+        let zero = 0u64.wrapping_sub(((rb[l] << 1) == 0) as u64);
+        let sr = (rb[l] & zero) | (sb[l] & !zero);
+        let swap = 0u64.wrapping_sub(quadrant[l] & 1);
+        // cos: +c, -s, -c, +s.
+        ((sr & swap) | (cb[l] & !swap)) ^ (((quadrant[l] + 1) & 2) << 62)
+    });
     let (mut s, mut c) = (F64s::from_bits(s), F64s::from_bits(c));
     // NaN and infinities fail the comparison too, and take the scalar path.
-    let wide = x.0.iter().any(|v| !(v.abs() <= REDUCED));
+    let wide = x.0.iter().fold(false, |w, v| w | !(v.abs() <= REDUCED));
     if wide {
         for l in 0..L {
             if !(x.0[l].abs() <= REDUCED) {
@@ -85,6 +91,69 @@ pub fn sin_cos<const L: usize>(x: F64s<L>) -> (F64s<L>, F64s<L>) {
         }
     }
     (s, c)
+}
+
+/// Lanes per register for [`sin_cos_slice`]: the four of one AVX2 register. Eight lanes
+/// (two registers, or one of AVX-512) took 3 times as long on six angles: the compiler
+/// splits the 8-wide code into partly scalar pieces (NOTES.md, issue 15).
+const SLICE_LANES: usize = 4;
+
+/// `sin x[i]`, `cos x[i]` of every entry into `sin`, `cos` (of `x`'s length), four at a
+/// time in one vector register: AVX2 when the CPU has it, else the build's baseline (the
+/// same bits either way: the lane count and width do not change a lane's arithmetic). Six
+/// joint angles take about 10 ns this way, against 42 ns for six scalar libm calls.
+///
+/// # Panics
+/// When the three slices differ in length.
+#[inline]
+pub fn sin_cos_slice(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    assert!(sin.len() == x.len() && cos.len() == x.len(), "sin_cos_slice: slice lengths differ");
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to support AVX2.
+            return unsafe { sin_cos_slice_avx2(x, sin, cos) };
+        }
+    }
+    sin_cos_chunks(x, sin, cos)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn sin_cos_slice_avx2(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    sin_cos_chunks(x, sin, cos)
+}
+
+#[inline(always)]
+fn sin_cos_chunks(x: &[f64], sin: &mut [f64], cos: &mut [f64]) {
+    let n = x.len();
+    let mut i = 0;
+    // Two registers per round, in straight-line code: their latency-bound chains overlap.
+    while i + SLICE_LANES < n {
+        let (a, b) = (sin_cos(load_padded(x, i)), sin_cos(load_padded(x, i + SLICE_LANES)));
+        store_lanes(a, sin, cos, i);
+        store_lanes(b, sin, cos, i + SLICE_LANES);
+        i += 2 * SLICE_LANES;
+    }
+    if i < n {
+        store_lanes(sin_cos(load_padded(x, i)), sin, cos, i);
+    }
+}
+
+/// `x[i..i + 4]` as a register, zeros past the end, element by element: a `copy_from_slice`
+/// of a variable length is a `memmove` call, whose narrow stores then stall the load.
+#[inline(always)]
+fn load_padded(x: &[f64], i: usize) -> F64s<SLICE_LANES> {
+    F64s(std::array::from_fn(|l| if i + l < x.len() { x[i + l] } else { 0.0 }))
+}
+
+/// The lanes of `(s, c)` that fall inside the slices, at `i`.
+#[inline(always)]
+fn store_lanes((s, c): (F64s<SLICE_LANES>, F64s<SLICE_LANES>), sin: &mut [f64], cos: &mut [f64], i: usize) {
+    for l in 0..SLICE_LANES.min(sin.len() - i) {
+        sin[i + l] = s.0[l];
+        cos[i + l] = c.0[l];
+    }
 }
 
 #[cfg(test)]
@@ -125,6 +194,24 @@ mod tests {
             check(v);
         }
         assert!(worst.0 <= 1 && worst.1 <= 1, "worst sin {} ulp, cos {} ulp", worst.0, worst.1);
+    }
+
+    #[test]
+    fn a_slice_gets_the_lanes_values_at_any_length() {
+        for len in 0..=11 {
+            let x: Vec<f64> = (0..len).map(|i| (i as f64 * 1.37 - 4.0) * 1.9).collect();
+            let (mut s, mut c) = (vec![f64::NAN; len], vec![f64::NAN; len]);
+            sin_cos_slice(&x, &mut s, &mut c);
+            let (mut s4, mut c4) = (vec![f64::NAN; len], vec![f64::NAN; len]);
+            sin_cos_chunks(&x, &mut s4, &mut c4);
+            for i in 0..len {
+                let (es, ec) = sin_cos(F64s::<4>([x[i], 0.0, 0.0, 0.0]));
+                // The dispatched width, the baseline and one lane alone: the same bits.
+                assert_eq!((s[i].to_bits(), c[i].to_bits()), (es.0[0].to_bits(), ec.0[0].to_bits()), "length {len}, entry {i}");
+                assert_eq!((s4[i].to_bits(), c4[i].to_bits()), (s[i].to_bits(), c[i].to_bits()));
+                assert!((s[i] - x[i].sin()).abs() <= 2.0 * f64::EPSILON && (c[i] - x[i].cos()).abs() <= 2.0 * f64::EPSILON);
+            }
+        }
     }
 
     #[test]
