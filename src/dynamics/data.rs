@@ -35,6 +35,8 @@ pub struct Data {
     /// `sin q_j`, `cos q_j` at the last placements.
     pub(crate) sin: Vec<f64>,
     pub(crate) cos: Vec<f64>,
+    /// The Coulomb term `c(qd_j)` of every joint at the last velocities.
+    pub(crate) coulomb: Vec<f64>,
 }
 
 impl Data {
@@ -55,6 +57,7 @@ impl Data {
             zeros: vec![0.0; n],
             sin: vec![0.0; n],
             cos: vec![0.0; n],
+            coulomb: vec![0.0; n],
         }
     }
     pub fn dof(&self) -> usize {

@@ -67,6 +67,7 @@ pub fn regressor_into(
     data.check(model);
     kinematics::placements(model, data, q);
     kinematics::motion(model, data, qd, qdd, &model.gravity);
+    coulomb.eval_into(qd, &mut data.coulomb);
     out.fill(0.0);
     let z = Vector3::z();
     for i in 0..n {
@@ -80,7 +81,7 @@ pub fn regressor_into(
         inertial_row(&mut row[N_STD * i..N_STD * i + 10], &t, &data.w[i], &data.wd[i], &data.a[i]);
         row[N_STD * i + idx::IA] = qdd[i];
         row[N_STD * i + idx::FV] = qd[i];
-        row[N_STD * i + idx::FC] = coulomb.eval(qd[i]);
+        row[N_STD * i + idx::FC] = data.coulomb[i];
         row[N_STD * i + idx::OFF] = 1.0;
         for &j in model.descendants(i) {
             let p = model.joint(j).parent.expect("a descendant has a parent");

@@ -186,7 +186,7 @@ pub(super) fn regressor_lanes<const L: usize>(model: &Model, work: &mut LaneWork
         let (qdi, qddi) = (work.qd[i], work.qdd[i]);
         put(stage, row + N_STD * i + idx::IA, qddi);
         put(stage, row + N_STD * i + idx::FV, qdi);
-        put(stage, row + N_STD * i + idx::FC, qdi.map(|x| coulomb.eval(x)));
+        put(stage, row + N_STD * i + idx::FC, coulomb.eval_lanes(qdi));
         put(stage, row + N_STD * i + idx::OFF, one);
         for &j in model.descendants(i) {
             let p = model.joint(j).parent.expect("a descendant has a parent");
@@ -203,7 +203,7 @@ pub(super) fn regressor_lanes<const L: usize>(model: &Model, work: &mut LaneWork
         let col = N_STD * n + 3 * k;
         let speeds = rows.map(|s| (motor.velocity(&qd[s * n..(s + 1) * n]), motor.velocity(&qdd[s * n..(s + 1) * n])));
         let (v, vd) = (F64s(speeds.map(|x| x.0)), F64s(speeds.map(|x| x.1)));
-        let cv = v.map(|x| coulomb.eval(x));
+        let cv = coulomb.eval_lanes(v);
         for (j, c) in &motor.coefficients {
             let e = j * ncol + col;
             work.lanes[e] = vd * *c;

@@ -34,6 +34,7 @@ pub fn rnea(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], 
 pub(crate) fn rnea_at_placements(model: &Model, data: &mut Data, qd: &[f64], qdd: &[f64], coulomb: Coulomb, tau: &mut [f64]) {
     let n = model.dof();
     kinematics::motion(model, data, qd, qdd, &model.gravity);
+    coulomb.eval_into(qd, &mut data.coulomb);
     // Link wrenches at the origin of each frame (Khalil's F_j, N_j).
     for (j, joint) in model.joints().iter().enumerate() {
         let p = &joint.params.0;
@@ -55,7 +56,7 @@ pub(crate) fn rnea_at_placements(model: &Model, data: &mut Data, qd: &[f64], qdd
             JointType::Prismatic => wr.force.z,
         } + p[idx::IA] * qdd[j]
             + p[idx::FV] * qd[j]
-            + p[idx::FC] * coulomb.eval(qd[j])
+            + p[idx::FC] * data.coulomb[j]
             + p[idx::OFF];
         if let Some(a) = joint.parent {
             let moved = data.placement[j].act_wrench(&wr);

@@ -3,7 +3,7 @@
 //! [`dispatch`](super::dispatch)) each operation becomes one vector instruction; every lane
 //! is rounded exactly as the scalar operation would be (no fused multiply-add).
 
-use std::ops::{Add, AddAssign, Mul, Neg, Sub};
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
 /// `L` lanes of `f64`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +59,13 @@ impl<const L: usize> Mul for F64s<L> {
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
         self.zip(o, |a, b| a * b)
+    }
+}
+impl<const L: usize> Div for F64s<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        self.zip(o, |a, b| a / b)
     }
 }
 impl<const L: usize> Mul<f64> for F64s<L> {

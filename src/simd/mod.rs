@@ -1,6 +1,6 @@
 //! Vector-width helpers: run-time dispatch to the widest instructions ([`widest`] for one
 //! loop, [`dispatch`] for a kernel written over `L` lanes), the lane type [`F64s`] and its
-//! functions ([`sin_cos`], [`sin_cos_slice`]), and cache-bypassing output stores ([`copy_streaming`]).
+//! functions ([`sin_cos`], [`sin_cos_slice`], [`atan_slice`]), and cache-bypassing output stores ([`copy_streaming`]).
 //!
 //! [`widest`] runs a loop-heavy function compiled for the widest vector instructions the CPU
 //! has, chosen at run time (AVX-512, then AVX2, else the build's baseline). The function is
@@ -24,11 +24,13 @@ pub fn widest<R>(f: impl FnOnce() -> R) -> R {
     dispatch(Plain(f))
 }
 
+mod atan;
 mod lanes;
 mod stream;
 mod transpose;
 mod trig;
 
+pub use atan::atan_slice;
 pub use lanes::{F64s, V3s};
 pub use stream::{copy_streaming, fence};
 pub use transpose::{lanes_to_first_rows, lanes_to_rows};
