@@ -149,18 +149,71 @@ impl Fourier {
     }
 }
 
+/// Harmonics whose sines and cosines [`Fourier::eval`] computes once for all joints (on the
+/// stack); a longer series takes them joint by joint.
+const SHARED_HARMONICS: usize = 32;
+
 impl Trajectory for Fourier {
     fn dof(&self) -> usize {
         self.q0.len()
     }
     fn eval(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
-        // Every joint shares the fundamental.
+        // Every joint shares the fundamental, and so the harmonics: they are computed once
+        // (the same operations as `joint_at`'s angle additions, so the same bits) when they fit
+        // on the stack.
         let sc = (self.wf * t).sin_cos();
+        let harmonics = self.a.first().map_or(0, Vec::len);
+        if harmonics > SHARED_HARMONICS || self.a.iter().any(|a| a.len() != harmonics) {
+            for j in 0..self.q0.len() {
+                (q[j], qd[j], qdd[j]) = self.joint_at(j, sc);
+            }
+            return;
+        }
+        let mut sin_cos = [(0.0, 0.0); SHARED_HARMONICS];
+        let (s1, c1) = sc;
+        let (mut s, mut c) = sc;
+        for (k, h) in sin_cos.iter_mut().take(harmonics).enumerate() {
+            if k > 0 {
+                (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+            }
+            *h = (s, c);
+        }
         for j in 0..self.q0.len() {
-            (q[j], qd[j], qdd[j]) = self.joint_at(j, sc);
+            let (mut qj, mut v, mut acc) = (self.q0[j], 0.0, 0.0);
+            for (((a, b), [a_w, b_w, ma_w, bw]), (s, c)) in self.a[j].iter().zip(&self.b[j]).zip(&self.terms[j]).zip(&sin_cos) {
+                qj += a_w * s - b_w * c;
+                v += a * c + b * s;
+                acc += ma_w * s + bw * c;
+            }
+            (q[j], qd[j], qdd[j]) = (qj, v, acc);
         }
     }
     fn period(&self) -> Option<f64> {
         Some(2.0 * std::f64::consts::PI / self.wf)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `eval`'s shared harmonics give each joint the bits of its own series (`joint`), for
+    /// short series (shared) and long ones (joint by joint).
+    #[test]
+    fn shared_harmonics_have_each_joints_bits() {
+        for harmonics in [1, 5, SHARED_HARMONICS, SHARED_HARMONICS + 3] {
+            let coef = |j: usize, k: usize, phase: f64| ((j * 7 + k * 3) as f64 * 0.71 + phase).sin();
+            let a = (0..3).map(|j| (0..harmonics).map(|k| coef(j, k, 0.0)).collect()).collect();
+            let b = (0..3).map(|j| (0..harmonics).map(|k| coef(j, k, 1.3)).collect()).collect();
+            let f = Fourier::new(0.628, vec![0.1, -0.2, 0.3], a, b).unwrap();
+            let (mut q, mut qd, mut qdd) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+            for t in [0.0, 1e-3, 0.4567, 3.0, 17.25] {
+                f.eval(t, &mut q, &mut qd, &mut qdd);
+                for j in 0..3 {
+                    let (eq, ev, ea) = f.joint(j, t);
+                    assert_eq!([q[j], qd[j], qdd[j]].map(f64::to_bits), [eq, ev, ea].map(f64::to_bits), "{harmonics} harmonics, joint {j}, t = {t}");
+                }
+            }
+        }
     }
 }
