@@ -173,7 +173,7 @@ impl Cascade {
     }
 
     /// The forward pass of one sample through the sections (DF2T, SciPy's operation order),
-    /// output into `out`.
+    /// output into `out` (the read's end padding; a push runs [`Pass::series`]).
     #[inline(always)]
     fn forward(&self, s: usize, z: &mut [f64], x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
@@ -202,6 +202,65 @@ impl Cascade {
             }
         }
     }
+}
+
+/// Series fed at once by [`StreamingFiltfilt::push`]: one AVX-512 register, two AVX2 ones.
+const CHUNK: usize = 8;
+
+/// One sample's pass over the series (see [`StreamingFiltfilt::push`]).
+struct Pass<'a> {
+    s: usize,
+    sections: &'a [Biquad],
+    /// Forward state `z[(2 section + i) s + series]`, input, forward output, tail slot.
+    z: &'a mut [f64],
+    x: &'a [f64],
+    u: &'a mut [f64],
+    tail: &'a mut [f64],
+    /// `A^(i-1) B` and the block sum it adds to (`c[row s + series]`), if any.
+    sum: Option<(&'a [f64], &'a mut [f64])>,
+}
+
+impl Pass<'_> {
+    /// Series `k0 .. k0 + W`: the sections in direct form II transposed (SciPy's operation
+    /// order), the output into `u` and the block sum, the input into the tail.
+    #[inline(always)]
+    fn series<const W: usize>(&mut self, k0: usize) {
+        let s = self.s;
+        // Whole arrays in and out: computed in registers, then stored at once (element by
+        // element through the struct's slices, the compiler could not vectorise them).
+        let mut v: [f64; W] = lanes(self.x, k0);
+        for (j, q) in self.sections.iter().enumerate() {
+            let [b0, b1, b2, _, a1, a2] = *q;
+            let (i0, i1) = (2 * j * s + k0, (2 * j + 1) * s + k0);
+            let (z0, z1): ([f64; W], [f64; W]) = (lanes(self.z, i0), lanes(self.z, i1));
+            let y: [f64; W] = std::array::from_fn(|l| z0[l] + b0 * v[l]);
+            let n0: [f64; W] = std::array::from_fn(|l| z1[l] + v[l] * b1 - y[l] * a1);
+            let n1: [f64; W] = std::array::from_fn(|l| v[l] * b2 - y[l] * a2);
+            *lanes_mut(self.z, i0) = n0;
+            *lanes_mut(self.z, i1) = n1;
+            v = y;
+        }
+        *lanes_mut(self.u, k0) = v;
+        *lanes_mut::<W>(self.tail, k0) = lanes(self.x, k0);
+        if let Some((p, c)) = self.sum.as_mut() {
+            for (row, pr) in p.iter().enumerate() {
+                let sum = lanes_mut::<W>(c, row * s + k0);
+                *sum = std::array::from_fn(|l| sum[l] + pr * v[l]);
+            }
+        }
+    }
+}
+
+/// `x[i..i + W]` as an array.
+#[inline(always)]
+fn lanes<const W: usize>(x: &[f64], i: usize) -> [f64; W] {
+    x[i..i + W].try_into().expect("W entries")
+}
+
+/// `x[i..i + W]` as a mutable array.
+#[inline(always)]
+fn lanes_mut<const W: usize>(x: &mut [f64], i: usize) -> &mut [f64; W] {
+    (&mut x[i..i + W]).try_into().expect("W entries")
 }
 
 impl StreamingFiltfilt {
@@ -248,47 +307,52 @@ impl StreamingFiltfilt {
         crate::simd::widest(#[inline(always)] || self.push_any_width(x))
     }
 
+    /// One pass over the series, [`CHUNK`] at a time: the forward sections, the tail ring and
+    /// the block sum of each chunk while it is in registers. (Pass by pass, the sections'
+    /// loop over the series compiled to scalar code and the push cost 0.44 µs of a 3 µs
+    /// IDIM-ILIC step: NOTES.md, issue 15.) Each series gets the same operations as before.
     #[inline(always)]
     fn push_any_width(&mut self, x: &[f64]) {
         let (s, m) = (self.s, self.cascade.m);
         debug_assert_eq!(x.len(), s);
-        if self.live.t == 0 {
+        let t = self.live.t;
+        if t == 0 {
             self.cascade.steady_forward_state(s, x, &mut self.live.z);
         }
-        self.cascade.forward(s, &mut self.live.z, x, &mut self.u);
-        let slot = self.live.t % (self.pad + 1);
-        self.live.tail[slot * s..(slot + 1) * s].copy_from_slice(x);
-        // Block sums of the backward pass.
-        let t = self.live.t;
+        // The block sum this sample adds to, and the power of `A` it takes (`c_block +=
+        // A^(i-1) B u`); a kept sample closes the previous block and opens its own.
+        let (mut target, mut opens) = (None, None);
         if t >= self.offset {
-            let rel = (t - self.offset) % self.keep;
-            let r = (t - self.offset) / self.keep;
-            let cap = self.blocks.cap;
+            let (rel, r, cap) = ((t - self.offset) % self.keep, (t - self.offset) / self.keep, self.blocks.cap);
             if rel == 0 {
-                if r > 0 {
-                    self.accumulate((r - 1) % cap, self.keep);
-                }
-                let bi = r % cap;
-                self.blocks.u[bi * s..(bi + 1) * s].copy_from_slice(&self.u);
-                self.blocks.c[bi * m * s..(bi + 1) * m * s].fill(0.0);
+                target = (r > 0).then(|| ((r - 1) % cap, self.keep));
+                opens = Some(r % cap);
             } else {
-                self.accumulate(r % cap, rel);
+                target = Some((r % cap, rel));
             }
+        }
+        let slot = t % (self.pad + 1);
+        let mut pass = Pass {
+            s,
+            sections: &self.cascade.sections,
+            z: &mut self.live.z,
+            x,
+            u: &mut self.u,
+            tail: &mut self.live.tail[slot * s..(slot + 1) * s],
+            sum: target.map(|(block, i)| (&self.cascade.p[(i - 1) * m..i * m], &mut self.blocks.c[block * m * s..(block + 1) * m * s])),
+        };
+        let whole = s - s % CHUNK;
+        for k0 in (0..whole).step_by(CHUNK) {
+            pass.series::<CHUNK>(k0);
+        }
+        for k in whole..s {
+            pass.series::<1>(k);
+        }
+        if let Some(bi) = opens {
+            self.blocks.u[bi * s..(bi + 1) * s].copy_from_slice(&self.u);
+            self.blocks.c[bi * m * s..(bi + 1) * m * s].fill(0.0);
         }
         self.live.t += 1;
-    }
-
-    /// `c_block += A^(i-1) B u`.
-    #[inline(always)]
-    fn accumulate(&mut self, block: usize, i: usize) {
-        let (s, m) = (self.s, self.cascade.m);
-        let p = &self.cascade.p[(i - 1) * m..i * m];
-        let c = &mut self.blocks.c[block * m * s..(block + 1) * m * s];
-        for (row, pr) in p.iter().enumerate() {
-            for (cv, u) in c[row * s..(row + 1) * s].iter_mut().zip(&self.u) {
-                *cv += pr * u;
-            }
-        }
     }
 
     /// The block holding the partial sum at stream end `n`.
