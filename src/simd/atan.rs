@@ -1,6 +1,6 @@
 //! `atan` of every lane at once: the smooth Coulomb column `(2/pi) atan(alpha qd)` of the
 //! controller's regressor takes one per joint, and libm's costs 12 ns for the large arguments
-//! `alpha qd` it gets (alpha = 1000), a seventh of an IDIM-ILIC control step (`perf`,
+//! `alpha qd` it gets (alpha = 1000), 7 % of an IDIM-ILIC control step (`perf`,
 //! NOTES.md issue 15). No maintained crate offers an `f64` lane `atan` on stable Rust.
 //!
 //! Method (fdlibm's `s_atan.c`, its published coefficients): `|x|` is reduced to `|t| <=
