@@ -165,15 +165,7 @@ fn store_lanes(v: F64s<SLICE_LANES>, out: &mut [f64], i: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Distance in units in the last place.
-    fn ulps(a: f64, b: f64) -> u64 {
-        let key = |v: f64| {
-            let b = v.to_bits() as i64;
-            if b < 0 { i64::MIN - b } else { b }
-        };
-        key(a).abs_diff(key(b))
-    }
+    use crate::simd::ulps;
 
     #[test]
     fn lanes_agree_with_the_scalar_atan_to_one_ulp() {

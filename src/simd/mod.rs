@@ -75,3 +75,14 @@ unsafe fn run_avx512<K: LaneKernel>(k: K) -> K::Output {
 unsafe fn run_avx2<K: LaneKernel>(k: K) -> K::Output {
     k.run::<4>()
 }
+
+/// Distance in units in the last place: how many doubles lie between `a` and `b` (the lane
+/// functions' accuracy tests).
+#[cfg(test)]
+pub(crate) fn ulps(a: f64, b: f64) -> u64 {
+    let key = |v: f64| {
+        let b = v.to_bits() as i64;
+        if b < 0 { i64::MIN - b } else { b }
+    };
+    key(a).abs_diff(key(b))
+}

@@ -159,15 +159,7 @@ fn store_lanes((s, c): (F64s<SLICE_LANES>, F64s<SLICE_LANES>), sin: &mut [f64], 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Distance in units in the last place: how many doubles lie between `a` and `b`.
-    fn ulps(a: f64, b: f64) -> u64 {
-        let key = |v: f64| {
-            let b = v.to_bits() as i64;
-            if b < 0 { i64::MIN - b } else { b }
-        };
-        key(a).abs_diff(key(b))
-    }
+    use crate::simd::ulps;
 
     #[test]
     fn lanes_agree_with_the_scalar_sin_cos_to_one_ulp() {
