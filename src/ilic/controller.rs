@@ -8,7 +8,7 @@ use crate::dynamics::{mass_matrix, Coulomb, Data};
 use crate::error::Result;
 use crate::identification::Estimation;
 use crate::consistency::ConsistencyMode;
-use crate::linalg::is_positive_definite;
+use crate::linalg::{dot, is_positive_definite};
 use crate::model::Model;
 use crate::parameters::ParameterModel;
 use crate::trajectory::Trajectory;
@@ -251,8 +251,8 @@ impl IlicController {
                 let chi = self.ctc.parameters();
                 let p = chi.len();
                 let rows = self.hold.rows();
-                for (i, t) in tau.iter_mut().enumerate() {
-                    *t = rows[i * p..(i + 1) * p].iter().zip(chi).map(|(a, c)| a * c).sum();
+                for (t, row) in tau.iter_mut().zip(rows.chunks_exact(p)) {
+                    *t = dot(row, chi);
                 }
                 let mass = mass_matrix(&self.ctl_model, &mut self.data, qr);
                 for (i, t) in tau.iter_mut().enumerate() {

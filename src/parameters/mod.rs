@@ -36,6 +36,35 @@ enum Column {
     MotorFc(usize),
 }
 
+impl Column {
+    /// The joint of a per-joint drive column (friction or offset).
+    fn joint(self) -> Option<usize> {
+        match self {
+            Column::Fv(j) | Column::Fc(j) | Column::Off(j) | Column::FvPos(j) | Column::FcPos(j) | Column::FvNeg(j) | Column::FcNeg(j) => Some(j),
+            Column::Rigid(_) | Column::MotorFv(_) | Column::MotorFc(_) => None,
+        }
+    }
+
+    /// A per-joint drive column's entry at velocity `qd` (`coulomb`: the smooth or sign
+    /// Coulomb term of the symmetric column at the joint's velocity); zero for the others.
+    /// The asymmetric columns always use `sign`.
+    fn of_velocity(self, qd: &[f64], coulomb: impl FnOnce() -> f64) -> f64 {
+        let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
+        let pos = |j: usize| 0.5 * (1.0 + sign(j));
+        let neg = |j: usize| 0.5 * (1.0 - sign(j));
+        match self {
+            Column::Fv(j) => qd[j],
+            Column::Fc(_) => coulomb(),
+            Column::Off(_) => 1.0,
+            Column::FvPos(j) => qd[j] * pos(j),
+            Column::FcPos(j) => sign(j) * pos(j),
+            Column::FvNeg(j) => qd[j] * neg(j),
+            Column::FcNeg(j) => sign(j) * neg(j),
+            Column::Rigid(_) | Column::MotorFv(_) | Column::MotorFc(_) => 0.0,
+        }
+    }
+}
+
 /// Columns of the observation matrix and the names of the parameters they multiply.
 #[derive(Debug, Clone)]
 pub struct ParameterModel {
@@ -56,6 +85,10 @@ pub struct ParameterModel {
     /// regressor), over the structural entries only; and the columns computed from `qd`.
     copies: Vec<(usize, usize)>,
     computed: Vec<(usize, Column)>,
+    /// The entries of the columns that are functions of the joint velocities alone
+    /// (friction and offsets, a coupled motor's with its coefficient), for
+    /// [`velocity_rows_into`](Self::velocity_rows_into).
+    velocity: Vec<(usize, Column, f64)>,
 }
 
 impl ParameterModel {
@@ -135,9 +168,10 @@ impl ParameterModel {
             }
         }
         let offset = drive.iter().any(|d| d.off);
-        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors, copies: Vec::new(), computed: Vec::new() };
+        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors, copies: Vec::new(), computed: Vec::new(), velocity: Vec::new() };
         pm.structure = pm.structure_of(model);
         (pm.copies, pm.computed) = pm.rows_plan(model);
+        pm.velocity = pm.velocity_plan();
         Ok(pm)
     }
 
@@ -234,21 +268,10 @@ impl ParameterModel {
         for &(o, s) in &self.copies {
             out[o] = standard[s];
         }
-        let sign = |j: usize| Coulomb::Sign.eval(qd[j]);
-        let pos = |j: usize| 0.5 * (1.0 + sign(j));
-        let neg = |j: usize| 0.5 * (1.0 - sign(j));
         for &(c, col) in &self.computed {
-            match col {
-                // Copied above (never in `computed`).
-                Column::Rigid(_) | Column::MotorFv(_) | Column::MotorFc(_) => {}
-                Column::Fv(j) => out[j * p + c] = qd[j],
-                // The standard regressor's own entry: the same value, one atan fewer.
-                Column::Fc(j) => out[j * p + c] = std_rows.get(Entry { row: j, col: N_STD * j + idx::FC }),
-                Column::Off(j) => out[j * p + c] = 1.0,
-                Column::FvPos(j) => out[j * p + c] = qd[j] * pos(j),
-                Column::FcPos(j) => out[j * p + c] = sign(j) * pos(j),
-                Column::FvNeg(j) => out[j * p + c] = qd[j] * neg(j),
-                Column::FcNeg(j) => out[j * p + c] = sign(j) * neg(j),
+            if let Some(j) = col.joint() {
+                // Fc: the standard regressor's own entry, the same value with one atan fewer.
+                out[j * p + c] = col.of_velocity(qd, || std_rows.get(Entry { row: j, col: N_STD * j + idx::FC }));
             }
         }
         if !self.known.is_empty() {
@@ -256,6 +279,46 @@ impl ParameterModel {
                 *k = self.known.iter().map(|(c, v)| std_rows.get(Entry { row: r, col: *c }) * v).sum();
             }
         }
+    }
+
+    /// The entries of the rows at velocity `qd` whose columns are functions of the joint
+    /// velocities alone (viscous and Coulomb friction, offsets, a coupled motor's friction),
+    /// the same values as [`rows_into`](Self::rows_into) writes there; every other entry of
+    /// `out` is left as it is. Costs no kinematics: a quadrature over a hold evaluates these
+    /// at points where it interpolates the rest. Allocates nothing.
+    pub fn velocity_rows_into(&self, model: &Model, ws: &mut RowsWorkspace, qd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
+        let (n, p) = (self.n, self.columns.len());
+        assert!(qd.len() == n && out.len() == n * p, "velocity_rows_into: slice lengths do not fit the model");
+        let coul = &mut ws.data.coulomb;
+        coulomb.eval_into(qd, coul);
+        for &(o, col, coef) in &self.velocity {
+            out[o] = match col {
+                Column::MotorFv(k) => coef * model.coupled_motors()[k].velocity(qd),
+                Column::MotorFc(k) => coef * coulomb.eval(model.coupled_motors()[k].velocity(qd)),
+                _ => col.of_velocity(qd, || col.joint().map_or(0.0, |j| coul[j])),
+            };
+        }
+    }
+
+    /// The offsets in the rows (`row p + column`) that
+    /// [`velocity_rows_into`](Self::velocity_rows_into) writes.
+    pub fn velocity_entries(&self) -> impl Iterator<Item = usize> + '_ {
+        self.velocity.iter().map(|(o, _, _)| *o)
+    }
+
+    /// The entries of [`velocity_rows_into`](Self::velocity_rows_into): (offset in the rows,
+    /// column, a coupled motor's coefficient in that row).
+    fn velocity_plan(&self) -> Vec<(usize, Column, f64)> {
+        let p = self.columns.len();
+        let mut plan = Vec::new();
+        for (c, &col) in self.columns.iter().enumerate() {
+            match col {
+                Column::Rigid(_) => {}
+                Column::MotorFv(k) | Column::MotorFc(k) => plan.extend(self.motors[k].iter().map(|&(j, coef)| (j * p + c, col, coef))),
+                _ => plan.extend(col.joint().map(|j| (j * p + c, col, 1.0))),
+            }
+        }
+        plan
     }
 
     /// The true values of these parameters for a model (its base and friction values).
