@@ -62,9 +62,8 @@ pub struct StreamingFiltfilt {
     offset: usize,
     pad: usize,
     cascade: Cascade,
-    /// The live end (its partial block sum lives in `blocks`), the last forward outputs.
+    /// The live end (its partial block sum lives in `blocks`).
     live: StreamEnd,
-    u: Vec<f64>,
     blocks: Blocks,
     /// The end frozen by [`snapshot`](StreamingFiltfilt::snapshot).
     snap: StreamEnd,
@@ -211,10 +210,11 @@ const CHUNK: usize = 8;
 struct Pass<'a> {
     s: usize,
     sections: &'a [Biquad],
-    /// Forward state `z[(2 section + i) s + series]`, input, forward output, tail slot.
+    /// Forward state `z[(2 section + i) s + series]`, input, forward output (at a kept
+    /// sample only: its block's `u`), tail slot.
     z: &'a mut [f64],
     x: &'a [f64],
-    u: &'a mut [f64],
+    u: Option<&'a mut [f64]>,
     tail: &'a mut [f64],
     /// `A^(i-1) B` and the block sum it adds to (`c[row s + series]`), if any.
     sum: Option<(&'a [f64], &'a mut [f64])>,
@@ -240,7 +240,9 @@ impl Pass<'_> {
             *lanes_mut(self.z, i1) = n1;
             v = y;
         }
-        *lanes_mut(self.u, k0) = v;
+        if let Some(u) = self.u.as_mut() {
+            *lanes_mut(u, k0) = v;
+        }
         *lanes_mut::<W>(self.tail, k0) = lanes(self.x, k0);
         if let Some((p, c)) = self.sum.as_mut() {
             for (row, pr) in p.iter().enumerate() {
@@ -283,7 +285,6 @@ impl StreamingFiltfilt {
             pad,
             cascade,
             live: StreamEnd { c: Vec::new(), ..end() },
-            u: vec![0.0; series],
             blocks: Blocks { cap, u: vec![0.0; cap * series], c: vec![0.0; cap * m * series] },
             snap: end(),
         })
@@ -337,7 +338,7 @@ impl StreamingFiltfilt {
             sections: &self.cascade.sections,
             z: &mut self.live.z,
             x,
-            u: &mut self.u,
+            u: opens.map(|bi| &mut self.blocks.u[bi * s..(bi + 1) * s]),
             tail: &mut self.live.tail[slot * s..(slot + 1) * s],
             sum: target.map(|(block, i)| (&self.cascade.p[(i - 1) * m..i * m], &mut self.blocks.c[block * m * s..(block + 1) * m * s])),
         };
@@ -349,7 +350,6 @@ impl StreamingFiltfilt {
             pass.series::<1>(k);
         }
         if let Some(bi) = opens {
-            self.blocks.u[bi * s..(bi + 1) * s].copy_from_slice(&self.u);
             self.blocks.c[bi * m * s..(bi + 1) * m * s].fill(0.0);
         }
         self.live.t += 1;
