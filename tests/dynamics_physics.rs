@@ -34,10 +34,49 @@ proptest! {
         }
     }
 
+    /// M(q) v by the zero-velocity recursion is the CRBA's M(q) times v, and the difference
+    /// IDM(q, 0, v) - IDM(q, 0, 0) (friction and offsets cancel at rest).
+    #[test]
+    fn mass_times_is_the_mass_matrix_product(seed in any::<u64>()) {
+        let model = random_model(seed, true);
+        let n = model.dof();
+        let (q, _, v) = random_state(seed, n);
+        let mut d = Data::new(&model);
+        let mut mv = vec![0.0; n];
+        mass_times(&model, &mut d, &q, &v, &mut mv);
+        let m = mass_matrix(&model, &mut d, &q).clone();
+        let crba: Vec<f64> = (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect();
+        prop_assert!(rel_err(&mv, &crba) < 1e-12, "against the CRBA: {:e}", rel_err(&mv, &crba));
+        let zeros = vec![0.0; n];
+        let (mut with, mut rest) = (vec![0.0; n], vec![0.0; n]);
+        rnea(&model, &mut d, &q, &zeros, &v, Coulomb::Sign, &mut with);
+        rnea(&model, &mut d, &q, &zeros, &zeros, Coulomb::Sign, &mut rest);
+        let diff: Vec<f64> = with.iter().zip(&rest).map(|(a, b)| a - b).collect();
+        prop_assert!(rel_err(&mv, &diff) < 1e-10, "against the IDM: {:e}", rel_err(&mv, &diff));
+    }
+
     /// W_b chi_b = W_st chi_st at states not used to find the base parameters.
     #[test]
     fn base_regressor_reproduces_standard_torque(seed in any::<u64>()) {
         check_base_regressor(seed)?;
+    }
+}
+
+/// `mass_times` with a coupled motor (the motor-side TX40's wrist): its `Iam c c'` too.
+#[test]
+fn mass_times_with_a_coupled_wrist() {
+    let cfg = idim::identification::IdentifyConfig::load(repo().join("examples/tx40/identify-real.toml")).unwrap();
+    let model = cfg.load_model().unwrap();
+    assert_eq!(model.coupled_motors().len(), 1);
+    let n = model.dof();
+    let mut d = Data::new(&model);
+    for seed in 0..10 {
+        let (q, _, v) = random_state(900 + seed, n);
+        let mut mv = vec![0.0; n];
+        mass_times(&model, &mut d, &q, &v, &mut mv);
+        let m = mass_matrix(&model, &mut d, &q).clone();
+        let crba: Vec<f64> = (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect();
+        assert!(rel_err(&mv, &crba) < 1e-12, "seed {seed}: {:e}", rel_err(&mv, &crba));
     }
 }
 
