@@ -50,12 +50,17 @@ fn errors<T: Trajectory + Clone + 'static>(model: &Model, pm: &ParameterModel, t
     for k in 0..holds {
         hold.hold(k, &zeros, &zeros, &zeros);
         let fine = fine_average(model, pm, &traj, coulomb, k as f64 * dt, (k + 1) as f64 * dt, 16);
+        // The hold's rows from its structural entries; the others are zero.
+        let mut rows = vec![0.0; n * p];
+        for (e, v) in pm.structure.iter().zip(hold.entries()) {
+            rows[e.offset(p)] = *v;
+        }
         for i in 0..n {
             let row = i * p..(i + 1) * p;
             let scale = fine[row.clone()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
             for o in row {
-                let e = (hold.rows()[o] - fine[o]).abs();
-                if velocity.contains(&o) {
+                let e = (rows[o] - fine[o]).abs();
+                if velocity.iter().any(|&v| pm.structure[v].offset(p) == o) {
                     drive = drive.max(e);
                 } else {
                     rigid = rigid.max(e / scale);
@@ -105,8 +110,9 @@ fn switches_between_samples_are_averaged_piece_by_piece() {
     assert!(drive < 1e-8, "velocity-only entries off by {drive:.2e}");
 }
 
-/// The velocity-only entries are the ones the rows have there, to the bit, with a coupled
-/// motor, asymmetric friction and both Coulomb forms; nothing else is written.
+/// The structural entries are the rows' own, to the bit, and so are the velocity-only
+/// entries, with a coupled motor, asymmetric friction and both Coulomb forms; nothing else is
+/// written.
 #[test]
 fn velocity_rows_are_those_of_the_rows() {
     let root = common::repo();
@@ -116,7 +122,7 @@ fn velocity_rows_are_those_of_the_rows() {
     let tx40 = example_model("tx40").unwrap().unwrap();
     for (model, friction) in [(&coupled, FrictionModel::Symmetric), (&tx40, FrictionModel::Asymmetric), (&tx40, FrictionModel::Symmetric)] {
         let pm = ParameterModel::new(model, friction, true).unwrap();
-        let (n, p) = (model.dof(), pm.len());
+        let (n, p, m) = (model.dof(), pm.len(), pm.structure.len());
         let mut ws = pm.workspace(model);
         let velocity: Vec<usize> = pm.velocity_entries().collect();
         assert!(velocity.len() >= 2 * n, "{friction:?}: {} velocity-only entries", velocity.len());
@@ -126,13 +132,22 @@ fn velocity_rows_are_those_of_the_rows() {
             for coulomb in [Coulomb::Smooth { alpha: 1000.0 }, Coulomb::Sign] {
                 let mut rows = vec![0.0; n * p];
                 pm.rows_into(model, &mut ws, &q, &qd, &qdd, coulomb, &mut rows);
-                let mut only = vec![f64::NAN; n * p];
-                pm.velocity_rows_into(model, &mut ws, &qd, coulomb, &mut only);
-                for o in 0..n * p {
-                    if velocity.contains(&o) {
-                        assert_eq!(only[o].to_bits(), rows[o].to_bits(), "{friction:?} {coulomb:?}, entry {o}");
+                // The entries are the rows' structural entries, and the rows are zero elsewhere.
+                let mut entries = vec![f64::NAN; m];
+                pm.entries_into(model, &mut ws, &q, &qd, &qdd, coulomb, &mut entries);
+                let mut zeros = rows.clone();
+                for (e, v) in pm.structure.iter().zip(&entries) {
+                    assert_eq!(v.to_bits(), rows[e.offset(p)].to_bits(), "{friction:?} {coulomb:?}, entry {e:?}");
+                    zeros[e.offset(p)] = 0.0;
+                }
+                assert!(zeros.iter().all(|v| *v == 0.0), "{friction:?}: a non-zero outside the structure");
+                let mut only = vec![f64::NAN; m];
+                pm.velocity_entries_into(model, &mut ws, &qd, coulomb, &mut only);
+                for (i, v) in only.iter().enumerate() {
+                    if velocity.contains(&i) {
+                        assert_eq!(v.to_bits(), entries[i].to_bits(), "{friction:?} {coulomb:?}, entry {i}");
                     } else {
-                        assert!(only[o].is_nan(), "{friction:?}: entry {o} written");
+                        assert!(v.is_nan(), "{friction:?}: entry {i} written");
                     }
                 }
             }

@@ -4,11 +4,11 @@
 
 use super::{select_essential, ConsistentUpdate, CoulombColumn, Formulation, Guard, HoldAverager, Identifier, WindowSchedule};
 use crate::control::{Controller, Ctc};
-use crate::dynamics::{mass_matrix, Coulomb, Data};
+use crate::dynamics::{mass_matrix, mass_times, Coulomb, Data};
 use crate::error::Result;
 use crate::identification::Estimation;
 use crate::consistency::ConsistencyMode;
-use crate::linalg::{dot, is_positive_definite};
+use crate::linalg::is_positive_definite;
 use crate::model::Model;
 use crate::parameters::ParameterModel;
 use crate::trajectory::Trajectory;
@@ -78,13 +78,17 @@ pub struct IlicController {
     model: Model,
     pm: ParameterModel,
     /// `chi_hat` as a standard-parameter model (rebuilt at each update, never in a step): its
-    /// mass matrix gives the CTC's feedback term `M_hat(q_r) (Kp e + Kv e_dot)`.
+    /// inertia gives the CTC's feedback term `M_hat(q_r) (Kp e + Kv e_dot)` ([`mass_times`]).
     ctl_model: Model,
     data: Data,
     /// The feedback acceleration, the torque fed to the identifier, the reference.
     fb: Vec<f64>,
     y: Vec<f64>,
     reference: [Vec<f64>; 3],
+    /// Each joint's row among the hold's structural entries (`pm.structure` is row by row),
+    /// and `chi_hat` at each entry's column.
+    row_entries: Vec<std::ops::Range<usize>>,
+    chi_entries: Vec<f64>,
     /// Windows solved so far, the end of the one awaiting [`update`](Self::update), and the
     /// last `%sigma`.
     solved: usize,
@@ -118,6 +122,8 @@ impl IlicController {
             fb: vec![0.0; n],
             y: vec![0.0; n],
             reference: std::array::from_fn(|_| vec![0.0; n]),
+            row_entries: pm.row_entries(),
+            chi_entries: at_entries(&pm, ctc.parameters()),
             solved: 0,
             pending: None,
             last_std_pct: None,
@@ -193,6 +199,7 @@ impl IlicController {
                 let refused = self.guard.refuse(&record.chi, &e.chi);
                 if refused.is_none() {
                     self.ctc.set_parameters(&e.chi);
+                    self.chi_entries = at_entries(&self.pm, &e.chi);
                     if let Ok(m) = self.pm.to_model(&self.model, &e.chi) {
                         self.ctl_model = m;
                     }
@@ -248,15 +255,14 @@ impl IlicController {
                 // So tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot).
                 self.ctc.feedback(q, qr, qdr, &mut self.fb);
                 self.hold.hold(k, qr, qdr, qddr);
-                let chi = self.ctc.parameters();
-                let p = chi.len();
-                let rows = self.hold.rows();
-                for (t, row) in tau.iter_mut().zip(rows.chunks_exact(p)) {
-                    *t = dot(row, chi);
+                let entries = self.hold.entries();
+                for (t, r) in tau.iter_mut().zip(&self.row_entries) {
+                    *t = dot(&entries[r.clone()], &self.chi_entries[r.clone()]);
                 }
-                let mass = mass_matrix(&self.ctl_model, &mut self.data, qr);
-                for (i, t) in tau.iter_mut().enumerate() {
-                    *t += (0..self.fb.len()).map(|j| mass[(i, j)] * self.fb[j]).sum::<f64>();
+                // M_hat fb into `y` (overwritten with the torque below).
+                mass_times(&self.ctl_model, &mut self.data, qr, &self.fb, &mut self.y);
+                for (t, m) in tau.iter_mut().zip(&self.y) {
+                    *t += m;
                 }
             }
         }
@@ -268,9 +274,9 @@ impl IlicController {
             // A clipped command (or the settling after one): the torque applied is not the
             // one the reference's regressor explains.
             self.y.fill(0.0);
-            self.hold.rows_mut().fill(0.0);
+            self.hold.entries_mut().fill(0.0);
         }
-        self.ident.push(&self.y, self.hold.rows());
+        self.ident.push_entries(&self.y, self.hold.entries());
         if self.schedule.advance() {
             self.ident.end_window();
             self.pending = Some(self.schedule.sample());
@@ -283,14 +289,34 @@ impl IlicController {
     /// sample is zeroed in Y and in W alike (Y = W chi still holds, 0 = 0), so that the
     /// low-pass cannot smear that force into the moving samples.
     fn mask_rest(&mut self) {
-        let p = self.pm.len();
         for j in 0..self.y.len() {
             if self.hold.at_rest()[j] {
                 self.y[j] = 0.0;
-                self.hold.rows_mut()[j * p..(j + 1) * p].fill(0.0);
+                self.hold.entries_mut()[self.row_entries[j].clone()].fill(0.0);
             }
         }
     }
+}
+
+/// `x . y` in four independent sums (one running sum, a chain of dependent additions, was
+/// 7 % of an IDIM-ILIC step).
+#[inline]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let whole = x.len() / 4 * 4;
+    for (a, b) in x[..whole].chunks_exact(4).zip(y[..whole].chunks_exact(4)) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    let tail: f64 = x[whole..].iter().zip(&y[whole..]).map(|(a, b)| a * b).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `chi` at each structural entry's column: the feed-forward's row products then run over
+/// contiguous slices.
+fn at_entries(pm: &ParameterModel, chi: &[f64]) -> Vec<f64> {
+    pm.structure.iter().map(|e| chi[e.col]).collect()
 }
 
 /// Whether the model with parameters `chi` has a positive definite inertia matrix at every

@@ -12,7 +12,7 @@ use crate::model::Model;
 use crate::parameters::{ParameterModel, RowsWorkspace};
 use crate::trajectory::Trajectory;
 
-/// The reference's rows on the sample grid `t_j = j T`, with their velocities: a ring by
+/// The reference's rows (their structural entries) on the sample grid `t_j = j T`, with their velocities: a ring by
 /// `j mod 4`, holding the four (`j = k - 1 ..= k + 2`) that hold `k`'s quadrature reads. One new
 /// grid point a step: one regressor a step.
 #[derive(Debug, Clone)]
@@ -37,7 +37,7 @@ pub struct HoldAverager {
     /// the midpoint.
     point: Vec<f64>,
     grid: GridRows,
-    /// The rows of the current hold (`n x p`, row-major).
+    /// The rows of the current hold: their structural entries.
     acc: Vec<f64>,
     /// Joints whose reference velocity is zero at the start of the current hold.
     at_rest: Vec<bool>,
@@ -45,13 +45,13 @@ pub struct HoldAverager {
 
 impl HoldAverager {
     pub fn new(model: &Model, pm: &ParameterModel, trajectory: Box<dyn Trajectory>, formulation: Formulation, coulomb: Coulomb, dt: f64) -> HoldAverager {
-        let (n, p) = (model.dof(), pm.len());
+        let (n, m) = (model.dof(), pm.structure.len());
         HoldAverager {
             ws: pm.workspace(model),
             ref_buf: std::array::from_fn(|_| vec![0.0; n]),
-            point: vec![0.0; n * p],
-            grid: GridRows { rows: std::array::from_fn(|_| vec![0.0; n * p]), qd: std::array::from_fn(|_| vec![0.0; n]), sample: [None; 4] },
-            acc: vec![0.0; n * p],
+            point: vec![0.0; m],
+            grid: GridRows { rows: std::array::from_fn(|_| vec![0.0; m]), qd: std::array::from_fn(|_| vec![0.0; n]), sample: [None; 4] },
+            acc: vec![0.0; m],
             at_rest: vec![false; n],
             model: model.clone(),
             pm: pm.clone(),
@@ -67,11 +67,11 @@ impl HoldAverager {
     }
 
     /// The rows of the hold starting at sample `k` (`qr, qdr, qddr`: the reference at
-    /// `t_k`), into [`rows`](Self::rows) and [`at_rest`](Self::at_rest).
+    /// `t_k`), into [`entries`](Self::entries) and [`at_rest`](Self::at_rest).
     pub fn hold(&mut self, k: usize, qr: &[f64], qdr: &[f64], qddr: &[f64]) {
         match self.formulation {
             Formulation::Paper => {
-                self.pm.rows_into(&self.model, &mut self.ws, qr, qdr, qddr, self.coulomb, &mut self.acc);
+                self.pm.entries_into(&self.model, &mut self.ws, qr, qdr, qddr, self.coulomb, &mut self.acc);
                 for (r, v) in self.at_rest.iter_mut().zip(qdr) {
                     *r = *v == 0.0;
                 }
@@ -80,11 +80,12 @@ impl HoldAverager {
         }
     }
 
-    /// The rows of the current hold (`n x p`, row-major); a caller may mask them.
-    pub fn rows_mut(&mut self) -> &mut [f64] {
+    /// The rows of the current hold, their structural entries in the order of the
+    /// parameter model's `structure` (the zeros left out); a caller may mask them.
+    pub fn entries_mut(&mut self) -> &mut [f64] {
         &mut self.acc
     }
-    pub fn rows(&self) -> &[f64] {
+    pub fn entries(&self) -> &[f64] {
         &self.acc
     }
     /// Joints whose reference velocity is zero at the start of the current hold.
@@ -126,21 +127,19 @@ impl HoldAverager {
         let slots = [(k + 3) % 4, now, (k + 1) % 4, (k + 2) % 4];
         // The cubic through the four grid points at the midpoint, `(9 (f_k + f_(k+1)) -
         // f_(k-1) - f_(k+2)) / 16` (times 1/16: the same number as a division by 16), under
-        // Simpson's weights, in one pass; the velocity's too.
+        // Simpson's weights: `(13 (f_k + f_(k+1)) - (f_(k-1) + f_(k+2))) / 24` times `h / T`.
         let cubic = |[b, s, e, a]: [f64; 4]| (9.0 * (s + e) - (b + a)) * 0.0625;
+        let (inner, outer) = (scale + mid_weight * 0.5625, mid_weight * 0.0625);
         let [before, start, end, after] = slots.map(|s| &self.grid.rows[s]);
-        let acc = &mut self.acc;
-        crate::simd::widest(#[inline(always)] || {
-            for (acc, (((b, s), e), a)) in acc.iter_mut().zip(before.iter().zip(start).zip(end).zip(after)) {
-                *acc = scale * s + mid_weight * cubic([*b, *s, *e, *a]) + scale * e;
-            }
-        });
+        for (acc, (((b, s), e), a)) in self.acc.iter_mut().zip(before.iter().zip(start).zip(end).zip(after)) {
+            *acc = inner * (s + e) - outer * (b + a);
+        }
         let qd = &mut self.ref_buf[1];
         for (j, v) in qd.iter_mut().enumerate() {
             *v = cubic(slots.map(|s| self.grid.qd[s][j]));
         }
         // The velocity-only entries at the midpoint velocity, under the same weights.
-        self.pm.velocity_rows_into(&self.model, &mut self.ws, qd, self.coulomb, &mut self.point);
+        self.pm.velocity_entries_into(&self.model, &mut self.ws, qd, self.coulomb, &mut self.point);
         for o in self.pm.velocity_entries() {
             self.acc[o] = scale * start[o] + mid_weight * self.point[o] + scale * end[o];
         }
@@ -185,7 +184,7 @@ impl HoldAverager {
         }
         let [q, qd, qdd] = &mut self.ref_buf;
         self.trajectory.eval(j as f64 * self.dt, q, qd, qdd);
-        self.pm.rows_into(&self.model, &mut self.ws, q, qd, qdd, self.coulomb, &mut self.grid.rows[s]);
+        self.pm.entries_into(&self.model, &mut self.ws, q, qd, qdd, self.coulomb, &mut self.grid.rows[s]);
         self.grid.qd[s].copy_from_slice(qd);
         self.grid.sample[s] = Some(j);
     }
@@ -194,7 +193,7 @@ impl HoldAverager {
     fn add_rows_at(&mut self, t: f64, weight: f64) {
         let [q, qd, qdd] = &mut self.ref_buf;
         self.trajectory.eval(t, q, qd, qdd);
-        self.pm.rows_into(&self.model, &mut self.ws, q, qd, qdd, self.coulomb, &mut self.point);
+        self.pm.entries_into(&self.model, &mut self.ws, q, qd, qdd, self.coulomb, &mut self.point);
         add(&mut self.acc, weight, &self.point);
     }
 }

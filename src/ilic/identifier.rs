@@ -34,7 +34,8 @@ pub struct Identifier {
     /// when a window is solved.
     filter: StreamingFiltfilt,
     x: Vec<f64>,
-    /// Unfiltered rows at the kept samples (ring by kept index), for the excitation check.
+    /// Unfiltered structural entries at the kept samples (ring by kept index), for the
+    /// excitation check.
     raw: Vec<f64>,
     raw_cap: usize,
     ended: bool,
@@ -63,7 +64,7 @@ impl Identifier {
             keep,
             filter: StreamingFiltfilt::new(&butter_sos(4, wn)?, series, keep, keep / 2, window)?,
             x: vec![0.0; series],
-            raw: vec![0.0; raw_cap * n * p],
+            raw: vec![0.0; raw_cap * pm.structure.len()],
             raw_cap,
             ended: false,
         })
@@ -78,11 +79,26 @@ impl Identifier {
         for (x, &e) in self.x[n..].iter_mut().zip(&self.structure) {
             *x = view.get(e);
         }
+        self.push_x();
+    }
+
+    /// [`push`](Self::push) with the rows given by their structural entries (in the order of
+    /// the parameter model's `structure`), as the ILIC controller's hold builds them.
+    pub fn push_entries(&mut self, y: &[f64], entries: &[f64]) {
+        let n = self.n;
+        assert!(y.len() == n && entries.len() == self.structure.len(), "Identifier::push_entries: {} torques and {} entries for {n} joints and {} entries", y.len(), entries.len(), self.structure.len());
+        self.x[..n].copy_from_slice(y);
+        self.x[n..].copy_from_slice(entries);
+        self.push_x();
+    }
+
+    /// The sample in `x` into the filter (and the raw ring at a kept sample).
+    fn push_x(&mut self) {
         let t = self.filter.len();
         if self.filter.is_kept(t) {
             let slot = ((t - self.keep / 2) / self.keep) % self.raw_cap;
-            let np = n * self.p;
-            self.raw[slot * np..(slot + 1) * np].copy_from_slice(rows);
+            let m = self.structure.len();
+            self.raw[slot * m..(slot + 1) * m].copy_from_slice(&self.x[self.n..]);
         }
         self.filter.push(&self.x);
     }
@@ -130,7 +146,7 @@ impl Identifier {
             let mut col = raw.column_mut(c);
             for (q, &r) in raw_rows.iter().enumerate() {
                 let slot = ((times[r] - self.keep / 2) / self.keep) % self.raw_cap;
-                col[j * raw_rows.len() + q] = self.raw[slot * n * p + e.offset(p)];
+                col[j * raw_rows.len() + q] = self.raw[slot * self.structure.len() + si];
             }
         }
         for j in 0..n {

@@ -65,6 +65,25 @@ impl Column {
     }
 }
 
+/// A structural entry (index into [`ParameterModel::structure`], offset in the row-major rows)
+/// taken from the standard regressor at `standard`.
+#[derive(Debug, Clone, Copy)]
+struct Copied {
+    entry: usize,
+    offset: usize,
+    standard: usize,
+}
+
+/// A structural entry computed from the velocities: its column (and a coupled motor's
+/// coefficient in the entry's row).
+#[derive(Debug, Clone, Copy)]
+struct Computed {
+    entry: usize,
+    offset: usize,
+    col: Column,
+    coef: f64,
+}
+
 /// Columns of the observation matrix and the names of the parameters they multiply.
 #[derive(Debug, Clone)]
 pub struct ParameterModel {
@@ -80,15 +99,15 @@ pub struct ParameterModel {
     known: Vec<(usize, f64)>,
     /// The joints each coupled motor turns with, and their coefficients.
     motors: Vec<Vec<(usize, f64)>>,
-    /// How [`rows_from_standard`](Self::rows_from_standard) fills the rows: the entries
-    /// copied from the standard regressor (offset in the rows, offset in the standard
-    /// regressor), over the structural entries only; and the columns computed from `qd`.
-    copies: Vec<(usize, usize)>,
-    computed: Vec<(usize, Column)>,
+    /// How [`rows_from_standard`](Self::rows_from_standard) and
+    /// [`entries_from_standard`](Self::entries_from_standard) fill the structural entries:
+    /// those copied from the standard regressor, and those computed from `qd`.
+    copies: Vec<Copied>,
+    computed: Vec<Computed>,
     /// The entries of the columns that are functions of the joint velocities alone
-    /// (friction and offsets, a coupled motor's with its coefficient), for
-    /// [`velocity_rows_into`](Self::velocity_rows_into).
-    velocity: Vec<(usize, Column, f64)>,
+    /// (friction and offsets, a coupled motor's with its coefficient in `coef`), for
+    /// [`velocity_entries_into`](Self::velocity_entries_into).
+    velocity: Vec<Computed>,
 }
 
 impl ParameterModel {
@@ -170,8 +189,7 @@ impl ParameterModel {
         let offset = drive.iter().any(|d| d.off);
         let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors, copies: Vec::new(), computed: Vec::new(), velocity: Vec::new() };
         pm.structure = pm.structure_of(model);
-        (pm.copies, pm.computed) = pm.rows_plan(model);
-        pm.velocity = pm.velocity_plan();
+        (pm.copies, pm.computed, pm.velocity) = pm.rows_plan(model);
         Ok(pm)
     }
 
@@ -242,8 +260,9 @@ impl ParameterModel {
         self.rows_from_standard(model, &ws.standard, qd, &mut ws.known, out);
     }
 
-    /// The copies and computed columns of [`rows_from_standard`](Self::rows_from_standard).
-    fn rows_plan(&self, model: &Model) -> (Vec<(usize, usize)>, Vec<(usize, Column)>) {
+    /// The copies and computed entries of [`rows_from_standard`](Self::rows_from_standard),
+    /// and the velocity-only entries; every structural entry is either copied or computed.
+    fn rows_plan(&self, model: &Model) -> (Vec<Copied>, Vec<Computed>, Vec<Computed>) {
         let (n, p, ns) = (self.n, self.columns.len(), model.n_std());
         let standard_column = |col: &Column| match *col {
             Column::Rigid(i) => Some(self.rigid.independent[i]),
@@ -251,9 +270,22 @@ impl ParameterModel {
             Column::MotorFc(k) => Some(N_STD * n + 3 * k + 2),
             _ => None,
         };
-        let copies = self.structure.iter().filter_map(|e| standard_column(&self.columns[e.col]).map(|sc| (e.row * p + e.col, e.row * ns + sc))).collect();
-        let computed = self.columns.iter().enumerate().filter(|(_, col)| standard_column(col).is_none()).map(|(c, col)| (c, *col)).collect();
-        (copies, computed)
+        let (mut copies, mut computed, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+        for (entry, e) in self.structure.iter().enumerate() {
+            let (col, offset) = (self.columns[e.col], e.offset(p));
+            let coef = match col {
+                Column::MotorFv(k) | Column::MotorFc(k) => self.motors[k].iter().find(|(j, _)| *j == e.row).map_or(0.0, |(_, c)| *c),
+                _ => 1.0,
+            };
+            match standard_column(&col) {
+                Some(sc) => copies.push(Copied { entry, offset, standard: e.row * ns + sc }),
+                None => computed.push(Computed { entry, offset, col, coef }),
+            }
+            if !matches!(col, Column::Rigid(_)) {
+                velocity.push(Computed { entry, offset, col, coef });
+            }
+        }
+        (copies, computed, velocity)
     }
 
     /// [`rows_into`](Self::rows_into) from the state's standard regressor `standard`
@@ -261,17 +293,43 @@ impl ParameterModel {
     /// known parameters' torque goes to `known` (`n`).
     pub fn rows_from_standard(&self, model: &Model, standard: &[f64], qd: &[f64], known: &mut [f64], out: &mut [f64]) {
         let (n, p) = (self.n, self.columns.len());
-        let std_rows = RowsView::new(standard, model.n_std());
-        assert!(standard.len() == n * model.n_std() && out.len() == n * p && qd.len() == n, "rows_from_standard: slice lengths do not fit the model");
+        assert!(out.len() == n * p, "rows_from_standard: slice lengths do not fit the model");
         out.fill(0.0);
         // The entries outside the structure are zero in the standard regressor too.
-        for &(o, s) in &self.copies {
-            out[o] = standard[s];
+        self.fill_from_standard(model, standard, qd, known, out, |c| c.offset, |c| c.offset);
+    }
+
+    /// The structural entries of the rows at one state, in the order of
+    /// [`structure`](Self::structure) (`out.len() == structure.len()`): the rows without
+    /// their zeros, as the identifier filters them. Allocates nothing.
+    #[allow(clippy::too_many_arguments)]
+    pub fn entries_into(&self, model: &Model, ws: &mut RowsWorkspace, q: &[f64], qd: &[f64], qdd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
+        regressor_into(model, &mut ws.data, q, qd, qdd, coulomb, &mut ws.standard);
+        self.entries_from_standard(model, &ws.standard, qd, &mut ws.known, out);
+    }
+
+    /// [`entries_into`](Self::entries_into) from the state's standard regressor, as
+    /// [`rows_from_standard`](Self::rows_from_standard) is for the rows.
+    pub fn entries_from_standard(&self, model: &Model, standard: &[f64], qd: &[f64], known: &mut [f64], out: &mut [f64]) {
+        assert!(out.len() == self.structure.len(), "entries_from_standard: {} entries for a structure of {}", out.len(), self.structure.len());
+        self.fill_from_standard(model, standard, qd, known, out, |c| c.entry, |c| c.entry);
+    }
+
+    /// The copies and computed entries into `out` at the index `at` gives (the rows' offset
+    /// or the entry's index), and the known parameters' torque into `known`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn fill_from_standard(&self, model: &Model, standard: &[f64], qd: &[f64], known: &mut [f64], out: &mut [f64], at: impl Fn(&Copied) -> usize, at_computed: impl Fn(&Computed) -> usize) {
+        let n = self.n;
+        let std_rows = RowsView::new(standard, model.n_std());
+        assert!(standard.len() == n * model.n_std() && qd.len() == n, "rows from the standard regressor: slice lengths do not fit the model");
+        for c in &self.copies {
+            out[at(c)] = standard[c.standard];
         }
-        for &(c, col) in &self.computed {
-            if let Some(j) = col.joint() {
+        for c in &self.computed {
+            if let Some(j) = c.col.joint() {
                 // Fc: the standard regressor's own entry, the same value with one atan fewer.
-                out[j * p + c] = col.of_velocity(qd, || std_rows.get(Entry { row: j, col: N_STD * j + idx::FC }));
+                out[at_computed(c)] = c.col.of_velocity(qd, || std_rows.get(Entry { row: j, col: N_STD * j + idx::FC }));
             }
         }
         if !self.known.is_empty() {
@@ -281,44 +339,34 @@ impl ParameterModel {
         }
     }
 
-    /// The entries of the rows at velocity `qd` whose columns are functions of the joint
-    /// velocities alone (viscous and Coulomb friction, offsets, a coupled motor's friction),
-    /// the same values as [`rows_into`](Self::rows_into) writes there; every other entry of
-    /// `out` is left as it is. Costs no kinematics: a quadrature over a hold evaluates these
-    /// at points where it interpolates the rest. Allocates nothing.
-    pub fn velocity_rows_into(&self, model: &Model, ws: &mut RowsWorkspace, qd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
-        let (n, p) = (self.n, self.columns.len());
-        assert!(qd.len() == n && out.len() == n * p, "velocity_rows_into: slice lengths do not fit the model");
+    /// The structural entries (in the order of [`structure`](Self::structure)) at velocity
+    /// `qd` whose columns are functions of the joint velocities alone (viscous and Coulomb
+    /// friction, offsets, a coupled motor's friction), the same values as
+    /// [`entries_into`](Self::entries_into) writes there; every other entry of `out` is left
+    /// as it is. Costs no kinematics: a quadrature over a hold evaluates these at points where
+    /// it interpolates the rest. Allocates nothing.
+    pub fn velocity_entries_into(&self, model: &Model, ws: &mut RowsWorkspace, qd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
+        assert!(qd.len() == self.n && out.len() == self.structure.len(), "velocity_entries_into: slice lengths do not fit the model");
         let coul = &mut ws.data.coulomb;
         coulomb.eval_into(qd, coul);
-        for &(o, col, coef) in &self.velocity {
-            out[o] = match col {
-                Column::MotorFv(k) => coef * model.coupled_motors()[k].velocity(qd),
-                Column::MotorFc(k) => coef * coulomb.eval(model.coupled_motors()[k].velocity(qd)),
-                _ => col.of_velocity(qd, || col.joint().map_or(0.0, |j| coul[j])),
+        for c in &self.velocity {
+            out[c.entry] = match c.col {
+                Column::MotorFv(k) => c.coef * model.coupled_motors()[k].velocity(qd),
+                Column::MotorFc(k) => c.coef * coulomb.eval(model.coupled_motors()[k].velocity(qd)),
+                col => col.of_velocity(qd, || col.joint().map_or(0.0, |j| coul[j])),
             };
         }
     }
 
-    /// The offsets in the rows (`row p + column`) that
-    /// [`velocity_rows_into`](Self::velocity_rows_into) writes.
-    pub fn velocity_entries(&self) -> impl Iterator<Item = usize> + '_ {
-        self.velocity.iter().map(|(o, _, _)| *o)
+    /// Each row's entries in [`structure`](Self::structure), which lists them row by row.
+    pub fn row_entries(&self) -> Vec<std::ops::Range<usize>> {
+        (0..self.n).map(|i| self.structure.partition_point(|e| e.row < i)..self.structure.partition_point(|e| e.row <= i)).collect()
     }
 
-    /// The entries of [`velocity_rows_into`](Self::velocity_rows_into): (offset in the rows,
-    /// column, a coupled motor's coefficient in that row).
-    fn velocity_plan(&self) -> Vec<(usize, Column, f64)> {
-        let p = self.columns.len();
-        let mut plan = Vec::new();
-        for (c, &col) in self.columns.iter().enumerate() {
-            match col {
-                Column::Rigid(_) => {}
-                Column::MotorFv(k) | Column::MotorFc(k) => plan.extend(self.motors[k].iter().map(|&(j, coef)| (j * p + c, col, coef))),
-                _ => plan.extend(col.joint().map(|j| (j * p + c, col, 1.0))),
-            }
-        }
-        plan
+    /// The entries (indices into [`structure`](Self::structure)) that
+    /// [`velocity_entries_into`](Self::velocity_entries_into) writes.
+    pub fn velocity_entries(&self) -> impl Iterator<Item = usize> + '_ {
+        self.velocity.iter().map(|c| c.entry)
     }
 
     /// The true values of these parameters for a model (its base and friction values).
