@@ -101,7 +101,8 @@ impl HoldAverager {
     ///   `11/720 T^4 |f''''|` of the average (`tests/hold_quadrature.rs`);
     /// - the velocity-only entries (friction, offsets) from the midpoint velocity, the cubic
     ///   through the grid's velocities: a Coulomb term is not smooth where a velocity crosses
-    ///   zero, but the velocity is, so these are Simpson's own values there to round-off.
+    ///   zero, but the velocity is: these are Simpson's own values, the velocity within
+    ///   `3/128 T^4 |qd''''|` of the midpoint's.
     ///
     /// That costs one regressor a step: the grid row at `t_(k+2)`, read ahead from the known
     /// reference. Elsewhere (the first hold, and near an acceleration switch)
