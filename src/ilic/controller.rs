@@ -8,7 +8,7 @@ use crate::dynamics::{mass_matrix, mass_times, Coulomb, Data};
 use crate::error::Result;
 use crate::identification::Estimation;
 use crate::consistency::ConsistencyMode;
-use crate::linalg::is_positive_definite;
+use crate::linalg::{dot, is_positive_definite};
 use crate::model::Model;
 use crate::parameters::ParameterModel;
 use crate::trajectory::Trajectory;
@@ -255,6 +255,8 @@ impl IlicController {
                 // So tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot).
                 self.ctc.feedback(q, qr, qdr, &mut self.fb);
                 self.hold.hold(k, qr, qdr, qddr);
+                // In four sums: one running sum per row, a chain of dependent additions, was
+                // 7 % of the step.
                 let entries = self.hold.entries();
                 for (t, r) in tau.iter_mut().zip(&self.row_entries) {
                     *t = dot(&entries[r.clone()], &self.chi_entries[r.clone()]);
@@ -296,21 +298,6 @@ impl IlicController {
             }
         }
     }
-}
-
-/// `x . y` in four independent sums (one running sum, a chain of dependent additions, was
-/// 7 % of an IDIM-ILIC step).
-#[inline]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let whole = x.len() / 4 * 4;
-    for (a, b) in x[..whole].chunks_exact(4).zip(y[..whole].chunks_exact(4)) {
-        for l in 0..4 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    let tail: f64 = x[whole..].iter().zip(&y[whole..]).map(|(a, b)| a * b).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// `chi` at each structural entry's column: the feed-forward's row products then run over

@@ -15,6 +15,21 @@ pub use priority::{priority_split, PrioritySplit};
 pub use qr::{rank_revealing_qr, ColumnSplit, Pivoting};
 pub use rows::RowFactor;
 
+/// `x . y` in four independent sums (vectorisable; a single running sum is a chain of
+/// dependent additions).
+#[inline]
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xa, xr) = x.split_at(x.len() / 4 * 4);
+    let (ya, yr) = y.split_at(xa.len());
+    for (a, b) in xa.chunks_exact(4).zip(ya.chunks_exact(4)) {
+        for l in 0..4 {
+            acc[l] += a[l] * b[l];
+        }
+    }
+    acc.iter().sum::<f64>() + xr.iter().zip(yr).map(|(a, b)| a * b).sum::<f64>()
+}
+
 /// A numerical failure, in terms of the matrix (the caller names what the matrix is).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum LinalgError {

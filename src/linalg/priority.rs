@@ -7,6 +7,7 @@
 //!
 //! [`rank_revealing_qr`]: super::rank_revealing_qr
 
+use super::dot;
 use nalgebra::DMatrix;
 
 /// The columns kept (independent) and regrouped (dependent), in priority order, with
@@ -21,19 +22,6 @@ pub struct PrioritySplit {
     pub beta: DMatrix<f64>,
 }
 
-/// `x . y` in four independent sums (vectorisable).
-#[inline]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xa, xr) = x.split_at(x.len() / 4 * 4);
-    let (ya, yr) = y.split_at(xa.len());
-    for (a, b) in xa.chunks_exact(4).zip(ya.chunks_exact(4)) {
-        for l in 0..4 {
-            acc[l] += a[l] * b[l];
-        }
-    }
-    acc.iter().sum::<f64>() + xr.iter().zip(yr).map(|(a, b)| a * b).sum::<f64>()
-}
 
 /// Split the columns of `w` in priority order: a unit-norm column is dependent when the part
 /// of it orthogonal to the columns kept before it has norm below `tol` (columns of norm below
