@@ -44,8 +44,7 @@ proptest! {
         let mut d = Data::new(&model);
         let mut mv = vec![0.0; n];
         mass_times(&model, &mut d, &q, &v, &mut mv);
-        let m = mass_matrix(&model, &mut d, &q).clone();
-        let crba: Vec<f64> = (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect();
+        let crba = crba_times(&model, &mut d, &q, &v);
         prop_assert!(rel_err(&mv, &crba) < 1e-12, "against the CRBA: {:e}", rel_err(&mv, &crba));
         let zeros = vec![0.0; n];
         let (mut with, mut rest) = (vec![0.0; n], vec![0.0; n]);
@@ -62,6 +61,13 @@ proptest! {
     }
 }
 
+/// The CRBA's `M(q)` times `v`.
+fn crba_times(model: &idim::model::Model, d: &mut Data, q: &[f64], v: &[f64]) -> Vec<f64> {
+    let n = model.dof();
+    let m = mass_matrix(model, d, q);
+    (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect()
+}
+
 /// `mass_times` with a coupled motor (the motor-side TX40's wrist): its `Iam c c'` too.
 #[test]
 fn mass_times_with_a_coupled_wrist() {
@@ -74,8 +80,7 @@ fn mass_times_with_a_coupled_wrist() {
         let (q, _, v) = random_state(900 + seed, n);
         let mut mv = vec![0.0; n];
         mass_times(&model, &mut d, &q, &v, &mut mv);
-        let m = mass_matrix(&model, &mut d, &q).clone();
-        let crba: Vec<f64> = (0..n).map(|i| (0..n).map(|j| m[(i, j)] * v[j]).sum()).collect();
+        let crba = crba_times(&model, &mut d, &q, &v);
         assert!(rel_err(&mv, &crba) < 1e-12, "seed {seed}: {:e}", rel_err(&mv, &crba));
     }
 }
