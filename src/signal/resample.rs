@@ -16,10 +16,24 @@ pub struct Jitter {
     /// Mean step and its standard deviation [s].
     pub mean_step: f64,
     pub std_step: f64,
+    /// The median step [s]: the logger's nominal period, which dropped packets (long steps)
+    /// do not lengthen as they do the mean.
+    pub median_step: f64,
     /// The largest step and the (1-based) row it ends at.
     pub max_step: f64,
     pub max_row: usize,
     pub min_step: f64,
+    /// Steps longer than 1.5 median steps (dropped packets), and the samples missing in them
+    /// (each gap's length in median steps, less one, rounded).
+    pub gaps: usize,
+    pub missing_samples: usize,
+}
+
+impl Jitter {
+    /// The rate of the median step [Hz].
+    pub fn median_rate(&self) -> f64 {
+        1.0 / self.median_step
+    }
 }
 
 /// The steps of strictly increasing time stamps (an error names a row where time does not
@@ -30,6 +44,7 @@ pub fn jitter(t: &[f64], source: &str) -> Result<Jitter> {
     }
     let m = (t.len() - 1) as f64;
     let mean = (t[t.len() - 1] - t[0]) / m;
+    let mut steps = Vec::with_capacity(t.len() - 1);
     let (mut var, mut max_step, mut max_row, mut min_step) = (0.0, 0.0, 0, f64::INFINITY);
     for k in 1..t.len() {
         let s = t[k] - t[k - 1];
@@ -42,8 +57,16 @@ pub fn jitter(t: &[f64], source: &str) -> Result<Jitter> {
             max_row = k + 1;
         }
         min_step = min_step.min(s);
+        steps.push(s);
     }
-    Ok(Jitter { mean_step: mean, std_step: (var / m).sqrt(), max_step, max_row, min_step })
+    let half = steps.len() / 2;
+    let median = *steps.select_nth_unstable_by(half, f64::total_cmp).1;
+    let (mut gaps, mut missing) = (0, 0);
+    for s in steps.iter().filter(|s| **s > 1.5 * median) {
+        gaps += 1;
+        missing += ((s / median).round() as usize).saturating_sub(1);
+    }
+    Ok(Jitter { mean_step: mean, std_step: (var / m).sqrt(), median_step: median, max_step, max_row, min_step, gaps, missing_samples: missing })
 }
 
 /// Second derivatives of the natural cubic spline through `(t, x)` (tridiagonal solve).
@@ -148,6 +171,12 @@ mod tests {
         assert!((uniform_cubic_at(&u, 0.1, 2.55) - 2.55f64.sin()).abs() < 1e-4);
         let j = jitter(&t, "t").unwrap();
         assert!(j.max_step > j.mean_step && j.min_step < j.mean_step && j.max_row >= 2);
+        assert_eq!((j.gaps, j.missing_samples), (0, 0));
+        // Dropped packets: a log at 1 kHz missing samples 100, 200-202 and 300-307.
+        let dropped: Vec<f64> = (0..1000).filter(|k| !(*k == 100 || (200..=202).contains(k) || (300..=307).contains(k))).map(|k| k as f64 * 1e-3).collect();
+        let d = jitter(&dropped, "t").unwrap();
+        assert!((d.median_step - 1e-3).abs() < 1e-12 && d.mean_step > 1.01e-3, "{d:?}");
+        assert_eq!((d.gaps, d.missing_samples, d.max_row), (3, 12, 297));
         assert!(jitter(&[0.0, 1.0, 1.0], "t").unwrap_err().to_string().contains("row 3"));
     }
 }
