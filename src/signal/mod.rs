@@ -12,6 +12,7 @@ mod diff;
 mod filtfilt;
 mod lanes;
 mod resample;
+mod spectrum;
 mod streaming;
 
 pub use blocks::{Fill, Sink};
@@ -21,4 +22,5 @@ pub use diff::{central_difference, central_difference_at};
 pub use filtfilt::{filtfilt, filtfilt_many, filtfilt_many_kept, lfilter, lfilter_zi, sos_impulse_response, sosfiltfilt_many, sosfiltfilt_many_kept, Padding};
 pub use lanes::Keep;
 pub use resample::{jitter, linear_at, spline_at, uniform_cubic_at, Jitter};
+pub use spectrum::{position_spectrum, PositionSpectrum, NOISE_SHARE};
 pub use streaming::StreamingFiltfilt;
