@@ -84,6 +84,16 @@ pub struct BaseParameters {
 }
 
 impl BaseParameters {
+    /// Each base parameter's terms `(coefficient, standard column)`: its own column with 1,
+    /// then the columns regrouped into it with their `beta` coefficients.
+    pub fn terms(&self) -> Vec<Vec<(f64, usize)>> {
+        self.independent
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| std::iter::once((1.0, c)).chain(self.dependent.iter().enumerate().filter(|(k, _)| self.beta[(i, *k)] != 0.0).map(|(k, &d)| (self.beta[(i, k)], d))).collect())
+            .collect()
+    }
+
     /// Compute the base parameters of `model` from random states.
     pub fn compute(model: &Model, opts: &BaseOptions) -> Result<BaseParameters> {
         let candidates: Vec<usize> = (0..model.n_std()).filter(|&c| opts.set.includes(model, c)).collect();
@@ -313,14 +323,16 @@ fn regrouping(beta: &DMatrix<f64>, independent: &[usize], dependent: &[usize], n
     (out_names, expressions)
 }
 
-/// ` + 0.225 M3`, ` - YY3`, ...
+/// ` + 0.225 M3`, ` - YY3`, ...: the coefficient to 15 significant digits, trailing zeros
+/// trimmed (a tool evaluating the expression gets the value to 1e-15; the QR leaves the
+/// coefficients 1e-16 off their exact value, `0.17639999999999997` for 0.42^2).
 fn format_term(b: f64, name: &str) -> String {
     let sign = if b < 0.0 { '-' } else { '+' };
     let a = b.abs();
     if a == 1.0 {
         format!(" {sign} {name}")
     } else {
-        format!(" {sign} {} {name}", format_sig(a, 6))
+        format!(" {sign} {} {name}", format_sig(a, 15))
     }
 }
 

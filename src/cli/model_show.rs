@@ -41,7 +41,10 @@ pub fn run(args: ShowArgs) -> Result<()> {
             })
             .collect();
         let standard: Vec<_> = model.standard_names().into_iter().zip(&chi).map(|(n, v)| json!({"name": n, "value": v})).collect();
-        let b: Vec<_> = (0..base.rank()).map(|i| json!({"name": base.names[i], "expression": base.expressions[i], "value": values[i]})).collect();
+        let terms = base.terms();
+        let b: Vec<_> = (0..base.rank())
+            .map(|i| json!({"name": base.names[i], "expression": base.expressions[i], "value": values[i], "terms": terms[i].iter().map(|(c, k)| json!({"coefficient": c, "name": model.standard_name(*k)})).collect::<Vec<_>>()}))
+            .collect();
         let unid: Vec<String> = base.unidentifiable.iter().map(|&c| model.standard_name(c)).collect();
         return super::write_json(
             None,

@@ -47,6 +47,25 @@ impl ParameterModel {
             .collect()
     }
 
+    /// Each identified parameter's terms `(coefficient, name)` in the standard parameters of
+    /// `model` (the parameter's own name for a column without one): what its expression
+    /// says, at full precision.
+    pub fn terms(&self, model: &crate::model::Model) -> Vec<Vec<(f64, String)>> {
+        self.standard_map()
+            .into_iter()
+            .enumerate()
+            .map(|(c, terms)| {
+                terms
+                    .into_iter()
+                    .map(|(carrier, coef)| match carrier {
+                        Carrier::Standard(k) => (coef, model.standard_name(k)),
+                        Carrier::Column(_) => (coef, self.names[c].clone()),
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     /// Whether an identified column is a friction magnitude that a physical drive keeps
     /// non-negative (every friction term; the asymmetric ones are magnitudes too: the
     /// negative side's columns carry the sign).
