@@ -10,6 +10,9 @@ use crate::model::Transmission;
 use crate::signal::Jitter;
 use std::path::{Path, PathBuf};
 
+/// `processing.resample` is accepted up to this multiple of the log's median-step rate.
+pub const MAX_RESAMPLE_ABOVE_MEDIAN: f64 = 1.25;
+
 /// A checked log of `n` joints, joint side.
 #[derive(Debug, Clone)]
 pub struct Log {
@@ -204,8 +207,14 @@ impl Log {
         let mut jitter = None;
         if let Some(rate) = spec.resample {
             let j = crate::signal::jitter(&t, &source)?;
-            if rate > 1.001 / j.mean_step {
-                return Err(Error::setting("processing.resample", format!("{rate} Hz is above the log's own rate ({:.3} Hz, mean step {} s) in {source}: resampling does not add information", 1.0 / j.mean_step, j.mean_step)));
+            // A nominal rate a little above the median step's (a 1 kHz controller whose
+            // logger's clock runs 0.1 % slow) is what the user means; well above, the
+            // resampled log would only interpolate.
+            if rate > MAX_RESAMPLE_ABOVE_MEDIAN * j.median_rate() {
+                return Err(Error::setting(
+                    "processing.resample",
+                    format!("{rate} Hz is well above the log's own rate in {source} (its median step {} s is {:.6} Hz; accepted up to {MAX_RESAMPLE_ABOVE_MEDIAN} x that): resampling does not add information", j.median_step, j.median_rate()),
+                ));
             }
             let grid: Vec<f64> = (0..).map(|k| t[0] + k as f64 / rate).take_while(|g| *g <= t[rows - 1] + 1e-12 / rate).collect();
             let cubic = |x: &mut Vec<Vec<f64>>| x.iter_mut().for_each(|c| *c = crate::signal::spline_at(&t, c, &grid));
@@ -300,13 +309,16 @@ pub fn check_time(t: &[f64], source: &str) -> Result<f64> {
         return Err(Error::data(
             source,
             format!(
-                "irregular time stamps at row {}: step {} s against a mean of {} s; the worst gap is {} s at row {} (step std {:.3e} s): set `[processing] resample = HZ` to interpolate every channel onto a uniform grid",
+                "irregular time stamps at row {}: step {} s against a mean of {} s; the worst gap is {} s at row {} (step std {:.3e} s, {} steps longer than 1.5 median steps): set `[processing] resample = HZ` to interpolate every channel onto a uniform grid (the median step {} s is {} Hz)",
                 k + 1,
                 t[k] - t[k - 1],
                 dt,
                 j.max_step,
                 j.max_row,
-                j.std_step
+                j.std_step,
+                j.gaps,
+                j.median_step,
+                crate::base::format_sig(j.median_rate(), 6)
             ),
         ));
     }
