@@ -108,11 +108,21 @@ pub struct Processing {
     /// (joint units per s) are left out; 0 = none. Default, when a Coulomb term is identified:
     /// 2 % of each joint's peak speed.
     pub min_velocity: Option<DeadBand>,
+    /// Where the dead band acts: `before-decimation` (the default) zeroes a joint's samples in
+    /// the band in `Y` and its rows of `W` alike at the full rate, before the parallel filter;
+    /// `after-decimation` only leaves out the decimated rows in the band, after the filter has
+    /// smeared the unexplained rest forces there into the moving rows around them.
+    pub dead_band_stage: Option<DeadBandStage>,
     /// The logged torque is a zero-order-hold command held over `[t_k, t_k + T]` (a digital
     /// controller's log): the positions are moved to the hold midpoints `t_k + T/2` before
     /// differentiation. Without it, sampling the state at `t_k` biases M by about `Fv T / 2`.
     /// Default false.
     pub hold_midpoint: bool,
+    /// Choose the cut-off and the decimation the config leaves out among candidates around the
+    /// rules' settings, by how well each candidate's estimates predict held-back data
+    /// (contiguous spans of the estimation experiments, or the `[[validate]]` ones). Default
+    /// true; false keeps the rules' settings (one observation instead of five).
+    pub select: bool,
     /// Resample every channel onto a uniform grid at this rate [Hz] (irregular time stamps):
     /// positions by a natural cubic spline, torques and logged rates linearly.
     pub resample: Option<f64>,
@@ -156,7 +166,9 @@ impl Default for Processing {
             decimate_offset: DecimateOffset::Matlab,
             dt: None,
             min_velocity: None,
+            dead_band_stage: None,
             hold_midpoint: false,
+            select: true,
             resample: None,
             torque_delay: None,
             torque_delay_max: 0.02,
@@ -193,6 +205,9 @@ impl Processing {
                 return Err(Error::setting("processing.torque_delay", format!("{d}: expected seconds or \"auto\"")));
             }
         }
+        if self.dead_band_stage == Some(DeadBandStage::BeforeDecimation) && self.torque_delay.is_some() {
+            return Err(Error::setting("processing.dead_band_stage", "\"before-decimation\" zeroes the rest samples of Y and W at the same instants, and a torque_delay shifts Y against W: use \"after-decimation\" with a torque delay (or leave the key out)"));
+        }
         if !(self.torque_delay_max > 0.0 && self.torque_delay_max.is_finite()) {
             return Err(Error::setting("processing.torque_delay_max", format!("{}: must be positive", self.torque_delay_max)));
         }
@@ -211,6 +226,14 @@ impl Processing {
 
 /// The most threads `processing.threads` takes.
 pub const MAX_THREADS: usize = 1024;
+
+/// Where the velocity dead band acts (see [`Processing::dead_band_stage`]).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DeadBandStage {
+    BeforeDecimation,
+    AfterDecimation,
+}
 
 /// A velocity dead band: one speed for every joint, or one per joint (joint units per s).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

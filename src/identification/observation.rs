@@ -2,8 +2,8 @@
 //! positions, observation rows at every kept sample, then parallel decimation of `Y` and of
 //! every column of `W` (section III, after eq. 10).
 
-use super::config::{Derivatives, Processing, TorqueDelay};
-use super::settle::{settle, Settled};
+use super::config::{Processing, TorqueDelay};
+use super::settle::{settle_with, Settled};
 use super::log::Log;
 use super::states::{JointStates, States};
 use super::factored::{BlockAccumulator, FactoredBlock, ObservationMatrix};
@@ -263,29 +263,52 @@ fn series_part(model: &Model, pm: &ParameterModel, states: &States, start: usize
     }
 }
 
-/// The decimated inputs of the observation, `[Y (the torque minus the known parameters'),
-/// every series of W, |qd| (with a dead band)]`, from the whole full-rate series in memory;
-/// and the known parameters' torque at full rate.
-fn decimate_whole(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, dead_band: bool, r: usize) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
-    let n = model.dof();
-    let whole = js.whole();
-    let states = States { range: range.clone(), ..whole.states() };
-    let (series, known) = observation_series(model, pm, &states, p.threads);
-    // Known parameters: their torque is not to be explained by the identified ones.
-    let tau: Vec<Vec<f64>> = (0..n)
-        .map(|j| {
-            let mut t = vec![0.0; range.len()];
-            torque_less_known(&log.tau[j][range.clone()], known.get(j).map(|k| k.as_slice()), &mut t);
-            t
-        })
-        .collect();
-    let mut inputs: Vec<&[f64]> = tau.iter().map(|t| t.as_slice()).collect();
-    inputs.extend(series.chunks(range.len()));
-    if dead_band {
-        inputs.extend((0..n).map(|j| &states.qd[j][range.clone()]));
+/// The full-rate inputs of the decimation over a range of samples held in memory: `Y` (the
+/// torque less the known parameters') and every series of `W`, the rest samples zeroed when
+/// the dead band acts before the filter; and the known parameters' torque.
+struct FullRate {
+    range: std::ops::Range<usize>,
+    tau: Vec<Vec<f64>>,
+    series: Vec<f64>,
+    known: Vec<Vec<f64>>,
+}
+
+impl FullRate {
+    fn new(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, mask: Option<&[f64]>) -> FullRate {
+        let n = model.dof();
+        let whole = js.whole();
+        let states = States { range: range.clone(), ..whole.states() };
+        let (mut series, known) = observation_series(model, pm, &states, p.threads);
+        // Known parameters: their torque is not to be explained by the identified ones.
+        let mut tau: Vec<Vec<f64>> = (0..n)
+            .map(|j| {
+                let mut t = vec![0.0; range.len()];
+                torque_less_known(&log.tau[j][range.clone()], known.get(j).map(|k| k.as_slice()), &mut t);
+                t
+            })
+            .collect();
+        if let Some(v_min) = mask {
+            let mut t: Vec<&mut [f64]> = tau.iter_mut().map(|x| x.as_mut_slice()).collect();
+            let mut s: Vec<&mut [f64]> = series.chunks_mut(range.len().max(1)).collect();
+            mask_rest(pm, &states.qd, range.clone(), v_min, &mut t, &mut s);
+        }
+        FullRate { range, tau, series, known }
     }
-    let outputs = crate::signal::decimate_many_on(&inputs, r, p.padding, p.decimate_offset, p.threads)?;
-    Ok((outputs, known))
+
+    /// The decimated inputs `[Y, every series of W, |qd| (with a dead band)]` of the samples
+    /// `sub` (within the range), and the known parameters' torque over them.
+    fn decimate(&self, js: &JointStates, sub: std::ops::Range<usize>, dead_band: bool, r: usize, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+        let (len, off) = (self.range.len(), sub.start - self.range.start);
+        let part = off..off + sub.len();
+        let mut inputs: Vec<&[f64]> = self.tau.iter().map(|t| &t[part.clone()]).collect();
+        inputs.extend(self.series.chunks(len.max(1)).map(|x| &x[part.clone()]));
+        let whole = js.whole();
+        if dead_band {
+            inputs.extend((0..self.tau.len()).map(|j| &whole.qd[j][sub.clone()]));
+        }
+        let outputs = crate::signal::decimate_many_on(&inputs, r, p.padding, p.decimate_offset, p.threads)?;
+        Ok((outputs, self.known.iter().map(|k| k[part.clone()].to_vec()).collect()))
+    }
 }
 
 /// One pass over a log in blocks of time: the inputs of the decimation `[Y (the torque minus
@@ -300,6 +323,8 @@ struct Pass<'a> {
     range: std::ops::Range<usize>,
     dead_band: bool,
     known_channels: bool,
+    /// The dead band applied before the parallel filter ([`mask_rest`]).
+    mask: Option<&'a [f64]>,
 }
 
 impl Pass<'_> {
@@ -329,6 +354,12 @@ impl Pass<'_> {
         }
         for j in 0..n {
             torque_less_known(&self.log.tau[j][at.clone()], known.get(j).map(|k| k.as_slice()), &mut out[j]);
+        }
+        if let Some(v_min) = self.mask {
+            let (tau, rest) = out.split_at_mut(n);
+            let mut t: Vec<&mut [f64]> = tau.iter_mut().map(|x| x.as_mut_slice()).collect();
+            let mut s: Vec<&mut [f64]> = rest[..ns].iter_mut().map(|x| x.as_mut_slice()).collect();
+            mask_rest(self.pm, &states.qd, 0..sub.len(), v_min, &mut t, &mut s);
         }
         let mut next = n + ns;
         if self.dead_band {
@@ -441,7 +472,7 @@ pub fn estimate_in_blocks(model: &Model, pm: &ParameterModel, log: &Log, p: &Pro
     let (n, nout) = (model.dof(), x.t.len());
     let st = &x.settled;
     let js = JointStates::new(log, p, st.dt, st.lowpass_cutoff)?;
-    let pass = Pass { model, pm, log, p, js: &js, range: kept_range(log, st)?, dead_band: false, known_channels: false };
+    let pass = Pass { model, pm, log, p, js: &js, range: kept_range(log, st)?, dead_band: false, known_channels: false, mask: st.masks_before_decimation(p).then_some(st.min_velocity.as_slice()) };
     let mut out = vec![vec![0.0; n * nout]; values.len()];
     let mut sink = |at: std::ops::Range<usize>, part: &[Vec<f64>]| {
         for (o, v) in out.iter_mut().zip(values) {
@@ -477,6 +508,24 @@ fn torque_less_known(tau: &[f64], known: Option<&[f64]>, out: &mut [f64]) {
     }
 }
 
+/// The dead band before the parallel filter: where joint `j`'s velocity `qd[j][range]` is
+/// below `v_min[j]`, its torque `tau[j]` and every series of its rows are zeroed (`0 = 0 chi`
+/// holds there exactly, and the filter, linear, keeps `Y = W chi` on what it smears).
+fn mask_rest(pm: &ParameterModel, qd: &[impl AsRef<[f64]>], range: std::ops::Range<usize>, v_min: &[f64], tau: &mut [&mut [f64]], series: &mut [&mut [f64]]) {
+    for (j, v) in v_min.iter().enumerate().filter(|(_, v)| **v > 0.0) {
+        let rest: Vec<usize> = qd[j].as_ref()[range.clone()].iter().enumerate().filter(|(_, x)| x.abs() < *v).map(|(k, _)| k).collect();
+        for &k in &rest {
+            tau[j][k] = 0.0;
+        }
+        for (si, e) in pm.structure.iter().enumerate().filter(|(_, e)| e.row == j) {
+            let _ = e;
+            for &k in &rest {
+                series[si][k] = 0.0;
+            }
+        }
+    }
+}
+
 /// The samples kept after dropping the borders.
 fn kept_range(log: &Log, st: &Settled) -> Result<std::ops::Range<usize>> {
     let total = log.len();
@@ -489,80 +538,126 @@ fn kept_range(log: &Log, st: &Settled) -> Result<std::ops::Range<usize>> {
 /// Build the decimated observation system of a log, every processing setting the config
 /// leaves out derived from the log (recorded in the experiment's `choices`).
 pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing) -> Result<Observation> {
-    let (n, np) = (model.dof(), pm.len());
+    let spectra = super::settle::spectra(p, log);
+    let mut v = build_observations(model, pm, log, p, &[p.decimate], &spectra)?;
+    v.pop().expect("one observation")
+}
+
+/// The observations of one log under one processing but several decimations (`None`: the
+/// derived one): the states, the dead band and the full-rate series are computed once for
+/// all of them when they fit in memory. An error of one decimation is its own.
+pub fn build_observations(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, decimations: &[Option<usize>], spectra: &[crate::signal::PositionSpectrum]) -> Result<Vec<Result<Observation>>> {
+    let n = model.dof();
     super::config::check_min_velocity("processing.min_velocity", p.min_velocity.as_ref())?;
     if let Some(b) = &p.min_velocity {
         b.per_joint(n, "processing.min_velocity")?;
     }
-    let mut st = settle(p, log, pm.has_coulomb(), np)?;
-    let js = JointStates::new(log, p, st.dt, st.lowpass_cutoff)?;
-    st.settle_dead_band(p, n, pm.has_coulomb(), || (0..n).map(|j| super::settle::robust_peak_speed(&js.qd(j))).collect());
-    let range = kept_range(log, &st)?;
-    let r = st.decimate;
-    let dec = |xs: &[&[f64]]| crate::signal::decimate_many_on(xs, r, p.padding, p.decimate_offset, p.threads);
-    let t_dec = dec(&[&log.t[range.clone()]])?.pop().expect("one signal");
-    let nout = t_dec.len();
-    let rows_total = n * nout;
-    if rows_total <= np {
-        return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
+    let settled = decimations
+        .iter()
+        .map(|r| settle_with(&Processing { decimate: r.or(p.decimate), ..p.clone() }, log, pm.has_coulomb(), pm.len(), Some(spectra)))
+        .collect::<Result<Vec<_>>>()?;
+    // One low-pass for all (the decimation does not change the derived cut-off when it is given).
+    let fc = settled[0].lowpass_cutoff;
+    let js = JointStates::new(log, p, settled[0].dt, fc)?;
+    let peaks = std::cell::OnceCell::new();
+    let peaks = || peaks.get_or_init(|| (0..n).map(|j| super::settle::robust_peak_speed(&js.qd(j))).collect::<Vec<f64>>()).clone();
+    let mut shapes = Vec::with_capacity(settled.len());
+    for mut st in settled {
+        st.settle_dead_band(p, n, pm.has_coulomb(), peaks);
+        let shape = Shape::new(model, pm, log, p, st);
+        shapes.push(shape);
     }
-    let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
-    let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
-    let w_bytes = rows_total.saturating_mul(np).saturating_mul(8);
-    let pass = |known_channels: bool| Pass { model, pm, log, p, js: &js, range: range.clone(), dead_band, known_channels };
-    if p.observation_memory_mib == 0 || w_bytes > p.observation_memory_mib << 20 {
-        let delay = match p.torque_delay {
-            None => None,
-            Some(TorqueDelay::Seconds(d)) => Some(d),
-            Some(TorqueDelay::Auto(_)) => {
-                return Err(Error::setting("processing.torque_delay", format!("\"auto\" scans the delay on the observation matrix W, and {}'s W ({} MiB) is above processing.observation_memory_mib = {}: give the delay in seconds (scan it on a part of the log), or raise the budget", log.source, w_bytes >> 20, p.observation_memory_mib)))
-            }
-        };
-        let sampler = delay.map(|_| TorqueSampler::new(&log.tau, &[], &range, &st, p)).transpose()?;
-        let (blocks, y, used) = observe_factored(&pass(delay.is_some() && !pm.known().is_empty()), &st, nout, &cols, sampler.as_ref().zip(delay))?;
-        let obs = Observation {
-            w: ObservationMatrix::Factored { cols: np, blocks },
-            y,
-            cols,
-            joint: (0..rows_total).map(|r| r / nout).collect(),
-            used,
+    // The full-rate series over the union of the dense shapes' ranges, once.
+    let dense: Vec<&Shape> = shapes.iter().filter_map(|s| s.as_ref().ok()).filter(|s| !s.factored(p)).collect();
+    let union = dense.iter().map(|s| s.range.clone()).reduce(|a, b| a.start.min(b.start)..a.end.max(b.end));
+    let series_bytes = union.as_ref().map_or(0, |u| u.len().saturating_mul(pm.structure.len()).saturating_mul(8));
+    let full = match (&union, dense.first()) {
+        (Some(u), Some(first)) if series_bytes <= p.series_memory_mib << 20 => Some(FullRate::new(model, pm, log, p, &js, u.clone(), first.mask(p))),
+        _ => None,
+    };
+    Ok(shapes.into_iter().map(|s| s.and_then(|s| s.observe(model, pm, log, p, &js, full.as_ref()))).collect())
+}
+
+/// One decimation's settled processing and the size of its observation.
+struct Shape {
+    st: Settled,
+    range: std::ops::Range<usize>,
+    t_dec: Vec<f64>,
+    nout: usize,
+    dead_band: bool,
+    cols: Vec<Vec<usize>>,
+    w_bytes: usize,
+}
+
+impl Shape {
+    fn new(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, st: Settled) -> Result<Shape> {
+        let (n, np) = (model.dof(), pm.len());
+        let range = kept_range(log, &st)?;
+        let r = st.decimate;
+        let t_dec = crate::signal::decimate_many_on(&[&log.t[range.clone()]], r, p.padding, p.decimate_offset, p.threads)?.pop().expect("one signal");
+        let nout = t_dec.len();
+        let rows_total = n * nout;
+        if rows_total <= np {
+            return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
+        }
+        let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
+        let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
+        let w_bytes = rows_total.saturating_mul(np).saturating_mul(8);
+        Ok(Shape { st, range, t_dec, nout, dead_band, cols, w_bytes })
+    }
+    /// `W` is above its memory budget: factored block by block.
+    fn factored(&self, p: &Processing) -> bool {
+        p.observation_memory_mib == 0 || self.w_bytes > p.observation_memory_mib << 20
+    }
+    fn mask(&self, p: &Processing) -> Option<&[f64]> {
+        self.st.masks_before_decimation(p).then_some(self.st.min_velocity.as_slice())
+    }
+    fn observe(self, model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, full: Option<&FullRate>) -> Result<Observation> {
+        let (n, np, nout) = (model.dof(), pm.len(), self.nout);
+        let Shape { st, range, t_dec, dead_band, cols, .. } = &self;
+        let r = st.decimate;
+        let rows_total = n * nout;
+        let mask = self.mask(p);
+        let pass = |known_channels: bool| Pass { model, pm, log, p, js, range: range.clone(), dead_band: *dead_band, known_channels, mask };
+        let experiment = |sampler: Option<TorqueSampler>| ExperimentRows { name: log.source.clone(), t: t_dec.clone(), start: 0, warnings: experiment_warnings(log, pm, st, js, range), settled: st.clone(), sampler, jitter: log.jitter };
+        if self.factored(p) {
+            let delay = match p.torque_delay {
+                None => None,
+                Some(TorqueDelay::Seconds(d)) => Some(d),
+                Some(TorqueDelay::Auto(_)) => {
+                    return Err(Error::setting("processing.torque_delay", format!("\"auto\" scans the delay on the observation matrix W, and {}'s W ({} MiB) is above processing.observation_memory_mib = {}: give the delay in seconds (scan it on a part of the log), or raise the budget", log.source, self.w_bytes >> 20, p.observation_memory_mib)))
+                }
+            };
+            let sampler = delay.map(|_| TorqueSampler::new(&log.tau, &[], range, st, p)).transpose()?;
+            let (blocks, y, used) = observe_factored(&pass(delay.is_some() && !pm.known().is_empty()), st, nout, cols, sampler.as_ref().zip(delay))?;
             // Y is delayed already: no sampler.
-            experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &js, &range), settled: st.clone(), sampler: None, jitter: log.jitter }],
+            let obs = Observation { w: ObservationMatrix::Factored { cols: np, blocks }, y, cols: cols.clone(), joint: (0..rows_total).map(|r| r / nout).collect(), used, experiments: vec![experiment(None)] };
+            check_dead_band_rows(&obs, log, st, np)?;
+            return Ok(obs);
+        }
+        let (outputs, known) = match full {
+            Some(f) if f.range.start <= range.start && range.end <= f.range.end => f.decimate(js, range.clone(), *dead_band, r, p)?,
+            _ => decimate_in_blocks(&pass(false), r)?,
         };
-        check_dead_band_rows(&obs, log, &st, np)?;
-        return Ok(obs);
-    }
-    let series_bytes = range.len().saturating_mul(pm.structure.len()).saturating_mul(8);
-    let (outputs, known) = if series_bytes <= p.series_memory_mib << 20 {
-        decimate_whole(model, pm, log, p, &js, range.clone(), dead_band, r)?
-    } else {
-        decimate_in_blocks(&pass(false), r)?
-    };
-    let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, &range, &st, p)).transpose()?;
-    let mut w = DMatrix::zeros(rows_total, np);
-    for (si, e) in pm.structure.iter().enumerate() {
-        for k in 0..nout {
-            w[(e.row * nout + k, e.col)] = outputs[n + si][k];
+        let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, range, st, p)).transpose()?;
+        let mut w = DMatrix::zeros(rows_total, np);
+        for (si, e) in pm.structure.iter().enumerate() {
+            for k in 0..nout {
+                w[(e.row * nout + k, e.col)] = outputs[n + si][k];
+            }
         }
-    }
-    let mut obs = Observation {
-        w: ObservationMatrix::Dense(w),
-        y: DVector::zeros(rows_total),
-        cols,
-        joint: (0..rows_total).map(|r| r / nout).collect(),
-        used: vec![true; rows_total],
-        experiments: vec![ExperimentRows { name: log.source.clone(), t: t_dec, start: 0, warnings: experiment_warnings(log, p, pm, &st, &js, &range), settled: st.clone(), sampler, jitter: log.jitter }],
-    };
-    for j in 0..n {
-        for k in 0..nout {
-            obs.y[j * nout + k] = outputs[j][k];
+        let mut obs = Observation { w: ObservationMatrix::Dense(w), y: DVector::zeros(rows_total), cols: cols.clone(), joint: (0..rows_total).map(|r| r / nout).collect(), used: vec![true; rows_total], experiments: vec![experiment(sampler)] };
+        for j in 0..n {
+            for k in 0..nout {
+                obs.y[j * nout + k] = outputs[j][k];
+            }
         }
+        if *dead_band {
+            obs.apply_dead_band(&outputs[n + pm.structure.len()..], &st.min_velocity);
+            check_dead_band_rows(&obs, log, st, np)?;
+        }
+        Ok(obs)
     }
-    if dead_band {
-        obs.apply_dead_band(&outputs[n + pm.structure.len()..], &st.min_velocity);
-        check_dead_band_rows(&obs, log, &st, np)?;
-    }
-    Ok(obs)
 }
 
 /// More rows than parameters outside the velocity dead band.
@@ -575,9 +670,9 @@ fn check_dead_band_rows(obs: &Observation, log: &Log, st: &Settled, np: usize) -
 }
 
 /// What silently biases an experiment's result: rows at rest with a Coulomb term and no dead
-/// band, a cut-off outside the band between the excitation and the decimation filter,
-/// torque segments flat at their extreme (saturation).
-fn experiment_warnings(log: &Log, p: &Processing, pm: &ParameterModel, st: &Settled, js: &JointStates, range: &std::ops::Range<usize>) -> Vec<String> {
+/// band, torque segments flat at their extreme (saturation). (The cut-off and decimation are
+/// checked by `settle::concerns` and the selection's scores.)
+fn experiment_warnings(log: &Log, pm: &ParameterModel, st: &Settled, js: &JointStates, range: &std::ops::Range<usize>) -> Vec<String> {
     let mut out = Vec::new();
     let name = &log.source;
     if pm.has_coulomb() && st.min_velocity.iter().all(|v| *v == 0.0) {
@@ -593,14 +688,6 @@ fn experiment_warnings(log: &Log, p: &Processing, pm: &ParameterModel, st: &Sett
         if share > 1.0 {
             out.push(format!("{name}: {share:.1} % of the rows are at rest (|qd| < 2 % of the peak speed) while a Coulomb term is identified and no dead band is set: sign(qd) follows noise there and biases Fc (set processing.min_velocity)"));
         }
-    }
-    let f_exc = st.excitation_hz;
-    if p.derivatives != Derivatives::Logged && st.lowpass_cutoff < 2.0 * f_exc {
-        out.push(format!("{name}: the low-pass cut-off {:.3} Hz is within the excitation band ({f_exc:.3} Hz): its roll-off distorts the motion W is built from, not Y", st.lowpass_cutoff));
-    }
-    let fd = 0.4 / (st.dt * st.decimate as f64);
-    if st.decimate > 1 && fd < 2.0 * f_exc {
-        out.push(format!("{name}: the decimation filter's cut-off {fd:.3} Hz is within the excitation band ({f_exc:.3} Hz): it removes motion from W and Y (decimate less)"));
     }
     for (j, t) in log.tau.iter().enumerate() {
         let peak = t.iter().fold(0.0f64, |m, x| m.max(x.abs()));

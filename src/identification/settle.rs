@@ -1,28 +1,36 @@
 //! Defaults that hold on real data: the processing settings a config leaves out are derived
-//! from the experiment itself (its sampling rate, the band its motion excites, its speed),
-//! each with the reason, and the conditions that silently bias a result are detected.
+//! from the experiment itself (its sampling rate, its noise, the band its motion excites, its
+//! speed), each with the reason, and the conditions that silently bias a result are detected.
 //!
-//! - The excitation band `f_exc`: the frequency below which 99 % of the joint velocities'
-//!   energy lies (periodogram of the positions, the worst joint).
-//! - Decimation: the factor whose anti-aliasing filter (cut-off `0.8 fs / 2r`) sits at 10
-//!   `f_exc`: that filter shapes `W` and `Y` alike (parallel filtering), so it may be low, but
-//!   not into the motion.
-//! - Low-pass cut-off: 2.5 times the decimation filter's cut-off (10 `f_exc` without
-//!   decimation): the positions' filter must leave the band the decimation keeps intact (its
-//!   roll-off would shape `W` but not `Y`), and no higher, since the double differentiation
-//!   amplifies noise as `f^2` before the regressor, which is not linear in the state.
-//!   On the EMPS this gives MATLAB's 100 Hz and decimation by 10.
+//! Each joint's position spectrum ([`position_spectrum`]) gives a noise floor (encoder noise
+//! and quantisation are white; the median of the spectrum's top half), the motion band `B`
+//! (99 % of the velocity energy above that floor; the worst joint) and the noise-limited band
+//! `f_n` (where the floor, differentiated twice, reaches 1e-4 of the motion's acceleration
+//! energy; the most limited joint). Then:
+//!
+//! - Decimation: the factor whose anti-aliasing filter (cut-off `f_d = 0.8 fs / 2r`) sits at
+//!   `f_n`, kept within `[2 B, 32 B]`. That filter shapes `W` and `Y` alike (parallel
+//!   filtering): it cuts the noise of the regressor's acceleration terms without distorting
+//!   the motion, where a low-pass on the positions alone would distort it. Not into the
+//!   motion (2 B), and no lower than the motion needs (32 B: a log without noise keeps its
+//!   band). At most a factor that leaves 20 rows per joint and parameter.
+//! - Low-pass cut-off of the positions: 4 times the decimation filter's cut-off (its roll-off,
+//!   which shapes `W` but not `Y`, then falls where the parallel filter removes `W` and `Y`
+//!   alike: its attenuation at the decimation filter's cut-off is 1.5e-5, against 4e-3 at
+//!   twice, which biased the corpus's noisiest case 4-5 fold), and at least 8 B.
 //! - Borders: the transients of the position low-pass and of the decimation filter (their
 //!   impulse responses down to 1e-3 of the peak), at both ends.
 //! - Velocity dead band, when a Coulomb term is identified: 2 % of each joint's peak speed;
 //!   below it `sign(qd)` follows the noise of the estimated velocity while the friction is a
 //!   static force anywhere in `±Fc`.
+//!
+//! Measured on the defaults corpus (README, "Defaults"): the band of the raw periodogram put
+//! white encoder noise of 1e-4 rad at 470-490 Hz for motion below 1 Hz.
 
-use super::config::{Derivatives, Processing};
+use super::config::{DeadBandStage, Derivatives, Processing};
 use super::log::Log;
 use crate::error::{Error, Result};
-use crate::signal::{cheby1, cheby1_sos, lfilter, TransferFunction};
-use rustfft::{num_complex::Complex, FftPlanner};
+use crate::signal::{cheby1, cheby1_sos, lfilter, position_spectrum, PositionSpectrum, TransferFunction};
 
 /// A processing setting as used, and why.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -45,58 +53,53 @@ pub struct Settled {
     pub drop_end: usize,
     /// Per joint; 0 = no dead band.
     pub min_velocity: Vec<f64>,
-    /// The band the motion excites [Hz].
+    /// The band the motion excites [Hz]: the widest joint's.
     pub excitation_hz: f64,
+    /// The noise-limited band [Hz]: the most limited moving joint's.
+    pub noise_limited_hz: f64,
+    /// Each joint's position spectrum: floor, band, noise-limited band.
+    pub spectra: Vec<PositionSpectrum>,
     pub choices: Vec<Choice>,
 }
 
-/// The frequency below which `share` of the velocities' energy lies, the worst joint
-/// (periodograms of the detrended, Hann-windowed positions, averaged over segments of at
-/// most 2^16 samples).
-pub fn excitation_band(q: &[Vec<f64>], dt: f64, share: f64) -> f64 {
-    let mut worst: f64 = 0.0;
-    let mut planner = FftPlanner::<f64>::new();
-    for x in q {
-        let n = x.len();
-        let len = n.next_power_of_two().min(1 << 16).max(8);
-        let fft = planner.plan_fft_forward(len);
-        let mut power = vec![0.0; len / 2 + 1];
-        let mut start = 0;
-        loop {
-            let seg = &x[start..(start + len).min(n)];
-            let m = seg.len() as f64;
-            let (mean_t, mean_x) = ((m - 1.0) / 2.0, seg.iter().sum::<f64>() / m);
-            let slope = seg.iter().enumerate().map(|(k, v)| (k as f64 - mean_t) * (v - mean_x)).sum::<f64>() / seg.iter().enumerate().map(|(k, _)| (k as f64 - mean_t).powi(2)).sum::<f64>().max(1e-300);
-            let mut buf: Vec<Complex<f64>> = (0..len)
-                .map(|k| {
-                    let v = if k < seg.len() { seg[k] - mean_x - slope * (k as f64 - mean_t) } else { 0.0 };
-                    let w = if k < seg.len() { 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (m - 1.0).max(1.0)).cos() } else { 0.0 };
-                    Complex::new(v * w, 0.0)
-                })
-                .collect();
-            fft.process(&mut buf);
-            for (k, p) in power.iter_mut().enumerate() {
-                let f = k as f64 / (len as f64 * dt);
-                *p += buf[k].norm_sqr() * f * f;
-            }
-            start += len;
-            if start + len / 2 > n {
-                break;
-            }
-        }
-        let total: f64 = power.iter().sum();
-        if total > 0.0 && total.is_finite() {
-            let mut acc = 0.0;
-            for (k, p) in power.iter().enumerate() {
-                acc += p;
-                if acc >= share * total {
-                    worst = worst.max(k as f64 / (len as f64 * dt));
-                    break;
-                }
-            }
-        }
+/// The motion band (the widest joint's) and the noise-limited band (the most limited moving
+/// joint's) of a log's spectra; an error when no joint moves above its noise floor.
+pub fn bands(spectra: &[PositionSpectrum], source: &str) -> Result<(f64, f64)> {
+    let band = spectra.iter().map(|s| s.band_hz).fold(0.0, f64::max);
+    if !(band > 0.0) {
+        return Err(Error::data(source, "no joint's motion rises above its noise floor (every position spectrum is flat): there is no motion to identify from"));
     }
-    worst
+    let limited = spectra.iter().filter(|s| s.band_hz > 0.0).map(|s| s.noise_limited_hz).fold(f64::INFINITY, f64::min);
+    Ok((band, limited))
+}
+
+/// The decimation filter's cut-off `f_d` the rules aim at: the noise-limited band within
+/// `[2 B, 32 B]`.
+pub fn decimation_target(band: f64, noise_limited: f64) -> f64 {
+    noise_limited.clamp(2.0 * band, 32.0 * band)
+}
+
+/// What the rules doubt about a cut-off or decimation the config gives (settings the rules
+/// derive avoid these): a low-pass within the motion band (its roll-off distorts W, not Y), a
+/// decimation filter within it (it removes motion from W and Y), or a regressor band (the
+/// lower of the two) far above the noise-limited band (the noise, differentiated twice, then
+/// biases the estimate).
+pub fn concerns(p: &Processing, st: &Settled) -> Vec<String> {
+    let mut out = Vec::new();
+    let (f_exc, f_n) = (st.excitation_hz, st.noise_limited_hz);
+    let fd = if st.decimate > 1 { 0.4 / (st.dt * st.decimate as f64) } else { f64::INFINITY };
+    let filtered = p.derivatives != Derivatives::Logged;
+    if filtered && p.lowpass_cutoff.is_some() && st.lowpass_cutoff < 2.0 * f_exc {
+        out.push(format!("the low-pass cut-off {:.3} Hz is within twice the motion band ({f_exc:.3} Hz): its roll-off distorts the motion W is built from, not Y", st.lowpass_cutoff));
+    }
+    if p.decimate.is_some() && fd < 1.5 * f_exc {
+        out.push(format!("the decimation filter's cut-off {fd:.3} Hz is within 1.5 times the motion band ({f_exc:.3} Hz): it removes motion from W and Y"));
+    }
+    let band = if filtered { st.lowpass_cutoff.min(fd) } else { fd };
+    if (p.lowpass_cutoff.is_some() || p.decimate.is_some()) && band > 4.0 * f_n {
+        out.push(format!("the regressor keeps the band up to {band:.3} Hz, more than 4 times the noise-limited band {f_n:.3} Hz: the encoder noise, differentiated twice, swamps the acceleration there and biases the estimate"));
+    }
+    out
 }
 
 /// The number of samples until the impulse response of `tf` stays below `1e-3` of its peak.
@@ -141,13 +144,26 @@ pub fn lowpass_cutoff(p: &Processing, log: &Log) -> Result<f64> {
 
 /// Every setting of `p` for this experiment (`coulomb`: a Coulomb term is identified).
 pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result<Settled> {
+    settle_with(p, log, coulomb, params, None)
+}
+
+/// Each joint's position spectrum at the processing's period.
+pub fn spectra(p: &Processing, log: &Log) -> Vec<PositionSpectrum> {
+    let dt = p.dt.unwrap_or(log.dt);
+    log.q.iter().map(|q| position_spectrum(q, dt)).collect()
+}
+
+/// [`settle`] with the log's [`spectra`] computed already (several settings of one log).
+pub fn settle_with(p: &Processing, log: &Log, coulomb: bool, params: usize, spectra_given: Option<&[PositionSpectrum]>) -> Result<Settled> {
     // The dead band is settled from the filtered velocities: Settled::settle_dead_band.
     let _ = coulomb;
     let dt = p.dt.unwrap_or(log.dt);
     let fs = 1.0 / dt;
     let n = log.q.len();
     let filtered = p.derivatives != Derivatives::Logged;
-    let f_exc = excitation_band(&log.q, dt, 0.99);
+    let spectra: Vec<PositionSpectrum> = spectra_given.map_or_else(|| spectra(p, log), |s| s.to_vec());
+    let (f_exc, f_noise) = bands(&spectra, &log.source)?;
+    let f_d = decimation_target(f_exc, f_noise);
     let mut choices = Vec::new();
     let decimate = match p.decimate {
         Some(r) => {
@@ -155,11 +171,19 @@ pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result
             r
         }
         None => {
-            let by_band = (0.4 * fs / (10.0 * f_exc).max(1e-12)).floor().max(1.0) as usize;
-            // Keep at least 20 rows per joint and parameter.
-            let by_rows = (log.len() / (20 * params.max(1))).max(1);
+            let by_band = (0.4 * fs / f_d).floor().max(1.0) as usize;
+            // Keep at least 20 rows per parameter.
+            let by_rows = (n * log.len() / (20 * params.max(1))).max(1);
             let r = by_band.min(by_rows).max(1);
-            choices.push(Choice { key: "decimate".into(), value: r.to_string(), derived: true, reason: format!("its anti-aliasing cut-off 0.8 fs / 2r = {:.3} Hz is 10 x the excitation band {f_exc:.3} Hz (99 % of the velocities' energy lies below it)", 0.4 * fs / r as f64) });
+            let why = if f_noise < 2.0 * f_exc {
+                format!("its anti-aliasing cut-off 0.8 fs / 2r = {:.3} Hz cuts the regressor's noise at 2 x the motion band {f_exc:.3} Hz (the noise already swamps the acceleration above {f_noise:.3} Hz)", 0.4 * fs / r as f64)
+            } else if f_noise > 32.0 * f_exc {
+                format!("its anti-aliasing cut-off 0.8 fs / 2r = {:.3} Hz keeps 32 x the motion band {f_exc:.3} Hz (the noise reaches 1e-4 of the acceleration only at {})", 0.4 * fs / r as f64, if f_noise.is_finite() { format!("{f_noise:.3} Hz") } else { "no frequency: no noise floor".into() })
+            } else {
+                format!("its anti-aliasing cut-off 0.8 fs / 2r = {:.3} Hz sits at the noise-limited band {f_noise:.3} Hz, where the encoder noise differentiated twice reaches 1e-4 of the motion's acceleration (motion band {f_exc:.3} Hz)", 0.4 * fs / r as f64)
+            };
+            let why = if r < by_band { format!("{why}; limited to keep 20 rows per parameter") } else { why };
+            choices.push(Choice { key: "decimate".into(), value: r.to_string(), derived: true, reason: why });
             r
         }
     };
@@ -171,12 +195,13 @@ pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result
             fc
         }
         None => {
-            let (fc, why) = if decimate > 1 {
-                ((2.5 * fd).max(10.0 * f_exc), format!("2.5 x the decimation filter's cut-off {fd:.3} Hz, which then shapes W and Y alike"))
+            let base = if decimate > 1 { fd } else { f_d };
+            let fc = (4.0 * base).max(8.0 * f_exc).clamp(nyquist * 1e-3, 0.8 * nyquist);
+            let why = if 4.0 * base >= 8.0 * f_exc {
+                format!("4 x the decimation filter's cut-off {base:.3} Hz: its roll-off (which shapes W, not Y) then falls where the parallel filter removes W and Y alike")
             } else {
-                (10.0 * f_exc, format!("10 x the excitation band {f_exc:.3} Hz"))
+                format!("8 x the motion band {f_exc:.3} Hz: a positions' low-pass closer to the motion would distort W, not Y")
             };
-            let fc = fc.clamp(nyquist * 1e-3, 0.8 * nyquist);
             if filtered {
                 choices.push(Choice { key: "lowpass_cutoff".into(), value: format!("{fc:.3} Hz"), derived: true, reason: why });
             }
@@ -187,7 +212,7 @@ pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result
         return Err(Error::setting("processing.lowpass_cutoff", format!("{lowpass_cutoff} Hz is not below the Nyquist frequency {nyquist} Hz")));
     }
     let (drop_start, drop_end) = borders(p, filtered, lowpass_cutoff, dt, decimate, &mut choices)?;
-    Ok(Settled { dt, lowpass_cutoff, decimate, drop_start, drop_end, min_velocity: vec![0.0; n], excitation_hz: f_exc, choices })
+    Ok(Settled { dt, lowpass_cutoff, decimate, drop_start, drop_end, min_velocity: vec![0.0; n], excitation_hz: f_exc, noise_limited_hz: f_noise, spectra, choices })
 }
 
 impl Settled {
@@ -198,6 +223,21 @@ impl Settled {
         if !v.is_empty() {
             self.min_velocity = v;
         }
+        if self.min_velocity.iter().any(|v| *v > 0.0) {
+            let stage = if self.masks_before_decimation(p) { "before-decimation" } else { "after-decimation" };
+            let reason = match (p.dead_band_stage, p.torque_delay.is_some()) {
+                (Some(_), _) => "set in the config".to_string(),
+                (None, true) => "a torque delay shifts Y against W, so the rest samples cannot be masked in both before the filter".into(),
+                (None, false) => "the rest samples are zeroed in Y and W alike before the parallel filter, which would otherwise smear their unexplained static friction into the moving rows".into(),
+            };
+            self.choices.push(Choice { key: "dead_band_stage".into(), value: stage.into(), derived: p.dead_band_stage.is_none(), reason });
+        }
+    }
+
+    /// Whether the dead band zeroes the rest samples before the parallel filter.
+    pub fn masks_before_decimation(&self, p: &Processing) -> bool {
+        let stage = p.dead_band_stage.unwrap_or(if p.torque_delay.is_some() { DeadBandStage::AfterDecimation } else { DeadBandStage::BeforeDecimation });
+        stage == DeadBandStage::BeforeDecimation && self.min_velocity.iter().any(|v| *v > 0.0)
     }
 }
 
