@@ -32,7 +32,9 @@ fn both(example: &str, edit: impl Fn(&str) -> String) -> (IdentifyRun, IdentifyR
 }
 
 fn close(a: f64, b: f64, scale: f64, tol: f64, what: &str) {
-    assert!((a - b).abs() <= tol * scale.max(f64::MIN_POSITIVE), "{what}: {a} vs {b} (tolerance {tol} of {scale})");
+    // Equal values agree, infinities included (a validation W with a column the dead band
+    // zeroes has an infinite condition number either way).
+    assert!(a == b || (a - b).abs() <= tol * scale.max(f64::MIN_POSITIVE), "{what}: {a} vs {b} (tolerance {tol} of {scale})");
 }
 
 fn vectors(a: &[f64], b: &[f64], tol: f64, what: &str) {

@@ -97,8 +97,11 @@ fn irregular_time_stamps_are_refused_with_the_worst_gap_or_resampled() {
     cfg.data = vec![Experiment::file(&p)];
     let e = run(&cfg).unwrap_err().to_string();
     assert!(e.contains("irregular time stamps") && e.contains("worst gap") && e.contains("resample"), "{e}");
-    let regular = with_data(config(""), &[&data("pinocchio/seed3_dof6/trajectory.csv")]);
-    let resampled = with_data(config("resample = 1000.0"), &[&p]);
+    // The dead band after the decimation: the rows it drops are decided on the decimated
+    // velocity, not sample by sample on the resampled one (the comparison is of the stamps).
+    let after = "dead_band_stage = \"after-decimation\"";
+    let regular = with_data(config(after), &[&data("pinocchio/seed3_dof6/trajectory.csv")]);
+    let resampled = with_data(config(&format!("resample = 1000.0\n{after}")), &[&p]);
     let (a, b) = (regular.identification.fit.relative_error_pct, resampled.identification.fit.relative_error_pct);
     eprintln!("regular log {a:.4} %, jittered and resampled {b:.4} %");
     assert!(b < 1.5 * a + 0.05, "{b} vs {a}");
@@ -108,10 +111,11 @@ fn irregular_time_stamps_are_refused_with_the_worst_gap_or_resampled() {
             assert!((rs.values[i] - gs.values[i]).abs() <= 0.02 * gs.values[i].abs(), "{}: {} vs {}", regular.parameters.names[i], rs.values[i], gs.values[i]);
         }
     }
-    // Above the log's own rate: refused.
+    // Well above the log's own (median) rate: refused, by name.
     let mut cfg = config("resample = 5000.0");
     cfg.data = vec![Experiment::file(&p)];
-    assert!(run(&cfg).unwrap_err().to_string().contains("above the log's own rate"));
+    let e = run(&cfg).unwrap_err().to_string();
+    assert!(e.contains("well above the log's own rate") && e.contains("processing.resample") && e.contains("median step"), "{e}");
 }
 
 #[test]
@@ -158,7 +162,7 @@ fn an_experiment_emptied_by_its_borders_is_named() {
 }
 
 #[test]
-fn defaults_derived_from_the_data_are_within_20_percent_of_hand_tuned_settings() {
+fn defaults_derived_from_the_data_are_no_worse_than_hand_tuned_settings() {
     // The EMPS benchmark's and the real TX40's configs without their [processing] tables:
     // model, data, columns (and the TX40's transmission, which describes the robot).
     let hand = IdentifyConfig::load(example("emps/identify.toml")).unwrap();
@@ -172,7 +176,10 @@ fn defaults_derived_from_the_data_are_within_20_percent_of_hand_tuned_settings()
         let (ra, rb) = (run(a).unwrap(), run(b).unwrap());
         let (ea, eb) = (ra.identification.fit.relative_error_pct, rb.identification.fit.relative_error_pct);
         eprintln!("{name}: hand-tuned {ea:.3} %, derived {eb:.3} %");
-        assert!((eb - ea).abs() <= 0.2 * ea, "{name}: {eb} against {ea}");
+        // No worse than 1.2 x the hand-tuned error (heavier parallel filtering of Y lowers it);
+        // the TX40's at most 6.63 %, its defaults' before the selection by validation.
+        assert!(eb <= 1.2 * ea, "{name}: {eb} against {ea}");
+        assert!(name != "TX40" || eb <= 6.63, "{name}: {eb} %");
         // The best-determined parameters (%σ below 2 in both) agree within 20 %.
         let s = (&ra.identification.solution, &rb.identification.solution);
         for i in 0..ra.parameters.len() {

@@ -72,15 +72,22 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, pm.len(), s.rank);
     for x in &id.observation.experiments {
         if let Some(j) = &x.jitter {
-            println!("{} resampled: its time stamps had a mean step of {:.6e} s (std {:.3e} s, smallest {:.6e} s, worst gap {:.6e} s at row {})", x.name, j.mean_step, j.std_step, j.min_step, j.max_step, j.max_row);
+            println!("{} resampled: its time stamps had a median step of {:.6e} s (mean {:.6e} s, std {:.3e} s, smallest {:.6e} s, worst gap {:.6e} s at row {})", x.name, j.median_step, j.mean_step, j.std_step, j.min_step, j.max_step, j.max_row);
+            if j.gaps > 0 {
+                println!("  {} gaps longer than 1.5 median steps ({} samples missing) bridged: positions by the natural cubic spline, torques linearly", j.gaps, j.missing_samples);
+            }
         }
         let derived: Vec<String> = x.settled.choices.iter().filter(|c| c.derived).map(|c| format!("{} = {} ({})", c.key, c.value, c.reason)).collect();
         if !derived.is_empty() {
             println!("settings derived from {}:", x.name);
+            print_spectra(&x.settled);
             for d in derived {
                 println!("  {d}");
             }
         }
+    }
+    if let Some(sel) = &id.selection {
+        print_selection(sel);
     }
     if let Some(d) = &id.delay {
         println!("torque delay {:.6} s ({})", d.delay_s, if d.auto { format!("estimated: the least residual over {} delays", d.scan.len()) } else { "set in the config".into() });
@@ -148,6 +155,31 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         println!("plot written to {}", p.display());
     }
     Ok(())
+}
+
+/// Each joint's noise floor and bands, as the derived settings read them.
+fn print_spectra(st: &idim::identification::settle::Settled) {
+    let noise: Vec<String> = st.spectra.iter().map(|s| format_sig(s.noise_rms, 3)).collect();
+    let bands: Vec<String> = st.spectra.iter().map(|s| format_sig(s.band_hz, 4)).collect();
+    let limited: Vec<String> = st.spectra.iter().map(|s| if s.noise_limited_hz.is_finite() { format_sig(s.noise_limited_hz, 4) } else { "inf".into() }).collect();
+    println!("  per joint: noise floor (white-equivalent rms) {}; motion band [Hz] {}; noise-limited band [Hz] {}", noise.join(", "), bands.join(", "), limited.join(", "));
+    println!("  motion band {} Hz (the widest joint), noise-limited band {} Hz (the most limited)", format_sig(st.excitation_hz, 4), format_sig(st.noise_limited_hz, 4));
+}
+
+/// The candidates the selection scored, and which it kept.
+fn print_selection(sel: &idim::identification::select::Selection) {
+    println!("settings chosen by validation ({}):", sel.held_out);
+    println!("    {:<28} {:>14} {:>9} {:>9} {:>13}", "candidate", "cut-off [Hz]", "decimate", "score", "own error %");
+    for (i, c) in sel.candidates.iter().enumerate() {
+        let mark = if i == sel.chosen { "*" } else { " " };
+        let label = c.label();
+        let own = c.held_out_pct.get(i).map_or("-".into(), |v| format!("{v:.4}"));
+        println!("  {mark} {label:<28} {:>14} {:>9} {:>9.4} {:>13}", format_sig(c.lowpass_cutoff_hz[0], 5), c.decimate[0], c.score, own);
+    }
+    println!("  kept: {}", sel.reason);
+    for r in &sel.refused {
+        println!("  not observed: {r}");
+    }
 }
 
 /// The consistent estimate: values beside the LS ones, bodies, what the prior decided.

@@ -4,6 +4,11 @@
 use super::{Fit, IdentifyRun};
 use serde_json::json;
 
+/// A number, or null where it is infinite (JSON has no infinity).
+fn finite_or_null(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
 pub fn fit_json(f: &Fit) -> serde_json::Value {
     json!({
         "relative_error_pct": f.relative_error_pct, "condition_number": f.condition_number,
@@ -18,12 +23,14 @@ pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
     let s = &id.solution;
     let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
+    let terms = pm.terms(model);
+    let terms_json = |i: usize| terms[i].iter().map(|(c, n)| json!({"coefficient": c, "name": n})).collect::<Vec<_>>();
     let params: Vec<_> = (0..pm.len())
         .map(|i| {
             if s.excited[i] {
-                json!({"name": id.names[i], "value": s.values[i], "std": s.std[i], "std_pct": s.std_pct(i), "excited": true})
+                json!({"name": id.names[i], "value": s.values[i], "std": s.std[i], "std_pct": s.std_pct(i), "excited": true, "terms": terms_json(i)})
             } else {
-                json!({"name": id.names[i], "value": null, "std": null, "std_pct": null, "excited": false})
+                json!({"name": id.names[i], "value": null, "std": null, "std_pct": null, "excited": false, "terms": terms_json(i)})
             }
         })
         .collect();
@@ -42,7 +49,13 @@ pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
         "confounded": s.confounded.iter().map(|(d, with)| json!({"name": id.names[*d], "with": with.iter().map(|(k, c)| json!({"name": id.names[*k], "coefficient": c})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
         "per_joint": id.fit.per_joint,
         "per_experiment": id.fit.per_experiment,
-        "settings": id.observation.experiments.iter().map(|x| json!({"experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz, "jitter": x.jitter})).collect::<Vec<_>>(),
+        "settings": id.observation.experiments.iter().map(|x| json!({
+            "experiment": x.name, "choices": x.settled.choices, "excitation_hz": x.settled.excitation_hz,
+            "noise_limited_hz": finite_or_null(x.settled.noise_limited_hz),
+            "spectra": x.settled.spectra.iter().enumerate().map(|(j, s)| json!({"joint": j + 1, "noise_rms": s.noise_rms, "floor_psd": s.floor_psd, "band_hz": s.band_hz, "noise_limited_hz": finite_or_null(s.noise_limited_hz), "resolution_hz": s.resolution_hz})).collect::<Vec<_>>(),
+            "jitter": x.jitter,
+        })).collect::<Vec<_>>(),
+        "selection": id.selection,
         "torque_delay_s": id.delay.as_ref().map(|d| d.delay_s),
         "delay_scan": id.delay.as_ref().map(|d| &d.scan),
         "warnings": id.warnings,

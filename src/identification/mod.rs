@@ -12,9 +12,10 @@ mod observation;
 mod states;
 mod factored;
 pub mod settle;
+pub mod select;
 
 pub(crate) use config::check_min_velocity;
-pub use config::{DeadBand, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS, OBSERVATION_MEMORY_MIB, SERIES_MEMORY_MIB};
+pub use config::{AutoDelay, DeadBand, DeadBandStage, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS, OBSERVATION_MEMORY_MIB, SERIES_MEMORY_MIB};
 pub use log::{check_time, display_name, DataSide, Experiment, Log, LogSpec};
 pub use ls::{solve, solve_blocks, solve_blocks_factored, solve_from_factor, solve_reduced, LsSolution};
 use crate::consistency::{prior_of, ConsistencyMode, ConsistentSolution};
@@ -79,6 +80,9 @@ pub struct Identification {
     /// `estimate` are its own, and `unconstrained_fit` the least squares'.
     pub consistent: Option<ConsistentSolution>,
     pub unconstrained_fit: Option<Fit>,
+    /// How the derived cut-off and decimation were chosen among candidates (none when the
+    /// config gives them, or `processing.select = false`).
+    pub selection: Option<select::Selection>,
 }
 
 impl Identification {
@@ -213,6 +217,15 @@ fn solve_used(obs: &Observation, weights: Option<&[f64]>, est: &Estimation) -> R
     }
 }
 
+/// The warnings about the cut-off and decimation: an audit's finding, or (settings no score
+/// checked) the rules' concerns as they stand.
+fn settings_warnings(obs: &Observation, p: &Processing, selection: Option<&select::Selection>) -> Vec<String> {
+    match selection {
+        Some(s) => s.warning.iter().map(|w| format!("{}: {w} (the concerns: {})", obs.experiments.iter().map(|x| x.name.as_str()).collect::<Vec<_>>().join(", "), obs.experiments.iter().flat_map(|x| settle::concerns(p, &x.settled)).collect::<Vec<_>>().join("; "))).collect(),
+        None => obs.experiments.iter().flat_map(|x| settle::concerns(p, &x.settled).into_iter().map(move |c| format!("{}: {c} (not checked against other settings: processing.select = false, logged derivatives, or W above its memory budget)", x.name))).collect(),
+    }
+}
+
 /// The estimate's warnings: parameters with a large `%sigma`, a large condition number.
 fn estimate_warnings(names: &[String], s: &LsSolution, est: &Estimation) -> Vec<String> {
     let mut out = Vec::new();
@@ -250,13 +263,16 @@ pub fn identify(model: &Model, pm: &ParameterModel, log: &Log, opts: &IdentifyOp
 }
 
 /// IDIM-LS (or IDIM-WLS) on several experiments: each filtered, differentiated and
-/// decimated on its own, their rows stacked.
+/// decimated on its own, their rows stacked; derived settings chosen on held-back spans.
 pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], opts: &IdentifyOptions) -> Result<Identification> {
-    let mut obs = observe(model, pm, logs, &opts.processing)?;
-    check_torque(&obs)?;
+    identify_validated(model, pm, logs, &[], opts)
+}
+
+/// [`identify_experiments`] with the derived settings chosen by how well they predict the
+/// `validation` experiments (held-back spans of the estimation ones when empty).
+pub fn identify_validated(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions) -> Result<Identification> {
+    let (obs, delay, selection) = observe_aligned(model, pm, logs, validation, opts)?;
     let est = &opts.estimation;
-    let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
-    let delay = delay::align(&mut obs, &opts.processing, est, shortest)?;
     let (mut solution, mut factor) = solve_used(&obs, None, est)?;
     let mut weights = None;
     if est.weighting == Weighting::Wls && model.dof() > 1 {
@@ -266,6 +282,7 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
     }
     let mut fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let mut warnings: Vec<String> = obs.experiments.iter().flat_map(|x| x.warnings.clone()).collect();
+    warnings.extend(settings_warnings(&obs, &opts.processing, selection.as_ref()));
     warnings.extend(estimate_warnings(&pm.names, &solution, est));
     let (mut consistent, mut unconstrained_fit) = (None, None);
     if est.consistency == ConsistencyMode::Lmi {
@@ -287,7 +304,45 @@ pub fn identify_experiments(model: &Model, pm: &ParameterModel, logs: &[Log], op
             estimate
         }
     };
-    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings, consistent, unconstrained_fit })
+    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings, consistent, unconstrained_fit, selection })
+}
+
+/// Whether the rules doubt a cut-off or decimation the config gives, on some experiment.
+fn has_concerns(pm: &ParameterModel, logs: &[Log], p: &Processing) -> Result<bool> {
+    for l in logs {
+        if !settle::concerns(p, &settle::settle(p, l, pm.has_coulomb(), pm.len())?).is_empty() {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// The observation of the experiments with its torque delay applied: under the chosen
+/// candidate's processing when settings are left to derive, else as configured.
+fn observe_aligned(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions) -> Result<(Observation, Option<DelayScan>, Option<select::Selection>)> {
+    if logs.is_empty() {
+        return Err(Error::setting("data", "no experiment to identify from"));
+    }
+    let p = &opts.processing;
+    let incumbent = if select::applies(p) {
+        Some(select::Incumbent::Rules)
+    } else if p.select && p.derivatives != Derivatives::Logged && has_concerns(pm, logs, p)? {
+        // Settings the config gives that the rules doubt: audited by the same scores.
+        Some(select::Incumbent::Config)
+    } else {
+        None
+    };
+    if let Some(incumbent) = incumbent {
+        if let Some((obs, delay, selection)) = select::select(model, pm, logs, validation, opts, incumbent)? {
+            check_torque(&obs)?;
+            return Ok((obs, delay, Some(selection)));
+        }
+    }
+    let mut obs = observe(model, pm, logs, &opts.processing)?;
+    check_torque(&obs)?;
+    let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
+    let delay = delay::align(&mut obs, &opts.processing, &opts.estimation, shortest)?;
+    Ok((obs, delay, None))
 }
 
 /// `W chi` of each of `values` on every row of a stacked observation, by a pass over each
@@ -399,22 +454,17 @@ pub fn run(cfg: &IdentifyConfig) -> Result<IdentifyRun> {
     }
     let pm = ParameterModel::with_spec(&model, &cfg.parameters, &cfg.base)?;
     let logs = read_experiments(cfg, &model, &cfg.data)?;
-    let identification = identify_experiments(&model, &pm, &logs, &cfg.options)?;
+    let vlogs = read_experiments(cfg, &model, &cfg.validate)?;
+    let identification = identify_validated(&model, &pm, &logs, &vlogs, &cfg.options)?;
     let validation = if cfg.validate.is_empty() {
         None
     } else {
-        let vlogs = read_experiments(cfg, &model, &cfg.validate)?;
-        // The validation data is processed as the estimation's was: its settings (derived
-        // ones included, when the rates agree) and its delay.
+        // The validation data is processed by the same method as the estimation's: the
+        // config's settings, and those it leaves out derived from each validation log itself
+        // by the rules (its own noise floor and band: an estimation log quantised finely and a
+        // validation log with white noise need different cut-offs); the estimation's delay.
         let mut processing = cfg.options.processing.clone();
-        let st = &identification.observation.experiments[0].settled;
-        if vlogs.iter().all(|l| (l.dt - st.dt).abs() <= 1e-6 * st.dt) {
-            processing.lowpass_cutoff = Some(st.lowpass_cutoff);
-            processing.decimate = Some(st.decimate);
-            processing.drop_start = Some(st.drop_start);
-            processing.drop_end = Some(st.drop_end);
-            processing.min_velocity = Some(DeadBand::PerJoint(st.min_velocity.clone()));
-        }
+        processing.select = false;
         processing.torque_delay = identification.delay.as_ref().map(|d| TorqueDelay::Seconds(d.delay_s));
         Some(cross_validate_experiments(&model, &pm, identification.values(), &vlogs, &processing)?)
     };

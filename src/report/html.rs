@@ -104,8 +104,31 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
     b.push_str("<h2>Settings used, and why</h2>");
     for x in &id.observation.experiments {
         let rows: Vec<Vec<String>> = x.settled.choices.iter().map(|c| vec![c.key.clone(), c.value.clone(), if c.derived { "derived".into() } else { "config".into() }, c.reason.clone()]).collect();
-        let jitter = x.jitter.map_or(String::new(), |j| format!("; resampled from time stamps with a mean step of {} s (std {} s, worst gap {} s at row {})", format_sig(j.mean_step, 5), format_sig(j.std_step, 3), format_sig(j.max_step, 5), j.max_row));
-        let _ = write!(b, "<p>{} (excitation band {} Hz{jitter})</p>{}", escape(&x.name), format_sig(x.settled.excitation_hz, 4), table(&["setting", "value", "from", "why"], &rows, false));
+        let jitter = x.jitter.map_or(String::new(), |j| {
+            format!(
+                "; resampled from time stamps with a median step of {} s (mean {} s, std {} s, worst gap {} s at row {}; {} gaps longer than 1.5 steps, {} samples missing, bridged by the cubic spline for positions and linearly for torques)",
+                format_sig(j.median_step, 5),
+                format_sig(j.mean_step, 5),
+                format_sig(j.std_step, 3),
+                format_sig(j.max_step, 5),
+                j.max_row,
+                j.gaps,
+                j.missing_samples
+            )
+        });
+        let _ = write!(b, "<p>{} (motion band {} Hz, noise-limited band {} Hz{jitter})</p>{}", escape(&x.name), format_sig(x.settled.excitation_hz, 4), format_sig(x.settled.noise_limited_hz, 4), table(&["setting", "value", "from", "why"], &rows, false));
+        let spectra: Vec<Vec<String>> = x.settled.spectra.iter().enumerate().map(|(j, s)| vec![format!("{}", j + 1), format_sig(s.noise_rms, 3), format_sig(s.band_hz, 4), format_sig(s.noise_limited_hz, 4)]).collect();
+        b.push_str(&table(&["joint", "noise floor (white rms)", "motion band [Hz]", "noise-limited band [Hz]"], &spectra, false));
+    }
+    if let Some(sel) = &id.selection {
+        let _ = write!(b, "<h2>Settings chosen by validation</h2><p>Held back: {}. A candidate's score is the geometric mean, over the candidates' processings of the held-back rows, of its error there relative to the best candidate's (1: best whoever processes the data). Kept: {}.</p>", escape(&sel.held_out), escape(&sel.reason));
+        let rows: Vec<Vec<String>> = sel
+            .candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| vec![format!("{}{}", c.label(), if i == sel.chosen { " (kept)" } else { "" }), format_sig(c.lowpass_cutoff_hz[0], 5), c.decimate[0].to_string(), format!("{:.4}", c.score), c.held_out_pct.get(i).map_or("-".into(), |v| format!("{v:.4}"))])
+            .collect();
+        b.push_str(&table(&["candidate", "cut-off [Hz]", "decimate", "score", "own held-back error %"], &rows, false));
     }
     b.push_str("<h2>Warnings</h2>");
     if id.warnings.is_empty() {

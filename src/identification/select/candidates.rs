@@ -1,0 +1,156 @@
+//! The candidates of a selection: the incumbent (the rules' setting, or the config's), the
+//! rules' settings scaled, each observed on the estimation (and validation) experiments; the
+//! candidates that share a low-pass observed together (their states and full-rate series
+//! computed once, [`build_observations`]).
+
+use super::Incumbent;
+use crate::error::{Error, Result};
+use crate::identification::config::{IdentifyOptions, Processing};
+use crate::identification::delay::{self, DelayScan};
+use crate::identification::log::Log;
+use crate::identification::observation::{build_observations, Observation};
+use crate::identification::settle::{decimation_target, settle, Choice, Settled};
+use crate::model::Model;
+use crate::parameters::ParameterModel;
+use crate::signal::PositionSpectrum;
+
+/// The rules' candidates as multiples of their `(low-pass cut-off, decimation filter
+/// cut-off)`; an infinite second multiple: a decimation that only thins the rows (its filter
+/// at 4 times the low-pass cut-off). Measured on the defaults corpus (NOTES.md).
+const MULTIPLES: [(f64, f64); 6] = [(1.0, 1.0), (1.0, 0.5), (2.0, 1.0), (0.5, 0.5), (0.5, 1.0), (0.25, f64::INFINITY)];
+
+/// A candidate observed: its processing of each experiment, its observations.
+pub(super) struct Observed {
+    pub multiples: Option<(f64, f64)>,
+    pub ps: Vec<Processing>,
+    pub obs: Observation,
+    pub delay: Option<DelayScan>,
+    pub validation: Option<Observation>,
+    /// The rules' choices per experiment, with their reasons.
+    pub rules: Vec<Vec<Choice>>,
+}
+
+/// The rules' settings of each experiment, and the most decimation that keeps 20 rows per
+/// parameter.
+fn rules_of(p: &Processing, logs: &[Log], pm: &ParameterModel) -> Result<Vec<(Settled, usize)>> {
+    logs.iter().map(|l| Ok((settle(p, l, pm.has_coulomb(), pm.len())?, l.q.len() * l.len() / (20 * pm.len().max(1))))).collect()
+}
+
+/// A candidate's processing of each experiment: the rules' settings there scaled by its
+/// multiples (a setting the config gives stays as given).
+fn scaled(p: &Processing, rules: &[(Settled, usize)], m: (f64, f64)) -> Vec<Processing> {
+    rules
+        .iter()
+        .map(|(st, by_rows)| {
+            let fs = 1.0 / st.dt;
+            let fc = (m.0 * st.lowpass_cutoff).min(0.4 * fs);
+            let f_d = if m.1.is_finite() { m.1 * decimation_target(st.excitation_hz, st.noise_limited_hz) } else { 4.0 * fc };
+            let r = ((0.4 * fs / f_d).floor() as usize).clamp(1, (*by_rows).max(1));
+            Processing { lowpass_cutoff: Some(p.lowpass_cutoff.unwrap_or(fc)), decimate: Some(p.decimate.unwrap_or(r)), ..p.clone() }
+        })
+        .collect()
+}
+
+/// Within the motion: a cut-off below twice its band, or a decimation filter's below 1.5 times.
+fn into_motion(rules: &[(Settled, usize)], ps: &[Processing]) -> bool {
+    rules.iter().zip(ps).any(|((st, _), q)| {
+        let (fc, r) = (q.lowpass_cutoff.expect("a cut-off"), q.decimate.expect("a decimation"));
+        fc < 2.0 * st.excitation_hz || (r > 1 && 0.4 / (st.dt * r as f64) < 1.5 * st.excitation_hz)
+    })
+}
+
+/// The candidates' processings: the incumbent first, then the rules' scaled ones that differ
+/// from those before and keep out of the motion.
+fn candidates(p: &Processing, rules: &[(Settled, usize)], incumbent: Incumbent) -> Vec<(Option<(f64, f64)>, Vec<Processing>)> {
+    let mut out: Vec<(Option<(f64, f64)>, Vec<Processing>)> = Vec::new();
+    if incumbent == Incumbent::Config {
+        out.push((None, rules.iter().map(|_| p.clone()).collect()));
+    }
+    let free = Processing { lowpass_cutoff: if incumbent == Incumbent::Config { None } else { p.lowpass_cutoff }, decimate: if incumbent == Incumbent::Config { None } else { p.decimate }, ..p.clone() };
+    for m in MULTIPLES {
+        let ps = scaled(&free, rules, m);
+        let same = |q: &Vec<Processing>| q.iter().zip(&ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.decimate == b.decimate);
+        if !out.iter().any(|(_, q)| same(q)) && (out.is_empty() || !into_motion(rules, &ps)) {
+            out.push((Some(m), ps));
+        }
+    }
+    out
+}
+
+/// Several candidates' observations of `logs` (one processing per log and candidate; all with
+/// the same low-pass), each stack with its torque delay applied.
+fn observe_group(model: &Model, pm: &ParameterModel, logs: &[Log], spectra: &[Vec<PositionSpectrum>], ps: &[&Vec<Processing>], opts: &IdentifyOptions) -> Result<Vec<Result<(Observation, Option<DelayScan>)>>> {
+    let mut parts: Vec<Vec<Result<Observation>>> = ps.iter().map(|_| Vec::new()).collect();
+    for (e, log) in logs.iter().enumerate() {
+        let rs: Vec<Option<usize>> = ps.iter().map(|p| p[e].decimate).collect();
+        let base = Processing { decimate: None, ..ps[0][e].clone() };
+        for (c, o) in build_observations(model, pm, log, &base, &rs, &spectra[e])?.into_iter().enumerate() {
+            parts[c].push(o);
+        }
+    }
+    let shortest = logs.iter().map(|l| l.t[l.len() - 1] - l.t[0]).fold(f64::INFINITY, f64::min);
+    Ok(parts
+        .into_iter()
+        .zip(ps)
+        .map(|(part, p)| {
+            let mut obs = Observation::stack(part.into_iter().collect::<Result<Vec<_>>>()?);
+            if obs.w.dense().is_none() {
+                return Err(Error::setting("processing.select", "the observation matrix W is above processing.observation_memory_mib, and the selection fits on held-back rows of W"));
+            }
+            let scan = delay::align(&mut obs, &p[0], &opts.estimation, shortest)?;
+            Ok((obs, scan))
+        })
+        .collect())
+}
+
+/// The validation experiments as candidates process them: the first estimation experiment's
+/// cut-off and decimation, no torque delay (the cross-validation applies the estimation's).
+fn validation_processing(ps: &[&Vec<Processing>], experiments: usize) -> Vec<Vec<Processing>> {
+    ps.iter().map(|p| vec![Processing { torque_delay: None, ..p[0].clone() }; experiments]).collect()
+}
+
+/// Every candidate observed (the incumbent first), and the candidates that could not be and
+/// why; none when the incumbent's `W` is too large to hold.
+pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions, incumbent: Incumbent) -> Result<Option<(Vec<Observed>, Vec<String>)>> {
+    let p = &opts.processing;
+    let free = if incumbent == Incumbent::Config { Processing { lowpass_cutoff: None, decimate: None, ..p.clone() } } else { p.clone() };
+    let rules = rules_of(&free, logs, pm)?;
+    let list = candidates(p, &rules, incumbent);
+    let spectra: Vec<Vec<PositionSpectrum>> = rules.iter().map(|(st, _)| st.spectra.clone()).collect();
+    let vspectra: Vec<Vec<PositionSpectrum>> = validation.iter().map(|l| crate::identification::settle::spectra(p, l)).collect();
+    let mut slots: Vec<Option<Observed>> = list.iter().map(|_| None).collect();
+    let mut refused = Vec::new();
+    for group in groups(&list) {
+        let ps: Vec<&Vec<Processing>> = group.iter().map(|&c| &list[c].1).collect();
+        let est = observe_group(model, pm, logs, &spectra, &ps, opts)?;
+        let val: Vec<Option<Result<(Observation, Option<DelayScan>)>>> =
+            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts)?.into_iter().map(Some).collect() };
+        for ((r, v), &c) in est.into_iter().zip(val).zip(&group) {
+            match (r, v.transpose()) {
+                (Ok((obs, delay)), Ok(v)) => slots[c] = Some(Observed { multiples: list[c].0, ps: list[c].1.clone(), obs, delay, validation: v.map(|(o, _)| o), rules: rules.iter().map(|(st, _)| st.choices.clone()).collect() }),
+                (Err(e), _) | (_, Err(e)) if c == 0 => {
+                    // The incumbent: W too large to hold (no selection), or its error.
+                    return if matches!(&e, Error::Setting { key, .. } if key == "processing.select") { Ok(None) } else { Err(e) };
+                }
+                (Err(e), _) | (_, Err(e)) => refused.push(format!("{}: {e}", label(list[c].0))),
+            }
+        }
+    }
+    Ok(Some((slots.into_iter().flatten().collect(), refused)))
+}
+
+/// The candidates that share their low-pass cut-off in every experiment.
+fn groups(list: &[(Option<(f64, f64)>, Vec<Processing>)]) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (c, (_, ps)) in list.iter().enumerate() {
+        match groups.iter_mut().find(|g| list[g[0]].1.iter().zip(ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.hold_midpoint == b.hold_midpoint)) {
+            Some(g) => g.push(c),
+            None => groups.push(vec![c]),
+        }
+    }
+    groups
+}
+
+fn label(m: Option<(f64, f64)>) -> String {
+    m.map_or("the config's setting".into(), |(a, b)| format!("{a} x the rules' cut-off, {b} x their decimation filter's"))
+}

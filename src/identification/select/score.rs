@@ -1,0 +1,141 @@
+//! The scores of a selection's candidates: each candidate's estimates, fitted without each
+//! held-back span (or on all the estimation rows), predicting the held-back rows as every
+//! candidate processes them: `held[c][y]`, the relative error [%] of candidate `c` on
+//! candidate `y`'s rows.
+
+use super::candidates::Observed;
+use super::FOLDS;
+use crate::identification::observation::Observation;
+use nalgebra::{DMatrix, DVector};
+
+/// The time of each row of an observation, and its experiment.
+fn row_times(obs: &Observation) -> Vec<(usize, f64)> {
+    let mut out = vec![(0, 0.0); obs.y.len()];
+    for (e, x) in obs.experiments.iter().enumerate() {
+        let m = x.t.len();
+        for r in obs.experiment_rows(e) {
+            out[r] = (e, x.t[(r - x.start) % m]);
+        }
+    }
+    out
+}
+
+/// The held-back spans: per experiment `FOLDS` equal spans of the time every candidate keeps,
+/// and the guard around each whose rows are not fitted on.
+struct Folds {
+    /// `spans[e][k]`.
+    spans: Vec<Vec<(f64, f64)>>,
+    guard: f64,
+}
+
+impl Folds {
+    fn new(observations: &[&Observation], guard: f64) -> Folds {
+        let experiments = observations[0].experiments.len();
+        let spans = (0..experiments)
+            .map(|e| {
+                let a = observations.iter().map(|o| o.experiments[e].t[0]).fold(f64::NEG_INFINITY, f64::max);
+                let b = observations.iter().map(|o| *o.experiments[e].t.last().expect("rows")).fold(f64::INFINITY, f64::min);
+                let w = (b - a) / FOLDS as f64;
+                (0..FOLDS).map(|k| (a + k as f64 * w, a + (k + 1) as f64 * w)).collect()
+            })
+            .collect();
+        Folds { spans, guard }
+    }
+    /// The fold whose span holds a row, if any.
+    fn held(&self, (e, t): (usize, f64)) -> Option<usize> {
+        self.spans[e].iter().position(|&(a, b)| t >= a && t < b)
+    }
+    /// Whether a row is held back, or guarded, in fold `k`.
+    fn excluded(&self, k: usize, (e, t): (usize, f64)) -> bool {
+        let (a, b) = self.spans[e][k];
+        t >= a - self.guard && t < b + self.guard
+    }
+}
+
+/// The normal equations of the used rows a filter keeps, over the structural columns of each
+/// row's joint.
+fn gram(obs: &Observation, keep: impl Fn(usize) -> bool) -> (DMatrix<f64>, DVector<f64>) {
+    let w = obs.w.dense().expect("a dense observation");
+    let p = w.ncols();
+    let (mut g, mut h) = (DMatrix::zeros(p, p), DVector::zeros(p));
+    for r in (0..w.nrows()).filter(|&r| obs.used[r] && keep(r)) {
+        let cols = &obs.cols[obs.joint[r]];
+        for (a, &i) in cols.iter().enumerate() {
+            let wi = w[(r, i)];
+            if wi == 0.0 {
+                continue;
+            }
+            h[i] += wi * obs.y[r];
+            for &j in &cols[a..] {
+                g[(i, j)] += wi * w[(r, j)];
+            }
+        }
+    }
+    g.fill_lower_triangle_with_upper_triangle();
+    (g, h)
+}
+
+/// The least-squares estimate from normal equations, the columns scaled to unit norm and the
+/// directions the rows do not excite (below 1e-10 of the largest) left at zero. A score needs
+/// no more: the identification itself solves by QR.
+fn solve_normal(g: &DMatrix<f64>, h: &DVector<f64>) -> DVector<f64> {
+    let p = g.nrows();
+    let d: Vec<f64> = (0..p).map(|i| if g[(i, i)] > 0.0 { 1.0 / g[(i, i)].sqrt() } else { 0.0 }).collect();
+    let gs = DMatrix::from_fn(p, p, |i, j| g[(i, j)] * d[i] * d[j]);
+    let hs = DVector::from_fn(p, |i, _| h[i] * d[i]);
+    let svd = gs.svd(true, true);
+    let tol = svd.singular_values.max() * 1e-10;
+    let x = svd.solve(&hs, tol).unwrap_or_else(|_| DVector::zeros(p));
+    DVector::from_fn(p, |i, _| x[i] * d[i])
+}
+
+/// The relative error [%] over the used rows `keep` assigns an estimate to.
+fn error_pct(obs: &Observation, keep: impl Fn(usize) -> Option<usize>, chi: &[DVector<f64>]) -> f64 {
+    let w = obs.w.dense().expect("a dense observation");
+    let (mut e, mut y) = (0.0, 0.0);
+    for r in 0..w.nrows() {
+        let Some(k) = keep(r).filter(|_| obs.used[r]) else { continue };
+        let pred: f64 = obs.cols[obs.joint[r]].iter().map(|&c| w[(r, c)] * chi[k][c]).sum();
+        e += (obs.y[r] - pred).powi(2);
+        y += obs.y[r] * obs.y[r];
+    }
+    if y > 0.0 { 100.0 * (e / y).sqrt() } else { f64::NAN }
+}
+
+/// `held[c][y]` with contiguous spans of the estimation experiments held back in turn; the
+/// guard is three time constants of the slowest filter among the candidates.
+pub(super) fn held_out(observed: &[Observed]) -> Vec<Vec<f64>> {
+    let slowest = observed
+        .iter()
+        .flat_map(|o| o.obs.experiments.iter().map(|x| x.settled.lowpass_cutoff.min(if x.settled.decimate > 1 { 0.4 / (x.settled.dt * x.settled.decimate as f64) } else { f64::INFINITY })))
+        .fold(f64::INFINITY, f64::min);
+    let folds = Folds::new(&observed.iter().map(|o| &o.obs).collect::<Vec<_>>(), 3.0 / slowest);
+    let times: Vec<Vec<(usize, f64)>> = observed.iter().map(|o| row_times(&o.obs)).collect();
+    let estimates: Vec<Vec<DVector<f64>>> = observed
+        .iter()
+        .zip(&times)
+        .map(|(o, t)| {
+            let (g, h) = gram(&o.obs, |_| true);
+            (0..FOLDS)
+                .map(|k| {
+                    let (gk, hk) = gram(&o.obs, |r| folds.excluded(k, t[r]));
+                    solve_normal(&(&g - gk), &(&h - hk))
+                })
+                .collect()
+        })
+        .collect();
+    estimates.iter().map(|chi| observed.iter().zip(&times).map(|(y, t)| error_pct(&y.obs, |r| folds.held(t[r]), chi)).collect()).collect()
+}
+
+/// `held[c][y]`: candidate `c`'s estimate on all the estimation rows, on candidate `y`'s
+/// processing of the validation experiments.
+pub(super) fn on_validation(observed: &[Observed]) -> Vec<Vec<f64>> {
+    let estimates: Vec<Vec<DVector<f64>>> = observed
+        .iter()
+        .map(|o| {
+            let (g, h) = gram(&o.obs, |_| true);
+            vec![solve_normal(&g, &h)]
+        })
+        .collect();
+    estimates.iter().map(|chi| observed.iter().map(|y| error_pct(y.validation.as_ref().expect("validation rows"), |_| Some(0), chi)).collect()).collect()
+}
