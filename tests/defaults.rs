@@ -1,0 +1,154 @@
+//! Defaults on logs nobody tuned for: closed-loop simulations from the defaults corpus
+//! (examples/corpus) with encoder noise, a real arm's jittered log with dropped packets, and
+//! the settings the config gives audited by the same scores as the derived ones.
+
+#[path = "../examples/corpus/cases.rs"]
+#[allow(dead_code)]
+mod cases;
+#[path = "../examples/corpus/score.rs"]
+#[allow(dead_code)]
+mod score;
+
+use cases::{config_text, simulate, write_log, Case, Irregular};
+use idim::identification::{run, IdentifyConfig, IdentifyRun};
+use std::path::PathBuf;
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("idim-defaults-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A corpus case simulated and written; its config with `processing` (hold midpoint given: the
+/// logs hold the controller's command).
+struct Written {
+    case: Case,
+    val: idim::simulation::SimLog,
+    est_path: PathBuf,
+    val_path: PathBuf,
+}
+
+fn written(case: Case) -> Written {
+    let (est, val) = (simulate(&case, false), simulate(&case, true));
+    let (est_path, val_path) = (dir().join(format!("{}-est.csv", case.name)), dir().join(format!("{}-val.csv", case.name)));
+    write_log(&case, &est, &est_path);
+    write_log(&case, &val, &val_path);
+    Written { case, val, est_path, val_path }
+}
+
+impl Written {
+    fn run(&self, processing: &str) -> IdentifyRun {
+        run(&self.config(processing)).unwrap()
+    }
+    fn config(&self, processing: &str) -> IdentifyConfig {
+        IdentifyConfig::parse(&config_text(&self.case, &self.est_path, &self.val_path, processing), &cases::repo()).unwrap()
+    }
+    /// The torque error [%] of a run's parameters on the held-out trajectory's noise-free
+    /// reference, against the true robot's.
+    fn model_error(&self, r: &IdentifyRun) -> f64 {
+        score::Truth::new(&self.case.model(), &r.parameters, &self.val).error_pct(r.identification.values())
+    }
+}
+
+/// The 2-joint arm under CTC at 1 kHz with 1e-4 rad of white encoder noise (`tag`: the test's
+/// own files; the tests run side by side).
+fn planar2_noisy(tag: &str) -> Written {
+    let mut c = Case::base(&format!("planar2-1e-4-{tag}"), "planar2");
+    c.duration = 30.0;
+    written(c)
+}
+
+#[test]
+fn white_encoder_noise_no_longer_passes_for_motion() {
+    let w = planar2_noisy("band");
+    let r = w.run("");
+    let st = &r.identification.observation.experiments[0].settled;
+    // The motion is below 0.5 Hz (5 harmonics of 0.1 Hz); the raw periodogram put the band at
+    // 477 Hz, its noise holding more than 1 % of the velocity energy.
+    assert!(st.excitation_hz > 0.4 && st.excitation_hz < 0.8, "band {} Hz", st.excitation_hz);
+    for s in &st.spectra {
+        assert!((s.noise_rms / 1e-4 - 1.0).abs() < 0.1, "noise floor {} against 1e-4", s.noise_rms);
+    }
+    assert!(st.noise_limited_hz > 3.0 && st.noise_limited_hz < 20.0, "noise-limited band {}", st.noise_limited_hz);
+    // The held-out trajectory's torque from the identified parameters: within a few 1e-4 of
+    // the true robot's (the old defaults were 12 %, hand settings 0.02-0.04 %).
+    let e = w.model_error(&r);
+    eprintln!("planar2 1e-4: model error {e:.4} % with {} Hz / {}", st.lowpass_cutoff, st.decimate);
+    assert!(e < 0.1, "{e}");
+    let sel = r.identification.selection.as_ref().expect("a selection: every setting derived");
+    assert!(sel.candidates.len() >= 3 && sel.chosen < sel.candidates.len(), "{sel:?}");
+    assert!(sel.candidates.iter().all(|c| c.score >= 1.0 - 1e-12 && c.held_out_pct.iter().all(|v| v.is_finite())), "{sel:?}");
+    assert!(sel.held_out.contains("[[validate]]"), "the validation experiments are scored on: {}", sel.held_out);
+}
+
+#[test]
+fn settings_the_config_gives_are_warned_about_only_when_the_scores_find_them_worse() {
+    let w = planar2_noisy("audit");
+    let settings = |r: &IdentifyRun| r.identification.warnings.iter().filter(|x| x.contains("cut-off") || x.contains("decimation")).cloned().collect::<Vec<_>>();
+    // Good hand settings (20 Hz, /50): no warning, though the old rules flagged both.
+    let good = w.run("lowpass_cutoff = 20.0\ndecimate = 50");
+    assert!(settings(&good).is_empty(), "{:?}", settings(&good));
+    // What the old defaults chose on this log (400 Hz, no decimation): audited, warned about
+    // with the better candidate named and by how much.
+    let bad = w.run("lowpass_cutoff = 400.0\ndecimate = 1");
+    let warned = settings(&bad);
+    assert!(warned.iter().any(|x| x.contains("predict the held-back data") && x.contains("worse than") && x.contains("noise-limited band")), "{warned:?}");
+    let sel = bad.identification.selection.as_ref().expect("an audit");
+    assert_eq!(sel.chosen, 0, "the config's setting is kept");
+    assert!(sel.candidates[0].score > 1.25 * sel.candidates.iter().map(|c| c.score).fold(f64::INFINITY, f64::min));
+    assert!(w.model_error(&bad) > 5.0 * w.model_error(&good), "the audit is right: {} against {}", w.model_error(&bad), w.model_error(&good));
+}
+
+#[test]
+fn held_back_spans_choose_without_a_validation_log() {
+    let w = planar2_noisy("spans");
+    let mut cfg = w.config("");
+    cfg.validate.clear();
+    let r = run(&cfg).unwrap();
+    let sel = r.identification.selection.as_ref().unwrap();
+    assert!(sel.held_out.contains("contiguous spans"), "{}", sel.held_out);
+    let e = w.model_error(&r);
+    assert!(e < 0.1, "{e}");
+    // The choice is recorded with the settings: derived, with the rules' reason and the selection's.
+    let st = &r.identification.observation.experiments[0].settled;
+    let cut = st.choices.iter().find(|c| c.key == "lowpass_cutoff").unwrap();
+    assert!(cut.derived && cut.reason.contains("validation"), "{cut:?}");
+}
+
+#[test]
+fn a_robot_log_with_jittered_stamps_and_dropped_packets_resamples_at_its_nominal_rate() {
+    // A 2 % chance of dropping a burst of up to 8 packets: a mean step near 1.04 ms while the
+    // controller ran at 1 kHz; the median step is the controller's period.
+    let mut c = Case::base("planar2-jitter", "planar2");
+    c.duration = 20.0;
+    c.irregular = Some(Irregular { jitter: 1e-4, drop: 0.02, burst: 8 });
+    let w = written(c);
+    let r = w.run("resample = 1000.0");
+    let j = r.identification.observation.experiments[0].jitter.expect("resampled");
+    assert!(j.mean_step > 1.02e-3 && (j.median_step - 1e-3).abs() < 2e-5, "{j:?}");
+    assert!(j.gaps > 50 && j.missing_samples > j.gaps, "{j:?}");
+    assert!(w.model_error(&r) < 1.0, "{}", w.model_error(&r));
+    // Well above the median rate: refused by name.
+    let e = run(&w.config("resample = 2000.0")).unwrap_err().to_string();
+    assert!(e.contains("processing.resample") && e.contains("median step"), "{e}");
+}
+
+#[test]
+fn a_sticking_joint_is_identified_better_with_the_dead_band_before_the_decimation() {
+    // The EMPS drive under CTC with its sticking friction: the rests' static force, smeared by
+    // the parallel filter into the moving rows, biased the estimate.
+    let mut c = Case::base("emps-stick", "emps");
+    c.encoder_noise = 1e-6;
+    c.duration = 30.0;
+    let w = written(c);
+    let settings = "lowpass_cutoff = 33.0\ndecimate = 24\nmin_velocity = 0.003";
+    let before = w.run(settings);
+    let after = w.run(&format!("{settings}\ndead_band_stage = \"after-decimation\""));
+    let (b, a) = (w.model_error(&before), w.model_error(&after));
+    eprintln!("EMPS: model error {b:.4} % before the decimation, {a:.4} % after");
+    assert!(b < 0.5 * a, "{b} against {a}");
+    // A torque delay shifts Y against W: the masking before the filter is refused with one.
+    let text = config_text(&w.case, &w.est_path, &w.val_path, &format!("{settings}\ndead_band_stage = \"before-decimation\"\ntorque_delay = 0.001"));
+    let e = IdentifyConfig::parse(&text, &cases::repo()).unwrap_err().to_string();
+    assert!(e.contains("processing.dead_band_stage") && e.contains("torque_delay"), "{e}");
+}
