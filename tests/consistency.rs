@@ -318,3 +318,52 @@ fn where_the_unconstrained_update_is_not_physical_the_consistent_one_keeps_the_a
         }
     }
 }
+
+/// `log` with Gaussian torque noise of `pct` % of each joint's rms torque.
+fn noisy(log: &Log, pct: f64, seed: u64) -> Log {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut out = log.clone();
+    for tau in &mut out.tau {
+        let rms = (tau.iter().map(|t| t * t).sum::<f64>() / tau.len() as f64).sqrt();
+        let n = Normal::new(0.0, pct / 100.0 * rms).unwrap();
+        tau.iter_mut().for_each(|t| *t += n.sample(&mut rng));
+    }
+    out
+}
+
+#[test]
+fn the_consistent_estimates_sigma_is_least_squares_at_a_vanishing_weight_and_matches_its_spread() {
+    use idim::consistency::PriorWeight;
+    let truth = seed3();
+    let clean = log_of(&truth);
+    let mut chi = truth.standard_parameters();
+    chi.iter_mut().enumerate().filter(|(i, _)| i % N_STD < 10).for_each(|(_, v)| *v *= 1.3);
+    let prior = truth.with_standard_parameters(&chi).unwrap();
+    // Interior solution, the prior's weight tiny: the regularised problem's local covariance is
+    // the least squares' (paper eq. 9), from a different formula (H^-1 H_data H^-1 mapped by K).
+    let (id, _) = identify(&prior, &noisy(&clean, 1.0, 1), |c| c.options.consistency.prior_weight = PriorWeight::Fixed(1e-13));
+    let (ls, cons) = (&id.solution.std, id.std());
+    for (i, name) in id.names.iter().enumerate() {
+        assert!(cons[i] > 0.0 && (cons[i] / ls[i] - 1.0).abs() < 1e-3, "{name}: consistent sigma {} vs LS {}", cons[i], ls[i]);
+    }
+    // A real weight: the prior lends confidence (sigma no larger than LS's), and the predicted
+    // sigma is the spread of the estimates over noise draws in the median (40 draws: a sample
+    // std is within about 25 % of the true one). Parameter by parameter the first-order figure
+    // is rougher where the prior dominates (spread / sigma 0.1-2.7 here, measured).
+    let weight = PriorWeight::Fixed(1e-3);
+    let draws: Vec<Identification> = (0..40).map(|s| identify(&prior, &noisy(&clean, 1.0, 100 + s), |c| c.options.consistency.prior_weight = weight).0).collect();
+    let predicted = draws[0].std();
+    let mut ratios = Vec::new();
+    for i in 0..id.names.len() {
+        assert!(predicted[i] <= 1.001 * draws[0].solution.std[i], "{}: {} above LS {}", id.names[i], predicted[i], draws[0].solution.std[i]);
+        let v: Vec<f64> = draws.iter().map(|d| d.values()[i]).collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let spread = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+        ratios.push(spread / predicted[i]);
+    }
+    ratios.sort_by(f64::total_cmp);
+    let median = ratios[ratios.len() / 2];
+    assert!((0.8..1.25).contains(&median), "spread / predicted sigma: median {median}, all {ratios:?}");
+}

@@ -113,7 +113,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     println!("condition number {:.4}", s.condition_number);
     if let Some(c) = &id.consistent {
-        print_consistent(&id.names, c);
+        print_consistent(&id.names, c, &id.std());
     }
     println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", id.fit.relative_error_pct, id.fit.error_norm, id.fit.residual_std);
     if n > 1 {
@@ -183,13 +183,15 @@ fn print_selection(sel: &idim::identification::select::Selection) {
 }
 
 /// The consistent estimate: values beside the LS ones, bodies, what the prior decided.
-fn print_consistent(names: &[String], c: &idim::consistency::ConsistentSolution) {
+fn print_consistent(names: &[String], c: &idim::consistency::ConsistentSolution, std: &[f64]) {
     println!("physically consistent estimate (every body's pseudo-inertia positive definite, rotor inertias and friction positive):");
     println!("  relative error {:.4} % (least squares {:.4} %, best consistent fit {:.4} %)", c.relative_error_pct, c.unconstrained_error_pct, c.best_consistent_error_pct);
     println!("  prior weight {:.3e}: {}", c.prior_weight, c.weight_reason);
     let w = names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
-    for (n, v) in names.iter().zip(&c.values) {
-        println!("  {n:<w$} {:>14}", format_sig(*v, 8));
+    println!("  {:<w$} {:>14} {:>12} {:>9}   (sigma: the local covariance of the consistent problem)", "parameter", "value", "sigma", "%sigma");
+    for ((n, v), sd) in names.iter().zip(&c.values).zip(std) {
+        let pct = if *v != 0.0 { format!("{:.4}", 100.0 * sd / v.abs()) } else { "-".into() };
+        println!("  {n:<w$} {:>14} {:>12} {:>9}", format_sig(*v, 8), format_sig(*sd, 4), pct);
     }
     println!("  {:<8} {:<16} {:>10} {:>30} {:>11} {:>10}", "body", "link", "mass [kg]", "centre of mass [m]", "margin", "divergence");
     for b in &c.bodies {

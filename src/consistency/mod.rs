@@ -11,6 +11,7 @@
 //! consistent fit. The constraint then holds by construction: the divergence is finite only
 //! inside the physical set, and the solver ([`newton`]) never leaves it.
 
+mod covariance;
 pub mod divergence;
 mod newton;
 mod problem;
@@ -164,6 +165,12 @@ pub struct ConsistentSolution {
     pub warnings: Vec<String>,
     pub notes: Vec<String>,
     pub newton_steps: usize,
+    /// The standard deviation of each identified column per unit of the residual's
+    /// `sigma_rho`: the local covariance of the regularised problem, `K H^-1 (2 H_data) H^-1
+    /// K'` scaled to the torque (H the full Hessian at the solution). It reduces to IDIM-LS's
+    /// `sqrt(diag((W'W)^-1))` (paper eq. 9) as the prior's weight goes to zero; a larger weight
+    /// lends the prior's confidence to the directions the data see poorly.
+    pub std_per_sigma: Vec<f64>,
 }
 
 /// The prior of a model: its standard values, and for asymmetric friction the model's
@@ -301,7 +308,9 @@ fn report(model: &Model, pm: &ParameterModel, pb: &Problem, stage: &newton::Stag
     if let Some(&(v, _)) = pb.scalars.iter().find(|&&(v, _)| !(x[v] > 0.0)) {
         return Err(Error::numerical(format!("the consistent solve returned {} = {:e}: not physical", pb.names[v], x[v])));
     }
-    let resolution = resolution(pb, stage.lambda, x)?;
+    let curvature = covariance::Curvature::at(pb, stage.lambda, x)?;
+    let resolution = curvature.resolution(pb);
+    let std_per_sigma = curvature.std_per_sigma(pb);
     let undetermined = (0..pb.len()).filter(|&k| resolution[k] < 0.5).map(|k| pb.names[k].clone()).collect();
     let active_bounds = pb
         .bounds
@@ -331,32 +340,7 @@ fn report(model: &Model, pm: &ParameterModel, pb: &Problem, stage: &newton::Stag
         warnings: pb.warnings.clone(),
         notes: pb.notes.clone(),
         newton_steps: steps,
+        std_per_sigma,
     })
 }
 
-/// The diagonal of the model resolution `(H_data + lambda H_reg)^-1 H_data` at `x`: how much
-/// of each standard parameter's curvature comes from the data (1) rather than the prior (0).
-fn resolution(pb: &Problem, lambda: f64, x: &[f64]) -> Result<Vec<f64>> {
-    let nx = pb.len();
-    let mut g = DVector::zeros(nx);
-    let mut h = DMatrix::zeros(nx, nx);
-    pb.derivatives(x, lambda, &mut g, &mut h).ok_or_else(|| Error::numerical("the consistent solution is outside the physical set"))?;
-    let d: Vec<f64> = (0..nx).map(|i| if h[(i, i)] > 0.0 { 1.0 / h[(i, i)].sqrt() } else { 1.0 }).collect();
-    for i in 0..nx {
-        for k in 0..nx {
-            h[(i, k)] *= d[i] * d[k];
-        }
-        h[(i, i)] += 1e-12;
-    }
-    let mut l = DMatrix::zeros(nx, nx);
-    crate::linalg::cholesky_in_place(&h, &mut l).map_err(|e| Error::numerical(format!("the consistent solution's Hessian: {e}")))?;
-    let mut out = vec![0.0; nx];
-    let mut col = vec![0.0; nx];
-    for i in 0..nx {
-        // Row i of H^-1 H_data = (H^-1 e_i)' H_data (H symmetric).
-        col.iter_mut().enumerate().for_each(|(k, v)| *v = if k == i { d[i] } else { 0.0 });
-        crate::linalg::cholesky_solve(&l, &mut col);
-        out[i] = (0..nx).map(|k| col[k] * d[k] * 2.0 * pb.h0[(k, i)]).sum();
-    }
-    Ok(out)
-}

@@ -79,6 +79,8 @@ pub(crate) struct Problem {
     pub h0: DMatrix<f64>,
     /// The unconstrained LS's squared relative error (the fit's floor).
     pub floor: f64,
+    /// `||Y||^2` over the rows used: the fit's normalisation.
+    pub y_norm2: f64,
     pub bodies: Vec<BodyTerm>,
     /// Variables that must stay positive, with their prior (or scale).
     pub scalars: Vec<(usize, f64)>,
@@ -237,7 +239,7 @@ impl Problem {
         }
 
         let bounds = bounds_of(model, settings, &var, &known)?;
-        let mut pb = Problem { carriers, names, map, a, b, h0, floor: rho2 / s, bodies, scalars, bounds, start, warnings, notes, basis: e };
+        let mut pb = Problem { carriers, names, map, a, b, h0, floor: rho2 / s, y_norm2: s, bodies, scalars, bounds, start, warnings, notes, basis: e };
         pb.fit_start_to_bounds(model, settings)?;
         Ok(pb)
     }

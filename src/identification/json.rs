@@ -16,8 +16,9 @@ pub fn fit_json(f: &Fit) -> serde_json::Value {
     })
 }
 
-/// Every figure of a run: parameters (value, sigma, %sigma), fit, settings chosen, warnings,
-/// validation and the consistent estimate.
+/// Every figure of a run: the estimate's name (`estimate`: "ls" or "lmi") and its parameters
+/// (value, sigma, %sigma, terms), the least squares' too when the consistent set is the
+/// estimate, fit, settings chosen, warnings, validation and the consistent solve's report.
 pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
     let (model, pm, id, validation) = (&run.model, &run.parameters, &run.identification, &run.validation);
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
@@ -25,19 +26,26 @@ pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
     let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
     let terms = pm.terms(model);
     let terms_json = |i: usize| terms[i].iter().map(|(c, n)| json!({"coefficient": c, "name": n})).collect::<Vec<_>>();
-    let params: Vec<_> = (0..pm.len())
-        .map(|i| {
-            if s.excited[i] {
-                json!({"name": id.names[i], "value": s.values[i], "std": s.std[i], "std_pct": s.std_pct(i), "excited": true, "terms": terms_json(i)})
-            } else {
-                json!({"name": id.names[i], "value": null, "std": null, "std_pct": null, "excited": false, "terms": terms_json(i)})
-            }
-        })
-        .collect();
+    let (values, std) = (id.values(), id.std());
+    let parameter_json = |values: &[f64], std: &[f64]| -> Vec<serde_json::Value> {
+        (0..pm.len())
+            .map(|i| {
+                if s.excited[i] {
+                    let pct = (values[i] != 0.0).then(|| 100.0 * std[i] / values[i].abs());
+                    json!({"name": id.names[i], "value": values[i], "std": std[i], "std_pct": pct, "excited": true, "terms": terms_json(i)})
+                } else {
+                    json!({"name": id.names[i], "value": null, "std": null, "std_pct": null, "excited": false, "terms": terms_json(i)})
+                }
+            })
+            .collect()
+    };
+    let params = parameter_json(values, &std);
     json!({
         "data": data,
         "experiments": run.experiments.iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
+        "estimate": id.estimate_name(),
         "parameters": params,
+        "unconstrained_parameters": id.consistent.as_ref().map(|_| parameter_json(&s.values, &s.std)),
         "relative_error_pct": id.fit.relative_error_pct,
         "condition_number": s.condition_number,
         "error_norm": id.fit.error_norm,
@@ -63,7 +71,6 @@ pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
         "weighting": format!("{:?}", id.weighting).to_lowercase(),
         "validation": validation.as_ref().map(fit_json),
         "consistent": id.consistent.as_ref().map(|c| json!({
-            "parameters": (0..pm.len()).map(|i| json!({"name": id.names[i], "value": c.values[i]})).collect::<Vec<_>>(),
             "standard": model.standard_names().iter().zip(&c.standard).map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
             "relative_error_pct": c.relative_error_pct,
             "unconstrained_error_pct": c.unconstrained_error_pct,

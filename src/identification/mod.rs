@@ -90,6 +90,25 @@ impl Identification {
     pub fn values(&self) -> &[f64] {
         self.consistent.as_ref().map_or(&self.solution.values, |c| &c.values)
     }
+
+    /// The standard deviations of [`values`](Self::values): IDIM-LS's (paper eq. 9), or the
+    /// consistent estimate's local covariance scaled by the same `sigma_rho`.
+    pub fn std(&self) -> Vec<f64> {
+        match &self.consistent {
+            Some(c) => c.std_per_sigma.iter().zip(&self.solution.excited).map(|(s, e)| if *e { self.solution.sigma_rho * s } else { 0.0 }).collect(),
+            None => self.solution.std.clone(),
+        }
+    }
+
+    /// Which set [`values`](Self::values) holds: `"lmi"` (the physically consistent one) or
+    /// `"ls"` (IDIM-LS, weighted or not).
+    pub fn estimate_name(&self) -> &'static str {
+        if self.consistent.is_some() {
+            "lmi"
+        } else {
+            "ls"
+        }
+    }
 }
 
 /// `100 sqrt(sum e^2 / sum y^2)` over `rows`: 0 when both are zero there, NaN (undefined,

@@ -178,8 +178,9 @@ fn consistent_section(b: &mut String, id: &crate::identification::Identification
         format_sig(c.prior_weight, 3),
         escape(&c.weight_reason)
     );
-    let rows: Vec<Vec<String>> = (0..id.names.len()).map(|i| vec![id.names[i].clone(), format_sig(id.solution.values[i], 8), format_sig(c.values[i], 8)]).collect();
-    b.push_str(&table(&["parameter", "least squares", "consistent"], &rows, true));
+    let std = id.std();
+    let rows: Vec<Vec<String>> = (0..id.names.len()).map(|i| vec![id.names[i].clone(), format_sig(id.solution.values[i], 8), format_sig(c.values[i], 8), format_sig(std[i], 4)]).collect();
+    b.push_str(&table(&["parameter", "least squares", "consistent", "consistent σ (local covariance)"], &rows, true));
     let bodies: Vec<Vec<String>> = c
         .bodies
         .iter()
