@@ -31,10 +31,19 @@ fn bad_urdfs_are_refused_by_name() {
         ("noinertial.urdf", urdf(&joint("j1", "revolute", "base", "l1", ""), r#"<link name="l1"/>"#), "no <inertial>"),
         ("twice.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("j1", "revolute", "l1", "l2", "")), &(l1.clone() + &l2)), "joint `j1` twice"),
         ("axis.urdf", urdf(&joint("j1", "revolute", "base", "l1", "").replace("0 0 1", "0 0 0"), &l1), "zero length"),
+        ("axisnan.urdf", urdf(&joint("j1", "revolute", "base", "l1", "").replace("0 0 1", "0 NaN 1"), &l1), "is not finite"),
         ("mimic.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("j2", "revolute", "l1", "l2", r#"<mimic joint="j1"/>"#)), &(l1.clone() + &l2)), "joint `j2`: mimic"),
         ("floating.urdf", urdf(&joint("j1", "floating", "base", "l1", ""), &l1), "joint `j1`: Floating"),
         ("loop.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("j2", "revolute", "base", "l1", "")), &l1), "closed loops"),
         ("nolink.urdf", urdf(&joint("j1", "revolute", "base", "lx", ""), &l1), "child link `lx`"),
+        // Graphs that are not trees (these hung): a joint from a link to itself, and links
+        // joined in a cycle of fixed joints apart from the tree.
+        ("selfloop.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("f", "fixed", "l2", "l2", "")), &(l1.clone() + &l2)), "joint `f`: its parent and child are the same link `l2`"),
+        (
+            "cycle.urdf",
+            urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("f1", "fixed", "l2", "l3", "") + &joint("f2", "fixed", "l3", "l2", "")), &(l1.clone() + &l2 + &l2.replace("l2", "l3"))),
+            "links `l2`, `l3` are joined in a cycle apart from the tree of the root link `base`",
+        ),
     ];
     for (name, text, needle) in cases {
         let p = tmp(name, &text);
@@ -42,6 +51,26 @@ fn bad_urdfs_are_refused_by_name() {
         assert_eq!(code, 1, "{name}: {err}");
         assert!(err.contains(needle) && err.contains(name) && !err.contains("panicked"), "{name}: {err}");
     }
+}
+
+#[test]
+fn a_long_chain_of_fixed_links_is_merged_into_its_joint() {
+    // 20 000 fixed links of 1 kg each carried by one revolute joint, 1 mm apart along x: the
+    // merge walks each link once (it walked every chain to its joint: quadratic, 20 s here).
+    let k = 20_000;
+    let mut joints = joint("j1", "revolute", "base", "c0", "");
+    let mut links = format!(r#"<link name="c0">{LINK}</link>"#);
+    for i in 1..=k {
+        joints += &format!(r#"<joint name="f{i}" type="fixed"><parent link="c{}"/><child link="c{i}"/><origin xyz="0.001 0 0"/></joint>"#, i - 1);
+        links += &format!(r#"<link name="c{i}">{LINK}</link>"#);
+    }
+    let m = idim::model::urdf::model_from_urdf_str(&urdf(&joints, &links)).unwrap();
+    let p = &m.joint(0).params.0;
+    let (mass, mx) = (p[idim::model::params::idx::M], p[idim::model::params::idx::MX]);
+    assert!((mass - (k + 1) as f64).abs() < 1e-9, "mass {mass}");
+    // MX = sum of m x = 0.001 (1 + ... + k) kg m.
+    let expected = 0.001 * (k * (k + 1) / 2) as f64;
+    assert!((mx - expected).abs() < 1e-9 * expected, "MX {mx} against {expected}");
 }
 
 #[test]
@@ -94,4 +123,17 @@ fn drive_terms_and_known_parameters_shape_the_parameter_set() {
     let known = ParameterModel::with_spec(&model, &spec, &Default::default()).unwrap();
     assert!(!known.names.iter().any(|n| n == "Fv1") && known.rigid.expressions.iter().all(|e| !e.contains("M6")));
     assert_eq!(known.len(), full.len() - 1);
+}
+
+#[test]
+fn an_axis_of_huge_components_is_normalised_not_refused() {
+    let l1 = format!(r#"<link name="l1">{LINK}</link>"#);
+    let big = idim::model::urdf::model_from_urdf_str(&urdf(&joint("j1", "revolute", "base", "l1", "").replace("0 0 1", "0 1e200 0"), &l1)).unwrap();
+    let unit = idim::model::urdf::model_from_urdf_str(&urdf(&joint("j1", "revolute", "base", "l1", "").replace("0 0 1", "0 1 0"), &l1)).unwrap();
+    assert_eq!(big.standard_parameters(), unit.standard_parameters());
+    let (q, z) = ([0.3], [0.0]);
+    let (mut a, mut b) = ([0.0], [0.0]);
+    idim::dynamics::rnea(&big, &mut idim::dynamics::Data::new(&big), &q, &z, &[1.0], idim::dynamics::Coulomb::Sign, &mut a);
+    idim::dynamics::rnea(&unit, &mut idim::dynamics::Data::new(&unit), &q, &z, &[1.0], idim::dynamics::Coulomb::Sign, &mut b);
+    assert_eq!(a, b);
 }

@@ -73,6 +73,8 @@ struct Tree<'a> {
     parent_joint: Vec<Option<usize>>,
     /// For each URDF joint, its index among the movable joints.
     movable: Vec<Option<usize>>,
+    /// The links from the root, each after its parent (breadth first).
+    order: Vec<usize>,
 }
 
 impl<'a> Tree<'a> {
@@ -92,8 +94,11 @@ impl<'a> Tree<'a> {
                 return Err(Error::model(format!("the URDF names joint `{}` twice", j.name)));
             }
             let find = |name: &str, role: &str| link.get(name).copied().ok_or_else(|| Error::model(format!("joint `{}`: its {role} link `{name}` is not in the URDF", j.name)));
-            find(&j.parent.link, "parent")?;
+            let parent = find(&j.parent.link, "parent")?;
             let child = find(&j.child.link, "child")?;
+            if parent == child {
+                return Err(Error::model(format!("joint `{}`: its parent and child are the same link `{}`: a joint joins two links", j.name, j.child.link)));
+            }
             if let Some(other) = parent_joint[child] {
                 return Err(Error::model(format!(
                     "joint `{}`: link `{}` is already the child of joint `{}`; closed loops are not supported",
@@ -120,25 +125,53 @@ impl<'a> Tree<'a> {
         if n == 0 {
             return Err(Error::model("the URDF has no revolute, continuous or prismatic joint"));
         }
-        Ok(Tree { robot, link, parent_joint, movable })
+        let order = from_root(robot, &link, &parent_joint)?;
+        Ok(Tree { robot, link, parent_joint, movable, order })
     }
 
-    /// The movable joint a link's body belongs to (`None`: the base) and the link's frame in
-    /// that joint's frame. `axes[k]` is the axis rotation of movable joint `k`.
-    fn owner(&self, link: usize, axes: &[Matrix3<f64>]) -> (Option<usize>, Placement) {
-        let mut x = Placement::identity();
-        let mut l = link;
-        loop {
-            let Some(k) = self.parent_joint[l] else { return (None, x) };
+    /// For every link, the movable joint its body belongs to (`None`: the base) and the link's
+    /// frame in that joint's frame, each from its parent's in one pass from the root (a chain
+    /// of fixed links costs its length, not its square). `axes[k]` is the axis rotation of
+    /// movable joint `k`.
+    fn owners(&self, axes: &[Matrix3<f64>]) -> Vec<(Option<usize>, Placement)> {
+        let mut out = vec![(None, Placement::identity()); self.parent_joint.len()];
+        for &l in &self.order {
+            let Some(k) = self.parent_joint[l] else { continue };
             let j = &self.robot.joints[k];
-            if let Some(m) = self.movable[k] {
-                let to_joint = Placement { rot: axes[m].transpose(), pos: Vector3::zeros() };
-                return (Some(m), to_joint.compose(&x));
-            }
-            x = pose(&j.origin).compose(&x);
-            l = self.link[j.parent.link.as_str()];
+            out[l] = match self.movable[k] {
+                Some(m) => (Some(m), Placement { rot: axes[m].transpose(), pos: Vector3::zeros() }),
+                None => {
+                    let (owner, x) = &out[self.link[j.parent.link.as_str()]];
+                    (*owner, x.compose(&pose(&j.origin)))
+                }
+            };
+        }
+        out
+    }
+}
+
+/// The links in breadth-first order from the one root; links it does not reach (joined in a
+/// cycle apart from the tree) are refused by name.
+fn from_root(robot: &urdf_rs::Robot, link: &HashMap<&str, usize>, parent_joint: &[Option<usize>]) -> Result<Vec<usize>> {
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); parent_joint.len()];
+    for (l, k) in parent_joint.iter().enumerate() {
+        if let Some(k) = k {
+            children[link[robot.joints[*k].parent.link.as_str()]].push(l);
         }
     }
+    let mut order: Vec<usize> = (0..parent_joint.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    let mut next = 0;
+    while next < order.len() {
+        order.extend_from_slice(&children[order[next]]);
+        next += 1;
+    }
+    if order.len() < parent_joint.len() {
+        let mut reached = vec![false; parent_joint.len()];
+        order.iter().for_each(|&l| reached[l] = true);
+        let lost: Vec<&str> = (0..parent_joint.len()).filter(|&l| !reached[l]).map(|l| robot.links[l].name.as_str()).take(10).collect();
+        return Err(Error::model(format!("links {} are joined in a cycle apart from the tree of the root link `{}`: a robot is one tree", lost.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "), robot.links[order[0]].name)));
+    }
+    Ok(order)
 }
 
 /// Parse a model from URDF text.
@@ -150,23 +183,28 @@ pub fn model_from_urdf_str(text: &str) -> Result<Model> {
         .iter()
         .map(|j| {
             let a = Vector3::from(*j.axis.xyz);
-            let norm = a.norm();
-            if !(norm > 1e-9 && norm.is_finite()) {
+            if a.iter().any(|v| !v.is_finite()) {
+                return Err(Error::model(format!("joint `{}`: its axis {:?} is not finite", j.name, *j.axis.xyz)));
+            }
+            // Scaled by its largest component first: the norm of `0 1e200 0` overflows.
+            let big = a.amax();
+            if !(big > 1e-9) {
                 return Err(Error::model(format!("joint `{}`: its axis {:?} has zero length", j.name, *j.axis.xyz)));
             }
-            Ok(axis_rotation(&(a / norm)))
+            Ok(axis_rotation(&(a / big).normalize()))
         })
         .collect::<Result<Vec<_>>>()?;
+    let owners = tree.owners(&axes);
     let mut joints = Vec::with_capacity(movable.len());
     for (m, j) in movable.iter().enumerate() {
-        let (parent, x_parent) = tree.owner(tree.link[j.parent.link.as_str()], &axes);
+        let (parent, x_parent) = owners[tree.link[j.parent.link.as_str()]].clone();
         if parent.is_some_and(|p| p >= m) {
             return Err(Error::model(format!("joint `{}` comes before its parent joint in the file; list the joints from the base to the tips", j.name)));
         }
         let placement = x_parent.compose(&pose(&j.origin)).compose(&Placement { rot: axes[m], pos: Vector3::zeros() });
         joints.push(movable_joint(j, parent, placement, axes[m])?);
     }
-    add_inertials(&tree, &axes, &mut joints)?;
+    add_inertials(&tree, &owners, &mut joints)?;
     let mut model = Model::new(robot.name.clone(), [0.0, 0.0, -9.81], joints)?;
     if text.contains("<idim_") {
         model = read_idim_elements(text, model)?;
@@ -231,13 +269,13 @@ fn limits(j: &urdf_rs::Joint) -> Result<Limits> {
 /// Every link's `<inertial>` added to the body of the movable joint it moves with (links on
 /// the base are dropped). Fails for a joint whose subtree carries no inertia at all (its
 /// column of the inertia matrix would be zero).
-fn add_inertials(tree: &Tree, axes: &[Matrix3<f64>], joints: &mut [Joint]) -> Result<()> {
+fn add_inertials(tree: &Tree, owners: &[(Option<usize>, Placement)], joints: &mut [Joint]) -> Result<()> {
     let n = joints.len();
     let mut body = vec![BodyInertia::zero(); n];
     let mut has = vec![false; n];
     for (l, link) in tree.robot.links.iter().enumerate() {
-        let (owner, x) = tree.owner(l, axes);
-        let Some(m) = owner else { continue };
+        let (owner, x) = &owners[l];
+        let Some(m) = *owner else { continue };
         let i = &link.inertial;
         let t = &i.inertia;
         let values = [i.mass.value, t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
