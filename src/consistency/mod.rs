@@ -284,6 +284,9 @@ fn report(model: &Model, pm: &ParameterModel, pb: &Problem, stage: &newton::Stag
     for (c, v) in pm.known() {
         standard[*c] = *v;
     }
+    for &c in pm.outside() {
+        standard[c] = 0.0;
+    }
     for (k, c) in pb.carriers.iter().enumerate() {
         if let Carrier::Standard(s) = *c {
             standard[s] = x[k];

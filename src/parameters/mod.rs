@@ -97,6 +97,9 @@ pub struct ParameterModel {
     pub structure: Vec<Entry>,
     /// Known standard parameters (column, value): not identified, their torque subtracted.
     known: Vec<(usize, f64)>,
+    /// Standard parameters outside the torque model (drive terms switched off): zero in
+    /// what it writes, since the identified torques hold none of them.
+    outside: Vec<usize>,
     /// The joints each coupled motor turns with, and their coefficients.
     motors: Vec<Vec<(usize, f64)>>,
     /// How [`rows_from_standard`](Self::rows_from_standard) and
@@ -187,10 +190,16 @@ impl ParameterModel {
             }
         }
         let offset = drive.iter().any(|d| d.off);
-        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, motors, copies: Vec::new(), computed: Vec::new(), velocity: Vec::new() };
+        let outside = outside_of(model, &candidates, &known, &columns);
+        let mut pm = ParameterModel { n, rigid, friction: spec.friction, offset, columns, names, structure: Vec::new(), known, outside, motors, copies: Vec::new(), computed: Vec::new(), velocity: Vec::new() };
         pm.structure = pm.structure_of(model);
         (pm.copies, pm.computed, pm.velocity) = pm.rows_plan(model);
         Ok(pm)
+    }
+
+    /// The standard parameters that are outside the torque model.
+    pub fn outside(&self) -> &[usize] {
+        &self.outside
     }
 
     /// The joints whose torque a column can reach: the owner's inertial parameters reach
@@ -389,8 +398,8 @@ impl ParameterModel {
     }
 
     /// Standard parameters that reproduce `values` (`W_st chi_st = W chi`): friction, offsets
-    /// and known parameters set, every regrouped or unidentified standard parameter kept at
-    /// its `prior` value, and each base value carried by its own standard parameter
+    /// and known parameters set, the drive terms outside the torque model at zero, every
+    /// regrouped or unidentified standard parameter kept at its `prior` value, and each base value carried by its own standard parameter
     /// (`chi_i = chi_b,i - sum_k beta_ik prior_k`). Asymmetric friction does not fit the
     /// standard set and is refused.
     pub fn to_standard(&self, values: &[f64], prior: &[f64]) -> Result<Vec<f64>> {
@@ -416,6 +425,9 @@ impl ParameterModel {
                 Column::MotorFc(k) => chi[N_STD * n + 3 * k + 2] = *v,
                 _ => unreachable!("asymmetric columns refused above"),
             }
+        }
+        for &c in &self.outside {
+            chi[c] = 0.0;
         }
         let regrouped = self.rigid.base_values(&chi);
         for (i, &c) in self.rigid.independent.iter().enumerate() {
@@ -446,4 +458,25 @@ impl ParameterModel {
             })
             .collect()
     }
+}
+
+/// The standard parameters no column, candidate rigid parameter or known value covers: the
+/// drive terms (rotor inertia, friction, offset; a coupled motor's) the parameter set leaves
+/// out of the torque model.
+fn outside_of(model: &Model, candidates: &[usize], known: &[(usize, f64)], columns: &[Column]) -> Vec<usize> {
+    let n = model.dof();
+    let mut covered = vec![false; model.n_std()];
+    candidates.iter().chain(known.iter().map(|(c, _)| c)).for_each(|&c| covered[c] = true);
+    for col in columns {
+        let c = match *col {
+            Column::Rigid(_) => continue,
+            Column::Fv(j) | Column::FvPos(j) | Column::FvNeg(j) => N_STD * j + idx::FV,
+            Column::Fc(j) | Column::FcPos(j) | Column::FcNeg(j) => N_STD * j + idx::FC,
+            Column::Off(j) => N_STD * j + idx::OFF,
+            Column::MotorFv(k) => N_STD * n + 3 * k + 1,
+            Column::MotorFc(k) => N_STD * n + 3 * k + 2,
+        };
+        covered[c] = true;
+    }
+    (0..model.n_std()).filter(|&c| !covered[c] && (c >= N_STD * n || c % N_STD >= N_INERTIAL)).collect()
 }
