@@ -11,6 +11,9 @@ mass-like parameters (`M*`) moved beyond a bound since their previous log.
     python examples/fleet/fleet.py LOGS --config robot.toml --out fleet.csv        # LocalCluster
     python examples/fleet/fleet.py LOGS --config robot.toml --scheduler tcp://host:8786
 
+A sample fleet to run it on: `python examples/fleet/make_logs.py DIR` (three simulated arms,
+one of which drifts). Python 3.9 and 3.10 need `pip install tomli` (3.11 has `tomllib`).
+
 On a real cluster every worker needs `pip install idim` (this repository) and the log files
 at the same paths (a shared file system).
 """
@@ -20,7 +23,10 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
-import tomllib
+try:
+    import tomllib  # Python 3.11+
+except ModuleNotFoundError:  # 3.9, 3.10: the same parser, packaged
+    import tomli as tomllib
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 

@@ -6,7 +6,6 @@ import importlib.util
 import re
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import idim
@@ -14,51 +13,19 @@ import idim
 pytest.importorskip("dask.distributed")
 
 ROOT = Path(__file__).resolve().parents[2]
-MODEL = (ROOT / "examples" / "planar2" / "model.toml").read_text()
 
 
-def fleet_module():
-    spec = importlib.util.spec_from_file_location("fleet", ROOT / "examples" / "fleet" / "fleet.py")
+def load(name: str):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / "fleet" / f"{name}.py")
     m = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(m)
     return m
 
 
-def plant(tmp: Path, name: str, fv_shoulder: float, fv_elbow: float) -> Path:
-    text = MODEL.replace("Fv = 0.8", f"Fv = {fv_shoulder}", 1).replace("Fv = 0.4", f"Fv = {fv_elbow}", 1)
-    p = tmp / f"{name}.toml"
-    p.write_text(text)
-    return p
-
-
-def log(tmp: Path, robot: str, date: str, model: Path, seed: int) -> None:
-    sc = tmp / f"{robot}-{date}-scenario.toml"
-    sc.write_text(
-        f'plant = "{model}"\nduration = 10.0\nrate = 1000.0\nsubsteps = 2\nseed = {seed}\n'
-        'plant_friction = { kind = "smooth", alpha = 1000.0 }\n'
-        '[trajectory]\nkind = "fourier"\nperiod = 10.0\nharmonics = 5\nseed = 3\nfraction = 0.5\n'
-        '[controller]\nkind = "ctc"\ninitial = "true"\nedot = "error-difference"\n[sensors]\ntorque_noise = [0.05]\n'
-    )
-    s = idim.simulate(sc)
-    out = tmp / "logs" / robot
-    out.mkdir(parents=True, exist_ok=True)
-    cols = [s["t"][:, None], s["qr"], s["qdr"], s["qddr"], s["tau"]]
-    header = "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2"
-    np.savetxt(out / f"{date}.csv", np.hstack(cols), delimiter=",", header=header, comments="", fmt="%.17g")
-
-
 def test_the_drifted_robot_and_only_it_is_flagged(tmp_path):
-    robots = {"r1": (0.80, 0.40), "r2": (0.84, 0.38), "r3": (0.78, 0.42)}
-    for k, (robot, (fs, fe)) in enumerate(robots.items()):
-        log(tmp_path, robot, "2026-12-14", plant(tmp_path, f"{robot}-a", fs, fe), seed=10 + k)
-        drift = 1.4 if robot == "r2" else 1.0
-        log(tmp_path, robot, "2026-12-15", plant(tmp_path, f"{robot}-b", fs, fe * drift), seed=20 + k)
-    cfg = tmp_path / "robot.toml"
-    cfg.write_text(
-        f'model = "{ROOT / "examples" / "planar2" / "model.toml"}"\n'
-        '[processing]\nderivatives = "logged"\ndrop_start = 0\ndecimate = 1\n'
-    )
-    fleet = fleet_module()
+    # The sample fleet of examples/fleet/make_logs.py: r2's elbow friction up 40 % on day 2.
+    cfg = load("make_logs").make_fleet(tmp_path)
+    fleet = load("fleet")
     out = tmp_path / "fleet.csv"
     rows, flags = fleet.run(tmp_path / "logs", cfg, workers=2, out=out)
     assert len(rows) == 6

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
-    /// Model file (TOML) or built-in example name. Default: tx40.
+    /// Model file (TOML or URDF) or built-in example name (tx40, planar2, emps, emps-paper). Default: tx40.
     pub model: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct PredictArgs {
-    /// Model file (TOML) or built-in example name.
+    /// Model file (TOML or URDF) or built-in example name (tx40, planar2, emps, emps-paper).
     pub model: PathBuf,
     /// Trajectory CSV with columns t, q1..qn, qd1..qdn, qdd1..qddn (and optionally tau1..taun).
     pub trajectory: PathBuf,
