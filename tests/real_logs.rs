@@ -141,6 +141,25 @@ fn a_shifted_torque_channel_is_found_and_aligned() {
 }
 
 #[test]
+fn a_delay_beyond_the_bracket_is_found_by_widening_it_and_said_so() {
+    // 30 ms late against the default bracket of +-20 ms: the grid's minimum sits on the edge
+    // (it returned 22 ms silently, the parameters 11-48 % off); the bracket doubles until the
+    // minimum is inside, and a warning says so.
+    let t = seed3();
+    let late = write_part(&t, 0..10001, 0.0, 30, "late30.csv");
+    let own = 0.5e-3;
+    let r = with_data(config("torque_delay = \"auto\""), &[&late]);
+    let d = r.identification.delay.as_ref().unwrap();
+    eprintln!("30 ms late: estimated {:.4} ms, bracket +-{} s", 1e3 * d.delay_s, d.bracket_s);
+    assert!((d.delay_s - own - 30e-3).abs() < 1e-4 && d.bracket_s > 0.03, "{} in +-{}", d.delay_s, d.bracket_s);
+    assert!(r.identification.warnings.iter().any(|w| w.contains("widened") && w.contains("torque_delay_max")), "{:?}", r.identification.warnings);
+    // Given a bracket that holds it, nothing is widened nor said.
+    let r = with_data(config("torque_delay = \"auto\"\ntorque_delay_max = 0.05"), &[&late]);
+    let d = r.identification.delay.as_ref().unwrap();
+    assert!((d.delay_s - own - 30e-3).abs() < 1e-4 && d.note.is_none() && d.bracket_s == 0.05);
+}
+
+#[test]
 fn a_logged_velocity_with_a_differentiated_acceleration() {
     let run = with_data(config("derivatives = \"logged-velocity\""), &[&data("pinocchio/seed3_dof6/trajectory.csv")]);
     let truth = run.parameters.values_of(&run.model);

@@ -21,6 +21,11 @@ pub struct DelayScan {
     pub auto: bool,
     /// `(delay [s], relative error [%])`, in increasing delay.
     pub scan: Vec<(f64, f64)>,
+    /// The bracket `[-b, b]` [s] the minimum was found inside (`torque_delay_max`, widened
+    /// while the grid's minimum sat on its edge).
+    pub bracket_s: f64,
+    /// Why the bracket was widened, when it was.
+    pub note: Option<String>,
 }
 
 /// `Y` of the whole observation for a delay `d` (rows outside the dead band zeroed).
@@ -103,7 +108,7 @@ pub fn align(obs: &mut Observation, p: &Processing, est: &Estimation, shortest_l
             if d.abs() > limit {
                 return Err(Error::setting("processing.torque_delay", format!("{d} s is longer than a tenth of the shortest experiment ({shortest_log_s} s)")));
             }
-            DelayScan { delay_s: d, auto: false, scan: Vec::new() }
+            DelayScan { delay_s: d, auto: false, scan: Vec::new(), bracket_s: 0.0, note: None }
         }
         TorqueDelay::Auto(_) => {
             let max = p.torque_delay_max.min(limit);
@@ -111,23 +116,49 @@ pub fn align(obs: &mut Observation, p: &Processing, est: &Estimation, shortest_l
                 return Err(Error::setting("processing.torque_delay", "\"auto\" needs the observation matrix W in memory (processing.observation_memory_mib)"));
             };
             let res = Residual::new(obs, w, obs.row_blocks(), est)?;
-            let step = (max / 10.0).max(dt);
-            let mut scan: Vec<(f64, f64)> = Vec::new();
-            let mut d = -max;
-            while d <= max + 1e-12 {
-                scan.push((d, res.at(d)));
-                d += step;
-            }
-            let best = scan.iter().cloned().fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-            let (delay, _) = golden_section(|d| res.at(d), best.0 - step, best.0 + step, dt / 10.0, &mut scan);
+            let (mut scan, mut bracket) = (Vec::new(), max);
+            let best = loop {
+                let step = (bracket / 10.0).max(dt);
+                let grid = grid_scan(&res, bracket, step, &mut scan);
+                // A minimum on the bracket's edge is the bracket's answer, not the data's:
+                // widen (doubling, up to a tenth of the shortest experiment) until it is inside.
+                if grid.interior {
+                    break (grid.best, step);
+                }
+                if bracket >= limit {
+                    return Err(Error::setting(
+                        "processing.torque_delay",
+                        format!("\"auto\": the residual is smallest at the bracket's edge ({:+.6} s) even widened to a tenth of the shortest experiment (+-{limit:.6} s): the delay is not found inside what the data can tell; give it in seconds, or check that the torque and position channels belong together", grid.best),
+                    ));
+                }
+                bracket = (2.0 * bracket).min(limit);
+            };
+            let note = (bracket > max).then(|| format!("processing.torque_delay = \"auto\": the residual's minimum sat on the edge of torque_delay_max = {max} s; the bracket was widened to +-{bracket:.6} s, where the minimum is inside"));
+            let (delay, _) = golden_section(|d| res.at(d), best.0 - best.1, best.0 + best.1, dt / 10.0, &mut scan);
             scan.sort_by(|a, b| a.0.total_cmp(&b.0));
-            DelayScan { delay_s: delay, auto: true, scan }
+            scan.dedup_by(|a, b| a.0 == b.0);
+            DelayScan { delay_s: delay, auto: true, scan, bracket_s: bracket, note }
         }
     };
     if obs.w.dense().is_some() {
         delay_y(obs, scan.delay_s);
     }
     Ok(Some(scan))
+}
+
+/// The grid's smallest residual and whether it lies inside the bracket.
+struct Grid {
+    best: f64,
+    interior: bool,
+}
+
+/// The residual on the grid `-bracket, -bracket + step, .., bracket`, recorded in `seen`.
+fn grid_scan(res: &Residual, bracket: f64, step: f64, seen: &mut Vec<(f64, f64)>) -> Grid {
+    let k = (bracket / step + 1e-9).floor() as i64;
+    let grid: Vec<(f64, f64)> = (-k..=k).map(|i| i as f64 * step).map(|d| (d, res.at(d))).collect();
+    let i = (0..grid.len()).fold(0, |a, b| if grid[b].1 < grid[a].1 { b } else { a });
+    seen.extend_from_slice(&grid);
+    Grid { best: grid[i].0, interior: i > 0 && i + 1 < grid.len() }
 }
 
 /// The minimum of a unimodal `f` on `[a, b]` to `tol`, every evaluation recorded.

@@ -302,6 +302,7 @@ pub fn identify_validated(model: &Model, pm: &ParameterModel, logs: &[Log], vali
     let mut fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
     let mut warnings: Vec<String> = obs.experiments.iter().flat_map(|x| x.warnings.clone()).collect();
     warnings.extend(settings_warnings(&obs, &opts.processing, selection.as_ref()));
+    warnings.extend(delay.as_ref().and_then(|d| d.note.clone()));
     warnings.extend(estimate_warnings(&pm.names, &solution, est));
     let (mut consistent, mut unconstrained_fit) = (None, None);
     if est.consistency == ConsistencyMode::Lmi {
