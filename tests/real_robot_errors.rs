@@ -31,6 +31,9 @@ fn bad_urdfs_are_refused_by_name() {
         ("noinertial.urdf", urdf(&joint("j1", "revolute", "base", "l1", ""), r#"<link name="l1"/>"#), "no <inertial>"),
         ("twice.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("j1", "revolute", "l1", "l2", "")), &(l1.clone() + &l2)), "joint `j1` twice"),
         ("axis.urdf", urdf(&joint("j1", "revolute", "base", "l1", "").replace("0 0 1", "0 0 0"), &l1), "zero length"),
+        ("drivenan.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + r#"<idim_drive joint="j1" Ia="NaN"/>"#), &l1), "Ia=\"NaN\" is not a finite number"),
+        ("driveinf.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + r#"<idim_drive joint="j1" OFF="inf"/>"#), &l1), "OFF=\"inf\" is not a finite number"),
+        ("ratioinf.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + r#"<idim_transmission ratio="1e400"/>"#), &l1), "`1e400` is not a finite number"),
         ("axisnan.urdf", urdf(&joint("j1", "revolute", "base", "l1", "").replace("0 0 1", "0 NaN 1"), &l1), "is not finite"),
         ("mimic.urdf", urdf(&(joint("j1", "revolute", "base", "l1", "") + &joint("j2", "revolute", "l1", "l2", r#"<mimic joint="j1"/>"#)), &(l1.clone() + &l2)), "joint `j2`: mimic"),
         ("floating.urdf", urdf(&joint("j1", "floating", "base", "l1", ""), &l1), "joint `j1`: Floating"),
@@ -82,7 +85,14 @@ fn bad_transmissions_and_two_file_logs_are_refused_by_name() {
     let short = tmp("short.csv", "Joint_1,Joint_2,Joint_3,Joint_4,Joint_5,Joint_6\n1,2,3,4,5,6\n1,2,3,4,5,6\n1,2,3,4,5,6\n");
     let timed = tmp("timed.csv", &(0..200).fold("t,q1,tau1\n".to_string(), |s, k| s + &format!("{},{},{}\n", k as f64 * 0.002, (k as f64 * 0.01).sin(), 1.0)));
     let emps = example("emps/model.toml").display().to_string();
+    // Positions and torques in two timed files half a second apart; a two-joint log read
+    // with a one-joint model (both were accepted with exit 0).
+    let pos = tmp("pos_t.csv", &(0..200).fold("t,q1\n".to_string(), |s, k| s + &format!("{},{}\n", k as f64 * 0.002, (k as f64 * 0.01).sin())));
+    let late = tmp("tau_late.csv", &(0..200).fold("t,tau1\n".to_string(), |s, k| s + &format!("{},{}\n", 0.5 + k as f64 * 0.002, 1.0)));
+    let two = tmp("two.csv", &(0..200).fold("t,q1,q2,tau1,tau2\n".to_string(), |s, k| s + &format!("{},{},{},1,1\n", k as f64 * 0.002, (k as f64 * 0.01).sin(), (k as f64 * 0.02).cos())));
     let cases = [
+        ("paired.toml", format!("model = \"{emps}\"\n[[data]]\npositions = \"{pos}\"\ntorques = \"{late}\"\n"), "disagrees with the positions' by 0.5"),
+        ("twojoints.toml", format!("model = \"{emps}\"\ndata = \"{two}\"\n"), "has a column `q2` but the model has 1 joint"),
         ("range.toml", base.clone() + "[transmission]\nratio = [32.0, 32.0, 45.0, -48.0, 45.0, 32.0]\ncoupling = [[7, 5, 32.0]]\ndata_side = \"motor\"\n", "transmission.coupling[0]"),
         ("singular.toml", base.clone() + "[transmission]\nratio = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\ncoupling = [[6, 5, 1.0], [5, 6, 1.0]]\n", "singular"),
         ("count.toml", base.clone() + "[transmission]\nratio = [32.0, 32.0]\n", "2 joints in the transmission"),

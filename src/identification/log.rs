@@ -191,7 +191,11 @@ impl Log {
         if tau[0].len() != rows {
             return Err(Error::data(&source, format!("{} has {rows} rows but {} has {}: positions and torques must be sampled together", e.positions.display(), e.torques.display(), tau[0].len())));
         }
+        more_joints_than_model(&pos, torques, spec.columns, n)?;
         let mut t = sample_times(e, &pos, spec.columns, rows)?;
+        if let Some(tor) = &tor {
+            paired_times(&t, tor, spec.columns)?;
+        }
         if let Some([a, b]) = e.span {
             let keep: Vec<usize> = (0..rows).filter(|&k| t[k] >= a && t[k] <= b).collect();
             if keep.len() < 2 {
@@ -239,6 +243,41 @@ impl Log {
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
+}
+
+/// A log with joint columns beyond the model's (`q3` for a two-joint model) read by the
+/// default names would be identified from its first joints only: refused, unless the
+/// config names the columns.
+fn more_joints_than_model(pos: &DataFile, tor: &DataFile, columns: &Columns, n: usize) -> Result<()> {
+    for (file, given, prefix) in [(pos, &columns.q, "q"), (tor, &columns.tau, "tau")] {
+        let extra = format!("{prefix}{}", n + 1);
+        if given.is_none() && file.table.has(&extra) {
+            return Err(Error::data(
+                &file.source,
+                format!("has a column `{extra}` but the model has {n} joint{}: the log is of another robot (or name the {n} columns to use in [columns] {prefix})", if n == 1 { "" } else { "s" }),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Two files that both carry a time column must be sampled together: their stamps agree to
+/// half a sample, row by row.
+fn paired_times(t: &[f64], tor: &DataFile, columns: &Columns) -> Result<()> {
+    let t_name = columns.t.as_deref().unwrap_or("t");
+    if !tor.table.has(t_name) || t.len() < 2 {
+        return Ok(());
+    }
+    let tt = tor.column(t_name)?;
+    let half = 0.5 * (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let (k, worst) = t.iter().zip(&tt).map(|(a, b)| (a - b).abs()).enumerate().fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    if worst > half {
+        return Err(Error::data(
+            &tor.source,
+            format!("its time column `{t_name}` disagrees with the positions' by {worst} s at row {} ({} s against {} s), more than half a sample: positions and torques must be sampled together (a constant lag is processing.torque_delay)", k + 2, tt[k], t[k]),
+        ));
+    }
+    Ok(())
 }
 
 /// The sample times: `k / rate`, or the time column (both given: they must agree).

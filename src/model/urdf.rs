@@ -332,10 +332,10 @@ fn read_idim_elements(text: &str, model: Model) -> Result<Model> {
         let Ok(XmlEvent::StartElement { name, attributes, .. }) = event else { continue };
         let attr = |key: &str| attributes.iter().find(|a| a.name.local_name == key).map(|a| a.value.clone());
         let number = |key: &str| -> Result<Option<f64>> {
-            attr(key).map(|v| v.trim().parse::<f64>().map_err(|_| Error::model(format!("<{}> {key}=\"{v}\" is not a number", name.local_name)))).transpose()
+            attr(key).map(|v| v.trim().parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| Error::model(format!("<{}> {key}=\"{v}\" is not a finite number", name.local_name)))).transpose()
         };
         let numbers = |key: &str| -> Result<Vec<f64>> {
-            attr(key).map_or(Ok(Vec::new()), |v| v.split([' ', ';', ',']).filter(|s| !s.is_empty()).map(|s| s.parse::<f64>().map_err(|_| Error::model(format!("<{}> {key}: `{s}` is not a number", name.local_name)))).collect())
+            attr(key).map_or(Ok(Vec::new()), |v| v.split([' ', ';', ',']).filter(|s| !s.is_empty()).map(|s| s.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| Error::model(format!("<{}> {key}: `{s}` is not a finite number", name.local_name)))).collect())
         };
         match name.local_name.as_str() {
             "idim_drive" => {
