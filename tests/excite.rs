@@ -296,7 +296,9 @@ fn infeasible_designs_are_refused_by_name() {
     std::fs::write(&slow, model.replacen("qd_max = 3.0", "qd_max = 1e-12", 1)).unwrap();
     let zero = dir.join("zero.toml");
     std::fs::write(&zero, model.replacen("qd_max = 3.0", "qd_max = 0.0", 1)).unwrap();
-    let (slow, zero) = (slow.display().to_string(), zero.display().to_string());
+    let nolimit = dir.join("nolimit.toml");
+    std::fs::write(&nolimit, model.lines().filter(|l| !l.trim_start().starts_with("tau_max")).collect::<Vec<_>>().join("\n")).unwrap();
+    let (slow, zero, nolimit) = (slow.display().to_string(), zero.display().to_string(), nolimit.display().to_string());
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["excite", "planar2", "--q0", "0.0,3.5"], "q0[2] = 3.5 is outside"),
         (vec!["excite", "planar2", "--q0", "0.0"], "1 values for a 2-joint model"),
@@ -308,6 +310,11 @@ fn infeasible_designs_are_refused_by_name() {
         (vec!["excite", "planar2", "--rate", "0"], "rate"),
         (vec!["excite", "planar2", "--floor", "0.5"], "outside [0.5, inf]"),
         (vec!["excite", "planar2", "--box", "1,2,3"], "xmin,ymin,zmin,xmax,ymax,zmax"),
+        // Checked before the design: an output it cannot write, a limit the model lacks.
+        (vec!["excite", "planar2", "-o", "x.json"], "use a .toml (a scenario's [trajectory]) or .csv"),
+        (vec!["excite", &nolimit, "--torque-limits"], "has no torque limit on any joint"),
+        (vec!["bench", "planar2", "--states", "0"], "--states"),
+        (vec!["bench", "planar2", "--repeats", "0"], "--repeats"),
     ];
     for (args, needle) in cases {
         let (code, out, err) = common::idim_cli(&args);

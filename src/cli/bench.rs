@@ -82,8 +82,13 @@ pub fn time_kernels(model: &Model, states: usize, repeats: usize) -> KernelTimes
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
+    for (key, v) in [("--states", args.states), ("--repeats", args.repeats)] {
+        if v == 0 {
+            return Err(idim::error::Error::setting(key, "0: at least 1 is needed to time anything"));
+        }
+    }
     let model = super::model_arg(args.model.as_deref(), "tx40")?;
-    let t = time_kernels(&model, args.states.max(1), args.repeats);
+    let t = time_kernels(&model, args.states, args.repeats);
     if args.json {
         return super::write_json(
             None,

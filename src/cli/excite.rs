@@ -59,7 +59,17 @@ pub struct ExciteArgs {
 }
 
 pub fn run(a: ExciteArgs) -> Result<()> {
+    // The outputs are checked before the design, not after it.
+    let csv = match a.output.as_ref().map(|p| p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase())) {
+        None => false,
+        Some(Some(e)) if e == "csv" => true,
+        Some(Some(e)) if e == "toml" => false,
+        Some(_) => return Err(Error::setting("-o", format!("{}: use a .toml (a scenario's [trajectory]) or .csv file name", a.output.as_ref().expect("given").display()))),
+    };
     let model = super::model_arg(Some(&a.model), "tx40")?;
+    if a.torque_limits && model.joints().iter().all(|j| !j.limits.tau_max.is_finite()) {
+        return Err(Error::setting("--torque-limits", format!("model `{}` has no torque limit on any joint (URDF effort, or tau_max): there is nothing to keep the design within", model.name)));
+    }
     let criterion = Criterion::parse(&a.criterion)
         .ok_or_else(|| Error::setting("criterion", format!("`{}`: expected `cond` or `logdet`", a.criterion)))?;
     let bounds = match &a.bounds {
@@ -120,7 +130,6 @@ pub fn run(a: ExciteArgs) -> Result<()> {
         );
     }
     if let Some(p) = &a.output {
-        let csv = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"));
         if csv {
             output::to_table(&d, a.rate, &p.display().to_string()).write_csv(p)?;
         } else {
