@@ -15,6 +15,7 @@ the compiled kernels with the GIL released, batches split over threads.
 from __future__ import annotations
 
 import json as _json
+import re as _re
 from typing import Any, Dict, List, Optional
 
 import numpy as _np
@@ -123,8 +124,10 @@ class Model:
         (q, qd, qdd), _ = _states(self.dof, q=q, qd=qd, qdd=qdd)
         if out is None:
             return self._m._regressor(q, qd, qdd, coulomb, alpha, threads)
-        if not (isinstance(out, _np.ndarray) and out.dtype == _np.float64 and out.flags.c_contiguous and out.flags.writeable):
-            raise ValueError("out: expected a writeable C-contiguous float64 array")
+        shape = (q.shape[0] * self.dof, len(self.standard_names))
+        if not isinstance(out, _np.ndarray) or out.dtype != _np.float64 or out.shape != shape or not (out.flags.c_contiguous and out.flags.writeable):
+            got = f"{type(out).__name__} {getattr(out, 'dtype', '')} {getattr(out, 'shape', '')}".strip()
+            raise ValueError(f"out: expected a writeable C-contiguous float64 array of shape {shape}, got {got}")
         self._m._regressor_into(q, qd, qdd, out, coulomb, alpha, threads)
         return out
 
@@ -178,6 +181,8 @@ class Result:
         return pd.DataFrame({"value": self.values, "std": self.std, "percent_std": self.percent_std, "excited": self.excited}, index=self.names)
 
     def __getitem__(self, name: str) -> float:
+        if name not in self.names:
+            raise KeyError(f"{name!r}: no such identified parameter (the parameters: {', '.join(self.names)})")
         return float(self.values[self.names.index(name)])
 
     def __repr__(self) -> str:
@@ -208,11 +213,15 @@ def identify_arrays(model: str, t, q, tau, qd=None, qdd=None, **settings: Dict[s
     if not isinstance(model, str):
         raise ValueError("model: expected a file name or a built-in example name")
     lines = [f"model = {_json.dumps(model)}"]
+    where = ["model"]  # the setting on each line, to name it in an error
     for table, values in settings.items():
         if not isinstance(values, dict):
             raise ValueError(f"{table}: expected a dict of settings")
-        lines.append(f"[{table}]")
-        lines.extend(f"{k} = {_toml_value(v)}" for k, v in values.items())
+        lines.append(f"[{_json.dumps(table)}]")
+        where.append(table)
+        for k, v in values.items():
+            lines.append(f"{_json.dumps(str(k))} = {_toml_value(v)}")
+            where.append(f"{table}.{k}")
     n = Model.load(model).dof
     t = _np.asarray(t)
     if t.ndim != 1 or t.dtype.kind not in "fiu":
@@ -224,7 +233,14 @@ def identify_arrays(model: str, t, q, tau, qd=None, qdd=None, **settings: Dict[s
     tau, _ = _array(tau, "tau", n)
     qd = None if qd is None else _array(qd, "qd", n)[0]
     qdd = None if qdd is None else _array(qdd, "qdd", n)[0]
-    return Result(_json.loads(_idim._identify_arrays("\n".join(lines) + "\n", t, q, tau, qd, qdd)))
+    try:
+        return Result(_json.loads(_idim._identify_arrays("\n".join(lines) + "\n", t, q, tau, qd, qdd)))
+    except ValueError as e:
+        # The config is built here: name the setting, not a line of text the user never saw.
+        m = _re.search(r"line (\d+)", str(e))
+        if m and 0 < int(m.group(1)) <= len(where):
+            raise ValueError(f"setting {where[int(m.group(1)) - 1]}: {e}") from None
+        raise
 
 
 def simulate(scenario: str) -> Dict[str, _np.ndarray]:

@@ -12,11 +12,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::Path;
 
-/// idim's errors as Python exceptions with idim's message: bad settings, files and data are
-/// `ValueError`; a numerical failure is `RuntimeError`.
+/// idim's errors as Python exceptions with idim's message: a missing file is
+/// `FileNotFoundError`, bad settings, files and data are `ValueError`; a numerical failure is
+/// `RuntimeError`.
 fn err(e: idim::error::Error) -> PyErr {
-    match e {
+    match &e {
         idim::error::Error::Numerical(_) => PyRuntimeError::new_err(e.to_string()),
+        idim::error::Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
 }
@@ -205,6 +207,9 @@ impl BaseParameters {
         if s.len() != self.inner.n_std() {
             return Err(PyValueError::new_err(format!("chi_st: expected shape ({},), got ({},)", self.inner.n_std(), s.len())));
         }
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(format!("chi_st: contains NaN or infinite values (entry {i}: {})", s[i])));
+        }
         Ok(Array1::from(self.inner.base_values(s)).into_pyarray(py))
     }
     /// The base regressor from a standard one: the columns `independent` of `W` (`(R, Ns)`).
@@ -308,10 +313,16 @@ fn _simulate<'py>(py: Python<'py>, scenario: &str) -> PyResult<Bound<'py, PyDict
 
 /// The IDIM-ILIC controller of a scenario, for a loop in Python against a robot or a
 /// simulator: `step(t, q)` every period, `update()` when `step` returned True.
-#[pyclass(module = "idim._idim", unsendable)]
+///
+/// Usable from any thread (under the GIL, one call at a time: pyo3 borrows it per call); it
+/// was `unsendable`, and a call from a second thread raised pyo3's `PanicException`, which
+/// `except Exception` does not catch.
+#[pyclass(module = "idim._idim")]
 struct IlicController {
     inner: idim::ilic::IlicController,
     tau: Vec<f64>,
+    /// The previous step's time: time must not run backwards.
+    last_t: Option<f64>,
 }
 
 #[pymethods]
@@ -324,7 +335,7 @@ impl IlicController {
         let plant = s.plant.load().map_err(err)?;
         let n = plant.dof();
         let inner = idim::ilic::controller_for(&s, &plant, None).map_err(err)?;
-        Ok(IlicController { inner, tau: vec![0.0; n] })
+        Ok(IlicController { inner, tau: vec![0.0; n], last_t: None })
     }
     /// The command for the measured positions `q` at time `t` (the reference is evaluated at
     /// `t`). When a window has just ended, `update_pending()` is True and `update()` is due.
@@ -333,6 +344,10 @@ impl IlicController {
         if q.len() != self.tau.len() || q.iter().any(|v| !v.is_finite()) || !t.is_finite() {
             return Err(PyValueError::new_err(format!("q: expected shape ({},) of finite values, and a finite t", self.tau.len())));
         }
+        if let Some(last) = self.last_t.filter(|last| t < *last) {
+            return Err(PyValueError::new_err(format!("t = {t}: before the previous step's t = {last} (time must not run backwards)")));
+        }
+        self.last_t = Some(t);
         self.inner.step(t, q, &mut self.tau);
         Ok(Array1::from(self.tau.clone()).into_pyarray(py))
     }

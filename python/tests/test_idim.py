@@ -145,7 +145,49 @@ def test_bad_arrays_raise_value_error_with_the_shape_expected():
         m.rnea(np.zeros((3, 6)), np.zeros((2, 6)), np.zeros((3, 6)))
     with pytest.raises(ValueError, match="coulomb"):
         m.rnea(z, z, z, coulomb="viscous")
-    with pytest.raises(ValueError, match="no-such-model"):
+    with pytest.raises(FileNotFoundError, match="no-such-model"):
         idim.Model.load("no-such-model.toml")
-    with pytest.raises(ValueError):
+    with pytest.raises(FileNotFoundError, match="nothing.toml"):
         idim.identify(ROOT / "nothing.toml")
+    # out= of the wrong shape or type: the shape and dtype expected, not pyo3's cast message.
+    q = np.zeros((4, 6))
+    for wrong in [np.zeros(10), np.zeros((24, 84), dtype=np.float32), np.zeros((24, 83)), [0.0] * 10]:
+        with pytest.raises(ValueError, match=r"shape \(24, 84\)"):
+            m.regressor(q, q, q, out=wrong)
+    b = m.base_parameters()
+    chi = m.standard_parameters()
+    chi[3] = math.nan
+    with pytest.raises(ValueError, match="NaN"):
+        b.base_values(chi)
+
+
+def test_names_files_and_settings_raise_the_exception_a_python_user_expects():
+    log = idim.simulate(str(ROOT / "examples" / "planar2" / "scenario.toml"))
+    r = idim.identify_arrays("planar2", log["t"], log["q"], log["tau"])
+    with pytest.raises(KeyError, match="no such identified parameter"):
+        r["NOPE"]
+    with pytest.raises(ValueError, match=r"(?s)setting processing.no_such_key: .*unknown field `no_such_key`"):
+        idim.identify_arrays("planar2", log["t"], log["q"], log["tau"], processing={"no_such_key": 1})
+    with pytest.raises(ValueError, match=r"setting processing.bad key"):
+        idim.identify_arrays("planar2", log["t"], log["q"], log["tau"], processing={"bad key": 1})
+
+
+def test_the_ilic_controller_from_another_thread_and_time_running_backwards():
+    import threading
+
+    ctrl = idim.IlicController.from_scenario(str(ROOT / "examples" / "planar2" / "ilic.toml"))
+    ctrl.step(0.0, np.zeros(2))
+    out = []
+
+    def other():
+        try:
+            out.append(ctrl.step(0.001, np.zeros(2)))
+        except BaseException as e:  # noqa: BLE001 - the test is that nothing escapes `Exception`
+            out.append(e)
+
+    t = threading.Thread(target=other)
+    t.start()
+    t.join()
+    assert isinstance(out[0], np.ndarray) and out[0].shape == (2,), out
+    with pytest.raises(ValueError, match="backwards"):
+        ctrl.step(0.0005, np.zeros(2))

@@ -46,11 +46,10 @@ impl ModelSource {
     }
 }
 
+/// A missing file (an I/O error of kind `NotFound`, which Python raises as
+/// `FileNotFoundError`) that is not a built-in name either.
 fn unknown(p: &Path) -> Error {
-    Error::File {
-        path: p.to_path_buf(),
-        message: format!("no such file (and not a built-in example: {})", examples::names().join(", ")),
-    }
+    Error::io(p, std::io::Error::new(std::io::ErrorKind::NotFound, format!("no such file (and not a built-in example: {})", examples::names().join(", "))))
 }
 
 /// A model name as written in a TOML file; configs resolve it with [`ModelSource::parse`]

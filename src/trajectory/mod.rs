@@ -10,7 +10,7 @@ pub use sampled::Sampled;
 pub use trapezoidal::{Move, Trapezoidal};
 
 /// A joint-space reference trajectory.
-pub trait Trajectory {
+pub trait Trajectory: Send + Sync {
     /// Number of joints.
     fn dof(&self) -> usize;
     /// Position, velocity and acceleration at time `t` into the three buffers.
