@@ -108,5 +108,24 @@ fn tx40_consistent(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, tx40_real, tx40_consistent);
+/// The defaults on the real TX40 log (every processing key left out): the settings chosen by
+/// validation among the candidates, against the rules' settings alone (`select = false`, one
+/// observation) in the same run: the selection's cost is the ratio. The log is read once,
+/// outside the timing.
+fn tx40_defaults(c: &mut Criterion) {
+    let mut cfg = IdentifyConfig::load(root().join("examples/tx40/identify-real.toml")).unwrap();
+    cfg.options.processing = Processing::default();
+    let model = cfg.load_model().unwrap();
+    let pm = ParameterModel::with_spec(&model, &cfg.parameters, &cfg.base).unwrap();
+    let logs = read_experiments(&cfg, &model, &cfg.data).unwrap();
+    let mut rules = cfg.options.clone();
+    rules.processing.select = false;
+    let mut g = c.benchmark_group("defaults_tx40_real");
+    g.sample_size(10);
+    g.bench_function("selected_by_validation", |b| b.iter(|| identify_experiments(&model, &pm, &logs, &cfg.options).unwrap().fit.relative_error_pct));
+    g.bench_function("rules_only_baseline", |b| b.iter(|| identify_experiments(&model, &pm, &logs, &rules).unwrap().fit.relative_error_pct));
+    g.finish();
+}
+
+criterion_group!(benches, bench, tx40_real, tx40_consistent, tx40_defaults);
 criterion_main!(benches);
