@@ -106,6 +106,15 @@ fn identify_settings_that_overflow_or_leave_nothing_are_refused() {
     refused(&["identify", &file("named.toml", &(base + "decimate = 0\n"))], "named.toml", 5.0);
 }
 
+#[test]
+fn predict_refuses_a_state_whose_torque_overflows() {
+    // Finite in the file, infinite in the dynamics: refused with the row, not printed as inf.
+    let rows: Vec<String> = (0..5).map(|k| format!("{},0.1,0.2,{},0.0,0.0,0.0", k as f64 * 1e-3, if k == 3 { "1e200" } else { "0.5" })).collect();
+    let traj = file("overflow.csv", &(String::from("t,q1,q2,qd1,qd2,qdd1,qdd2\n") + &rows.join("\n") + "\n"));
+    refused(&["predict", "planar2", &traj], "row 5 (t = 0.003)", 5.0);
+    refused(&["predict", "planar2", &traj, "--json"], "overflows", 5.0);
+}
+
 /// A MAT v5 file of real double column vectors (uncompressed), for crafted cases.
 fn mat_file(vars: &[(&str, &[f64])]) -> Vec<u8> {
     let mut out = vec![b' '; 128];

@@ -47,6 +47,11 @@ pub fn run(args: PredictArgs) -> Result<()> {
     for k in 0..traj.len() {
         traj.state(k, &mut q, &mut qd, &mut qdd);
         rnea(&model, &mut data, &q, &qd, &qdd, coulomb, &mut tau);
+        if let Some(j) = tau.iter().position(|v| !v.is_finite()) {
+            // Finite inputs whose torque overflows (qd = 1e200): refused with the row, not
+            // printed as inf.
+            return Err(idim::Error::data(args.trajectory.display().to_string(), format!("row {} (t = {}): the torque of joint {} overflows ({}) for the state read there (q {:?}, qd {:?}, qdd {:?}): the trajectory's values are out of any physical range", k + 2, traj.t[k], j + 1, tau[j], q, qd, qdd)));
+        }
         for j in 0..n {
             pred[j].push(tau[j]);
         }

@@ -66,6 +66,9 @@ impl Transmission {
                     format!("{:?}: expected [motor row, joint column, value] with rows and columns in 1..={n}, off the diagonal, and a finite value", c),
                 ));
             }
+            if let Some(k) = coupling[..i].iter().position(|d| d[0] == c[0] && d[1] == c[1]) {
+                return Err(Error::setting(format!("{key}.coupling[{i}]"), format!("motor row {} and joint column {} are already given by coupling[{k}]: one entry each", c[0], c[1])));
+            }
             r[(c[0] as usize - 1, c[1] as usize - 1)] = c[2];
         }
         let r_inv = r.clone().try_inverse().filter(|m| m.iter().all(|v| v.is_finite())).ok_or_else(|| Error::setting(format!("{key}.coupling"), "the transmission matrix R is singular"))?;
@@ -172,6 +175,7 @@ mod tests {
             (vec![1.0, 2.0], vec![[3.0, 1.0, 1.0]], "coupling[0]"),
             (vec![1.0, 2.0], vec![[1.0, 1.0, 1.0]], "coupling[0]"),
             (vec![1.0, 1.0], vec![[1.0, 2.0, 1.0], [2.0, 1.0, 1.0]], "singular"),
+            (vec![1.0, 1.0, 1.0], vec![[3.0, 2.0, 0.5], [3.0, 2.0, 0.7]], "already given by coupling[0]"),
         ] {
             let e = Transmission::new(&ratio, &coupling, None, "transmission").unwrap_err().to_string();
             assert!(e.contains(word), "{e}");
