@@ -173,3 +173,16 @@ fn mat_files_with_duplicate_names_wrong_shapes_or_a_decompression_bomb_are_refus
     let e = MatFile::parse(&bomb, "bomb.mat").unwrap_err().to_string();
     assert!(e.contains("inflates past 1024 MB"), "{e}");
 }
+
+#[test]
+fn outputs_are_checked_before_the_work() {
+    // Each of these failed only after the whole identification or simulation.
+    let cfg = example("tx40/identify-real.toml").display().to_string();
+    let scenario = example("planar2/scenario.toml").display().to_string();
+    refused(&["identify", &cfg, "--plot", "out.jpg"], "use a .png or .svg file name", 5.0);
+    refused(&["identify", &cfg, "--write-model", "out.xml"], "use a .toml or .urdf file name", 5.0);
+    refused(&["identify", &cfg, "--json", "/nonexistent/dir/out.json"], "the folder /nonexistent/dir does not exist", 5.0);
+    refused(&["identify", &example("emps/identify.toml").display().to_string(), "--write-model", "out.urdf"], "only a model read from a URDF can be written as URDF", 5.0);
+    refused(&["simulate", &scenario, "--plot", "out.jpg"], "use a .png or .svg file name", 5.0);
+    refused(&["simulate", &scenario, "-o", "/nonexistent/dir/log.csv"], "the folder /nonexistent/dir does not exist", 5.0);
+}

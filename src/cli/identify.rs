@@ -56,6 +56,15 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     if let Some(v) = &args.validate {
         cfg.validate = vec![Experiment::file(v)];
     }
+    // The outputs are checked before the identification, not after it.
+    super::check_output(args.json.as_deref(), "--json", &[])?;
+    super::check_output(args.plot.as_deref(), "--plot", &["png", "svg"])?;
+    super::check_output(args.write_model.as_deref(), "--write-model", &["toml", "urdf"])?;
+    let urdf_out = args.write_model.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")));
+    let urdf_in = matches!(&cfg.model, idim::model::ModelSource::File(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")));
+    if urdf_out && !urdf_in {
+        return Err(idim::Error::setting("--write-model", format!("{}: only a model read from a URDF can be written as URDF (this one is {}); write a .toml model instead", args.write_model.as_ref().expect("given").display(), cfg.model.display())));
+    }
     let run = idim::identification::run(&cfg)?;
     let (model, pm, id, validation) = (&run.model, &run.parameters, &run.identification, &run.validation);
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");

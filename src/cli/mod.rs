@@ -68,6 +68,22 @@ pub(crate) fn model_arg(path: Option<&Path>, default_example: &str) -> Result<Mo
     }
 }
 
+/// An output file checked before the work that fills it: its extension one of `exts` (any
+/// when empty) and its folder an existing directory. `-` (standard output) passes.
+pub(crate) fn check_output(path: Option<&Path>, key: &str, exts: &[&str]) -> Result<()> {
+    let Some(p) = path.filter(|p| p.as_os_str() != "-") else { return Ok(()) };
+    let ext = p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    if !exts.is_empty() && !ext.as_deref().is_some_and(|e| exts.contains(&e)) {
+        let list: Vec<String> = exts.iter().map(|e| format!(".{e}")).collect();
+        return Err(Error::setting(key, format!("{}: use a {} file name", p.display(), list.join(" or "))));
+    }
+    let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(Error::setting(key, format!("{}: the folder {} does not exist", p.display(), dir.display())));
+    }
+    Ok(())
+}
+
 pub(crate) fn write_json(path: Option<&PathBuf>, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).expect("JSON values serialize");
     match path {

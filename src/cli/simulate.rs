@@ -22,6 +22,9 @@ pub struct SimulateArgs {
 pub fn run(args: SimulateArgs) -> Result<()> {
     let s = Scenario::load(&args.scenario)?;
     let plant = s.plant.load()?;
+    // The outputs are checked before the simulation, not after it.
+    super::check_output(args.output.as_deref(), "-o", &["csv"])?;
+    super::check_output(args.plot.as_deref(), "--plot", &["png", "svg"])?;
     let mut sim = Simulation::new(&s, &plant, s.controller.build(&plant, 1.0 / s.rate)?)?;
     let tty = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let start = std::time::Instant::now();
