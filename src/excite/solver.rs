@@ -89,7 +89,14 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, S
         .with_penalty_update_factor(5.0)
         .with_max_duration(budget);
     let mut x = x0.to_vec();
-    let r = optimizer.solve(&mut x).map_err(|e| format!("{e:?}"))?;
+    // optimization_engine 0.12 panics ("last_problem_norm_fpr should not be negative") when
+    // the time budget ends before its first inner iteration: caught here, so that no
+    // dependency panics through idim; the start then counts as not solved.
+    let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| optimizer.solve(&mut x)));
+    let r = match solved {
+        Ok(r) => r.map_err(|e| format!("{e:?}"))?,
+        Err(_) => return Err(format!("the time budget ({:.3} s) ended before the solver's first iteration", budget.as_secs_f64())),
+    };
     let mut g = vec![0.0; n1];
     problem.constraints(&x, &mut g);
     let infeasibility = g.iter().zip(lo.iter().zip(&hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max);
