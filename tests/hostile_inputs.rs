@@ -186,3 +186,15 @@ fn outputs_are_checked_before_the_work() {
     refused(&["simulate", &scenario, "--plot", "out.jpg"], "use a .png or .svg file name", 5.0);
     refused(&["simulate", &scenario, "-o", "/nonexistent/dir/log.csv"], "the folder /nonexistent/dir does not exist", 5.0);
 }
+
+#[test]
+fn settings_refused_after_loading_name_their_file() {
+    // A config whose known parameter and a scenario whose controller's initial value name
+    // nothing in the model: refused once the model is built, and the file is named.
+    let emps = example("emps").display().to_string();
+    let cfg = file("known-m9.toml", &format!("model = \"{emps}/model.toml\"\ndata = \"{emps}/DATA_EMPS.mat\"\n[columns]\nq = [\"qm\"]\ntau = [\"vir\"]\n[gains]\ntau = [\"gtau\"]\n[known]\nM9 = 1.0\n"));
+    refused(&["identify", &cfg], "known-m9.toml", 10.0);
+    let sc = file("initial.toml", &scenario(&[("initial = ", "initial = { NOPE1 = 1.0 }\n# ")]));
+    refused(&["simulate", &sc], "initial.toml", 10.0);
+    refused(&["ilic", &sc], "initial.toml", 10.0);
+}

@@ -65,7 +65,8 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     if urdf_out && !urdf_in {
         return Err(idim::Error::setting("--write-model", format!("{}: only a model read from a URDF can be written as URDF (this one is {}); write a .toml model instead", args.write_model.as_ref().expect("given").display(), cfg.model.display())));
     }
-    let run = idim::identification::run(&cfg)?;
+    // Settings refused once the data are read (`columns.q`, `known.M9`) name the config file.
+    let run = idim::identification::run(&cfg).map_err(|e| e.in_config(&args.config))?;
     let (model, pm, id, validation) = (&run.model, &run.parameters, &run.identification, &run.validation);
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
     let n = model.dof();

@@ -107,7 +107,13 @@ pub fn run(args: IlicArgs) -> Result<()> {
     if !args.sweep.is_empty() {
         return sweeps(&args, &scenario, formulation);
     }
-    let main = run_ilic(&scenario, formulation)?;
+    // Settings refused while building the run (`controller.initial`, `event.joint`) name the
+    // scenario file.
+    let named = |e: Error| match &args.scenario {
+        Some(p) => e.in_config(p),
+        None => e,
+    };
+    let main = run_ilic(&scenario, formulation).map_err(named)?;
     // The default study also shows the paper's literal formulation beside the improved one.
     let other = if default && formulation.is_none() { Some(run_ilic(&scenario, Some(Formulation::Paper))?) } else { None };
     let mut text = table(&main);

@@ -1,6 +1,6 @@
 //! `idim simulate`: run a closed-loop scenario, write the log and a plot.
 
-use idim::error::Result;
+use idim::error::{Error, Result};
 use idim::report::{plot_panels, Panel};
 use idim::simulation::{Scenario, Simulation};
 use plotters::style::{BLACK, BLUE, RED};
@@ -21,11 +21,14 @@ pub struct SimulateArgs {
 
 pub fn run(args: SimulateArgs) -> Result<()> {
     let s = Scenario::load(&args.scenario)?;
-    let plant = s.plant.load()?;
     // The outputs are checked before the simulation, not after it.
     super::check_output(args.output.as_deref(), "-o", &["csv"])?;
     super::check_output(args.plot.as_deref(), "--plot", &["png", "svg"])?;
-    let mut sim = Simulation::new(&s, &plant, s.controller.build(&plant, 1.0 / s.rate)?)?;
+    // Settings the scenario's plant, controller or events refuse name the scenario file.
+    let in_scenario = |e: Error| e.in_config(&args.scenario);
+    let plant = s.plant.load()?;
+    let controller = s.controller.build(&plant, 1.0 / s.rate).map_err(in_scenario)?;
+    let mut sim = Simulation::new(&s, &plant, controller).map_err(in_scenario)?;
     let tty = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let start = std::time::Instant::now();
     sim.run(|k, total| {
