@@ -3,7 +3,7 @@
 
 use idim::base::format_sig;
 use idim::error::Result;
-use idim::identification::model_out::{identified_model, write_model};
+use idim::identification::model_out::{check_target, identified_model, write_model};
 use idim::identification::{Experiment, IdentifyConfig};
 use std::path::PathBuf;
 
@@ -59,11 +59,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     // The outputs are checked before the identification, not after it.
     super::check_output(args.json.as_deref(), "--json", &[])?;
     super::check_output(args.plot.as_deref(), "--plot", &["png", "svg"])?;
-    super::check_output(args.write_model.as_deref(), "--write-model", &["toml", "urdf"])?;
-    let urdf_out = args.write_model.as_ref().is_some_and(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")));
-    let urdf_in = matches!(&cfg.model, idim::model::ModelSource::File(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")));
-    if urdf_out && !urdf_in {
-        return Err(idim::Error::setting("--write-model", format!("{}: only a model read from a URDF can be written as URDF (this one is {}); write a .toml model instead", args.write_model.as_ref().expect("given").display(), cfg.model.display())));
+    super::check_output(args.write_model.as_deref(), "--write-model", &[])?;
+    if let Some(p) = &args.write_model {
+        check_target(p, &cfg.model)?;
     }
     // Settings refused once the data are read (`columns.q`, `known.M9`) name the config file.
     let run = idim::identification::run(&cfg).map_err(|e| e.in_config(&args.config))?;

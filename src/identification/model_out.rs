@@ -6,7 +6,7 @@
 use super::IdentifyRun;
 use crate::base::format_sig;
 use crate::error::{Error, Result};
-use crate::model::{params::idx, Model};
+use crate::model::{params::idx, Model, ModelSource};
 use crate::spatial::BodyInertia;
 use std::path::Path;
 
@@ -87,17 +87,46 @@ pub fn consistency_notes(model: &Model) -> Vec<String> {
     notes
 }
 
+/// The two forms an identified model is written in, told by the file's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelFormat {
+    Toml,
+    Urdf,
+}
+
+impl ModelFormat {
+    /// The format of `path` (`.toml` or `.urdf`, any case), or an error naming `--write-model`.
+    pub fn of(path: &Path) -> Result<ModelFormat> {
+        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+            Some("toml") => Ok(ModelFormat::Toml),
+            Some("urdf") => Ok(ModelFormat::Urdf),
+            _ => Err(Error::setting("--write-model", format!("{}: use a .toml or .urdf file name", path.display()))),
+        }
+    }
+}
+
+/// Whether a model read from `source` can be written to `path`: its format from the extension,
+/// and a URDF only for a model read from a URDF (the written file is that source with the
+/// identified values put in). Called before the identification so that a run is not wasted,
+/// and by [`write_model`].
+pub fn check_target(path: &Path, source: &ModelSource) -> Result<ModelFormat> {
+    let format = ModelFormat::of(path)?;
+    let urdf_in = matches!(source, ModelSource::File(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")));
+    if format == ModelFormat::Urdf && !urdf_in {
+        return Err(Error::setting("--write-model", format!("{}: only a model read from a URDF can be written as URDF (this one is {}); write a .toml model instead", path.display(), source.display())));
+    }
+    Ok(format)
+}
+
 /// Write an identified model as TOML or URDF (by the file's extension), its notes as
 /// comments.
 pub fn write_model(path: &Path, m: &IdentifiedModel) -> Result<()> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
-    let text = match ext.as_deref() {
-        Some("urdf") => crate::model::urdf::urdf_with_parameters(&m.model, &m.notes)?,
-        Some("toml") => {
+    let text = match ModelFormat::of(path)? {
+        ModelFormat::Urdf => crate::model::urdf::urdf_with_parameters(&m.model, &m.notes)?,
+        ModelFormat::Toml => {
             let head: String = m.notes.iter().map(|n| format!("# {n}\n")).collect();
             head + &crate::model::model_to_toml_string(&m.model)?
         }
-        _ => return Err(Error::setting("--write-model", format!("{}: use a .toml or .urdf file name", path.display()))),
     };
     std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
