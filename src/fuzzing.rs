@@ -1,5 +1,5 @@
 //! Entry points of the fuzz targets (`fuzz/`, cargo-fuzz on nightly) and of their regression
-//! corpus (`tests/fuzz_regressions.rs`, on stable): each reader on arbitrary bytes, and on
+//! corpus (`tests/suite/fuzz_regressions.rs`, on stable): each reader on arbitrary bytes, and on
 //! what it accepts the next stage, so that a crash anywhere in the path is found. They return
 //! nothing: an error is the expected outcome, a panic the bug.
 

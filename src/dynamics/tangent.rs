@@ -10,7 +10,7 @@
 //! - motion: `w = R' w_p + qd z` gives `dw = dR' w_p + R' dw_p + dqd z`, and so on;
 //! - rows: the bilinear coefficients of `J`, `MS`, `M` differentiated in each factor.
 //!
-//! `tests/excite.rs` checks it against central differences of the regressor on random
+//! `tests/suite/excite.rs` checks it against central differences of the regressor on random
 //! chains and trees with revolute and prismatic joints and coupled motors.
 
 use super::regressor::bilinear;

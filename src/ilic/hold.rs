@@ -98,7 +98,7 @@ impl HoldAverager {
     /// over `[t_(k-1), t_(k+2)]`:
     /// - the rigid-body entries by the cubic through the four grid rows, so that Simpson's
     ///   weights give them `(13 (f_k + f_(k+1)) - f_(k-1) - f_(k+2)) / 24`, within
-    ///   `11/720 T^4 |f''''|` of the average (`tests/hold_quadrature.rs`);
+    ///   `11/720 T^4 |f''''|` of the average (`tests/suite/hold_quadrature.rs`);
     /// - the velocity-only entries (friction, offsets) from the midpoint velocity, the cubic
     ///   through the grid's velocities: a Coulomb term is not smooth where a velocity crosses
     ///   zero, but the velocity is: these are Simpson's own values, the velocity within

@@ -47,7 +47,7 @@ const HUGE: f64 = 7.378_697_629_483_820_646_4e19;
 
 /// `atan x` lane by lane. Called only through [`atan_slice`]'s two functions, compiled
 /// once here: inlined into an AVX-512 kernel of another crate (the batch regressor in
-/// `tests/batch.rs`), the same code gave wrong values (`atan 45 = 2.75`) that vanished
+/// `tests/suite/batch.rs`), the same code gave wrong values (`atan 45 = 2.75`) that vanished
 /// when a print was added, a miscompilation this project did not pin down (NOTES.md).
 #[inline(always)]
 fn atan<const L: usize>(x: F64s<L>) -> F64s<L> {

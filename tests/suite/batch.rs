@@ -1,8 +1,8 @@
 //! The batched kernels agree with the one-state kernels (bit for bit, except the regressor,
 //! computed in vector lanes, to a few ulps), and no result depends on the thread count.
 
-mod common;
-use common::{random_model, random_state};
+use crate::common;
+use crate::common::{random_model, random_state};
 use idim::dynamics::*;
 
 #[test]

@@ -1,7 +1,6 @@
 //! `idim identify` end to end: JSON shape, plot, written model, and config errors.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 
 #[test]

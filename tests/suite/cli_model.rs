@@ -1,8 +1,7 @@
 //! The command line on models and trajectories, including bad input: a clear message
 //! naming the file, field or column, a non-zero exit code, and no panic.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 
 fn tmp(name: &str, text: &str) -> String {

@@ -1,7 +1,6 @@
 //! `idim simulate` end to end, and its errors.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 #[test]
 fn simulate_writes_a_log_that_identify_reads() {

@@ -2,8 +2,7 @@
 //! squares violates exactly it; the consistent estimate equal to least squares when that is
 //! already consistent; bounds; bad input; the real TX40 log.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::consistency::{ConsistencyMode, LinkBounds};
 use idim::dynamics::{rnea, Coulomb, Data};
 use idim::identification::{identify_experiments, read_experiments, IdentifyConfig, Identification, Log};

@@ -2,10 +2,10 @@
 //! (examples/corpus) with encoder noise, a real arm's jittered log with dropped packets, and
 //! the settings the config gives audited by the same scores as the derived ones.
 
-#[path = "../examples/corpus/cases.rs"]
+#[path = "../../examples/corpus/cases.rs"]
 #[allow(dead_code)]
 mod cases;
-#[path = "../examples/corpus/score.rs"]
+#[path = "../../examples/corpus/score.rs"]
 #[allow(dead_code)]
 mod score;
 

@@ -1,7 +1,6 @@
 //! Physics properties over random robots and states (no reference numbers involved).
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::base::{BaseOptions, BaseParameters};
 use idim::dynamics::*;
 use idim::model::N_STD;

@@ -2,8 +2,7 @@
 //! Pinocchio 4.1 (shared/reference/pinocchio, copied to tests/data/pinocchio) and the TX40
 //! cross-check of shared/reference/tx40.md.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::base::{BaseOptions, BaseParameters, ParameterSet};
 use idim::dynamics::*;
 use idim::io::{JointTrajectory, Table};

@@ -1,8 +1,8 @@
 //! Optimal exciting trajectories (`idim excite`) and the regressor's tangent they rely on.
 
-mod common;
+use crate::common;
 
-use common::{random_model, random_state};
+use crate::common::{random_model, random_state};
 use idim::dynamics::{regressor_into, regressor_tangent_into, Coulomb, Data, TangentData};
 use idim::model::{ModelSource, Transmission};
 

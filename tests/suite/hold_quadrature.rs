@@ -3,7 +3,7 @@
 //! from the grid's cubic, and on a trapezoidal one whose acceleration switches fall between
 //! samples, where the holds near a switch go piece by piece.
 
-mod common;
+use crate::common;
 
 use idim::dynamics::Coulomb;
 use idim::ilic::{Formulation, HoldAverager};

@@ -2,8 +2,7 @@
 //! files): each must end with exit code 1 and a message naming the setting, within bounded
 //! time and memory, never a panic, never a NaN in a successful result.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::time::Instant;
 
 fn dir() -> std::path::PathBuf {

@@ -1,8 +1,7 @@
 //! IDIM-LS against the EMPS benchmark's published MATLAB results, on a 6-joint arm with
 //! exact and with filtered derivatives, and on bad input.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::dynamics::Coulomb;
 use idim::identification::*;
 use idim::parameters::{FrictionModel, ParameterModel};

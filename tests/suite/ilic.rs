@@ -1,8 +1,7 @@
 //! IDIM-ILIC on the paper's study (smooth-friction plant): convergence per window, tracking
 //! improvement, the payload change, and the paper formulation's bias beside it.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::ilic::*;
 use idim::simulation::Scenario;
 

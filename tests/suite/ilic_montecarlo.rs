@@ -3,8 +3,7 @@
 //! level) over 200 seeds. Ignored by default (about a minute): `cargo test --release --test
 //! ilic_montecarlo -- --ignored --nocapture`.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::ilic::run_ilic;
 use idim::simulation::Scenario;
 

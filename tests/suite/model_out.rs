@@ -4,8 +4,7 @@
 //! parameters. The drive terms a parameter set leaves out are zero in the written file: the
 //! identified torques hold none of them.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::dynamics::{rnea, Coulomb, Data};
 use idim::identification::model_out::{identified_model, write_model};
 use idim::identification::{run, IdentifyConfig};

@@ -1,8 +1,7 @@
 //! Real logs: several experiments, irregular time stamps, a shifted torque channel, a logged
 //! velocity, defaults derived from the data, and what they must refuse.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::identification::{run, Experiment, IdentifyConfig, IdentifyRun, TorqueDelay};
 use idim::io::Table;
 use idim::signal::spline_at;

@@ -1,8 +1,7 @@
 //! Bad URDFs, transmissions and two-file logs: a clear error naming the file and the element
 //! or key, exit code 1, never a panic.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 fn tmp(name: &str, text: &str) -> String {
     let dir = std::env::temp_dir().join(format!("idim-rr-{}", std::process::id()));

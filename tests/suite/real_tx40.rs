@@ -2,8 +2,7 @@
 //! and torques in two files, no time column, 5 kHz, a coupled wrist; identified from the URDF
 //! with the transmission given in the config.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::dynamics::{rnea, Coulomb, Data};
 use idim::identification::model_out::{identified_model, write_model};
 use idim::identification::{joint_states, read_experiments, run, IdentifyConfig};

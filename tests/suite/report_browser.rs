@@ -3,8 +3,7 @@
 //! or a blank screenshot. Without a Chromium the test says so and passes, unless
 //! `IDIM_REQUIRE_BROWSER` is set (as `.ci/run` does after installing it).
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -1,8 +1,7 @@
 //! Filter designs, filtfilt and decimate against SciPy configured to MATLAB's behaviour
 //! (vectors generated once by tools/gen_signal_reference.py).
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::signal::*;
 
 fn scale(v: &[f64]) -> f64 {

@@ -1,8 +1,7 @@
 //! Closed-loop simulation: CTC tracking, the eq. 19 bound under mismatch, integrator
 //! convergence, energy balance, divergence errors, and the digital twin of the real EMPS run.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::dynamics::{energy, Data};
 use idim::simulation::*;
 

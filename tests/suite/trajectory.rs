@@ -1,8 +1,7 @@
 //! Reference trajectories: analytic derivatives agree with finite differences, profiles are
 //! continuous and periodic, and limits are respected.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::model::load_model;
 use idim::trajectory::*;
 

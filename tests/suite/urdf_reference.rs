@@ -3,8 +3,7 @@
 //! URDF and on a 7-joint tree whose axes are along y, -y, x, -z and unaligned, with a
 //! prismatic and a continuous joint and fixed links merged into their parents.
 
-mod common;
-use common::*;
+use crate::common::*;
 use idim::dynamics::{mass_matrix, regressor_into, rnea, Coulomb, Data};
 use idim::model::{load_model, Model, N_STD};
 use idim::spatial::{BodyInertia, Placement};
