@@ -149,6 +149,21 @@ def test_bad_arrays_raise_value_error_with_the_shape_expected():
         idim.Model.load("no-such-model.toml")
     with pytest.raises(FileNotFoundError, match="nothing.toml"):
         idim.identify(ROOT / "nothing.toml")
+    # Files of gigabytes are refused by size, never read whole (an allocation failure aborts).
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        big = Path(d) / "sparse.urdf"
+        with open(big, "wb") as f:
+            f.truncate(8 << 30)
+        with pytest.raises(ValueError, match="more than 256 MiB"):
+            idim.Model.load(str(big))
+        cfg = Path(d) / "big.toml"
+        log = Path(d) / "sparse.csv"
+        with open(log, "wb") as f:
+            f.truncate(8 << 30)
+        cfg.write_text(f'model = "planar2"\ndata = "{log}"\n')
+        with pytest.raises(ValueError, match="the most idim reads as a log"):
+            idim.identify(str(cfg))
     # out= of the wrong shape or type: the shape and dtype expected, not pyo3's cast message.
     q = np.zeros((4, 6))
     for wrong in [np.zeros(10), np.zeros((24, 84), dtype=np.float32), np.zeros((24, 83)), [0.0] * 10]:

@@ -581,7 +581,7 @@ pub struct IdentifyConfig {
 impl IdentifyConfig {
     pub fn load(path: impl AsRef<Path>) -> Result<IdentifyConfig> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::parse(&text, dir).map_err(|e| e.in_config(path))
     }

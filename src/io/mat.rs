@@ -143,7 +143,7 @@ fn matrix(body: &[u8], swap: bool) -> std::result::Result<Option<MatVar>, String
 impl MatFile {
     pub fn read(path: impl AsRef<Path>) -> Result<MatFile> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = super::bounded::read_bytes(path, super::bounded::MAT_LIMIT)?;
         Self::parse(&bytes, &path.display().to_string())
     }
 

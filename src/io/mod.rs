@@ -1,5 +1,6 @@
 //! Data files: tables of named columns (CSV) and joint trajectories.
 
+pub mod bounded;
 pub mod mat;
 mod table;
 mod trajectory;

@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use std::path::Path;
+use std::io::{BufRead, Read};
 
 /// A table of named `f64` columns of equal length.
 #[derive(Debug, Clone, Default)]
@@ -65,18 +66,27 @@ impl Table {
         Ok(())
     }
 
-    /// Read a CSV file with a header row; every cell must be a number.
+    /// Read a CSV file with a header row; every cell must be a number. Fields are separated
+    /// by commas, or by semicolons or tabs when the header has no comma (then a decimal comma
+    /// is read as a decimal point).
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Table> {
         let path = path.as_ref();
         let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        if let Some(m) = file.metadata().ok().map(|m| m.len()).filter(|&n| n > super::bounded::CSV_LIMIT) {
+            return Err(Error::data(path.display().to_string(), format!("{m} bytes: more than {} GiB, the most idim reads as a log (its numbers are held in memory)", super::bounded::CSV_LIMIT >> 30)));
+        }
         Self::from_reader(file, &path.display().to_string())
     }
 
     pub fn from_reader(reader: impl std::io::Read, source: &str) -> Result<Table> {
         // Headers trimmed by the reader; fields trimmed here, from one reused byte record
         // (a `StringRecord` per row, trimmed by the reader, cost 75 ns a field).
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::Headers).from_reader(reader);
         let err = |m: String| Error::data(source, m);
+        let mut reader = std::io::BufReader::new(super::bounded::TextGuard::new(reader));
+        let mut head = Vec::new();
+        reader.read_until(b'\n', &mut head).map_err(|e| err(format!("cannot read the header: {e}")))?;
+        let delimiter = delimiter_of(&head);
+        let mut rdr = csv::ReaderBuilder::new().delimiter(delimiter).flexible(true).trim(csv::Trim::Headers).from_reader(std::io::Cursor::new(head).chain(reader));
         let headers = rdr.headers().map_err(|e| err(format!("cannot read the header: {e}")))?;
         let names: Vec<String> = headers.iter().map(|s| s.to_string()).collect();
         if names.is_empty() || names.iter().all(|n| n.is_empty()) {
@@ -103,9 +113,13 @@ impl Table {
             }
             for (c, field) in rec.iter().enumerate() {
                 let text = std::str::from_utf8(field.trim_ascii()).map_err(|_| err(format!("line {line}, column `{}`: not UTF-8 text", names[c])))?;
-                let v: f64 = text.parse().map_err(|_| {
-                    err(format!("line {line}, column `{}`: `{text}` is not a number", names[c]))
-                })?;
+                let v: f64 = match text.parse::<f64>() {
+                    Ok(v) => Ok(v),
+                    // `;`- or tab-separated files write decimal commas (`1,5`).
+                    Err(_) if delimiter != b',' && text.contains(',') => text.replace(',', ".").parse(),
+                    Err(e) => Err(e),
+                }
+                .map_err(|_| err(format!("line {line}, column `{}`: `{text}` is not a number", names[c])))?;
                 columns[c].push(v);
             }
         }
@@ -130,5 +144,33 @@ impl Table {
         }
         w.flush().map_err(|e| Error::io(path, e))?;
         Ok(())
+    }
+}
+
+/// The field separator of a CSV file, told by its header line: a comma where the header has
+/// one, else a semicolon (spreadsheets' CSV where the decimal mark is a comma), else a tab.
+fn delimiter_of(header: &[u8]) -> u8 {
+    [b',', b';', b'\t'].into_iter().find(|d| header.contains(d)).unwrap_or(b',')
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Table;
+
+    fn read(text: &str) -> crate::error::Result<Table> {
+        Table::from_reader(text.as_bytes(), "test.csv")
+    }
+
+    #[test]
+    fn semicolons_with_decimal_commas_and_tabs_read_as_commas_do() {
+        let comma = read("t,q1,tau1\n0,1.5,-2e-3\n0.001,1.25,3\n").unwrap();
+        for text in ["t;q1;tau1\n0;1,5;-2e-3\n0,001;1,25;3\n", "t\tq1\ttau1\n0\t1.5\t-2e-3\n0.001\t1.25\t3\n", "t;q1;tau1\r\n0;1.5;-2e-3\r\n0.001;1.25;3\r\n"] {
+            let t = read(text).unwrap();
+            assert_eq!(t.names, comma.names, "{text:?}");
+            assert_eq!(t.columns, comma.columns, "{text:?}");
+        }
+        // Decimal commas are not read in a comma-separated file: there they are separators.
+        let err = read("t,q1\n0,1,5\n").unwrap_err().to_string();
+        assert!(err.contains("line 2: 3 fields, the header has 2"), "{err}");
     }
 }

@@ -206,7 +206,7 @@ pub fn load_model(path: impl AsRef<Path>) -> Result<Model> {
     if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")) {
         return super::urdf::load_urdf(path);
     }
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
     model_from_toml_str(&text).map_err(|e| match e {
         Error::File { message, .. } => Error::File {
             path: path.to_path_buf(),

@@ -179,7 +179,7 @@ struct TrajectoryFile {
 impl TrajectorySpec {
     /// The `[trajectory]` of `path` (a series, from `idim excite`; not another file).
     pub fn from_file(path: &Path) -> Result<TrajectorySpec> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
         let f: TrajectoryFile = toml::from_str(&text).map_err(|e| Error::File { path: path.into(), message: e.to_string() })?;
         match f.trajectory {
             t @ TrajectorySpec::Series { .. } => Ok(t),
@@ -241,7 +241,7 @@ fn d_limit_margin() -> f64 {
 impl Scenario {
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
         Self::parse(&text, path.parent().unwrap_or(Path::new("."))).map_err(|e| e.in_config(path))
     }
 
