@@ -136,9 +136,11 @@ impl BaseParameters {
     ) -> Result<BaseParameters> {
         let norms: Vec<f64> = (0..w.ncols()).map(|c| w.column(c).norm()).collect();
         let (independent, dependent, mut beta) = match pivoting {
-            // Blocks of 32 columns: matrix products that pay their packing, short in-block passes.
+            // Blocks of columns: matrix products that pay their packing, short in-block passes.
             Pivoting::Priority => {
-                let s = priority_split(w, tol, 1e-10, 32);
+                // Large models: blocks of 128 pay the packing of the kept basis four times less
+                // (150 joints: 5.1 s against 7.6 s, the same decisions).
+                let s = priority_split(w, tol, 1e-10, if w.ncols() > 512 { 128 } else { 32 });
                 (s.independent, s.dependent, s.beta)
             }
             Pivoting::LargestNorm => {
@@ -236,11 +238,14 @@ fn check_size(model: &Model, opts: &BaseOptions, candidates: usize) -> Result<()
     let cols = candidates as f64;
     let ops = 8.0 * rows * (cols / 4.0) * cols;
     let bytes = 3.0 * 8.0 * rows * cols;
-    if ops > 2e11 || bytes > 1.5e9 {
+    // About 1e10 operations a second on one core (150 joints: 5.6e10 in 5.1 s, 200: 1.3e11
+    // in 12 s): the bound keeps a model's base parameters within about 10 s.
+    if ops > 1e11 || bytes > 1.5e9 {
         return Err(Error::model(format!(
-            "{} joints ({} standard parameters): the base parameters would take about {ops:.1e} operations (minutes) and {:.1} GB; idim computes them for models up to about 200 joints",
+            "{} joints ({} standard parameters): the base parameters would take about {ops:.1e} operations (about {:.0} s) and {:.1} GB; idim computes them for models of up to about 180 joints (1e11 operations, about 10 s)",
             model.dof(),
             candidates,
+            ops / 1e10,
             bytes / 1e9
         )));
     }

@@ -119,3 +119,49 @@ pub fn priority_split(w: &DMatrix<f64>, tol: f64, zero_tol: f64, block: usize) -
     }
     PrioritySplit { independent, dependent, residual, beta }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linalg::{rank_revealing_qr, Pivoting};
+    use rand::{Rng, SeedableRng};
+
+    /// A 700 x 600 matrix of rank 400: random columns, zero columns, and columns that are
+    /// combinations of earlier ones, in random order.
+    fn deficient() -> DMatrix<f64> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut w = DMatrix::<f64>::zeros(700, 600);
+        let mut made = 0;
+        for c in 0..600 {
+            match rng.random_range(0..10) {
+                0 if c > 0 => {} // zero
+                1..=3 if made > 3 => {
+                    let col: nalgebra::DVector<f64> = (0..3).map(|_| w.column(rng.random_range(0..c)) * rng.random_range(-2.0..2.0)).sum();
+                    w.set_column(c, &col);
+                }
+                _ if made < 400 => {
+                    w.set_column(c, &nalgebra::DVector::from_fn(700, |_, _| rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-3..3))));
+                    made += 1;
+                }
+                _ => {}
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn every_block_size_makes_the_qr_decisions_and_regroups_exactly() {
+        let w = deficient();
+        let qr = rank_revealing_qr(&w, 1e-8, 1e-10, Pivoting::Priority);
+        for block in [1, 32, 128, 600] {
+            let s = priority_split(&w, 1e-8, 1e-10, block);
+            assert_eq!(s.independent, qr.independent, "block {block}");
+            assert_eq!(s.dependent, qr.dependent, "block {block}");
+            // W[:, dependent] = W[:, independent] beta.
+            let wi = w.select_columns(&s.independent);
+            let wd = w.select_columns(&s.dependent);
+            let err = (&wi * &s.beta - &wd).amax() / w.amax();
+            assert!(err < 1e-10, "block {block}: {err:e}");
+        }
+    }
+}

@@ -128,7 +128,7 @@ pub fn mdh_placement(m: &Mdh) -> Placement {
 }
 
 /// The largest model accepted (its tree's bookkeeping grows as `n^2`; the base parameters
-/// refuse above about 200 joints by their own estimate).
+/// refuse above about 180 joints by their own estimate).
 pub const MAX_JOINTS: usize = 1000;
 
 /// An immutable robot model: a tree of joints in topological order (`a(j) < j`).

@@ -28,7 +28,7 @@ use std::path::Path;
 /// Load a URDF file; errors name the file.
 pub fn load_urdf(path: impl AsRef<Path>) -> Result<Model> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
     model_from_urdf_str(&text).map_err(|e| match e {
         Error::File { message, .. } => Error::File { path: path.to_path_buf(), message },
         other => other.in_file(path),
@@ -174,8 +174,36 @@ fn from_root(robot: &urdf_rs::Robot, link: &HashMap<&str, usize>, parent_joint: 
     Ok(order)
 }
 
+/// The deepest nesting of elements a URDF may have: a robot's is 5 or 6 (`robot`, `link`,
+/// `visual`, `geometry`, `mesh`), vendors' extensions a few more.
+pub const MAX_URDF_DEPTH: usize = 100;
+
+/// Refuse text whose elements nest deeper than [`MAX_URDF_DEPTH`] before urdf-rs reads it:
+/// its reader recurses per level (20 000 levels overflow the stack and abort) and costs
+/// quadratically in the depth. quick-xml's pull reader scans it in one linear pass; a text it
+/// cannot read is left to urdf-rs's message.
+fn check_depth(text: &str) -> Result<()> {
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut depth = 0usize;
+    loop {
+        match reader.read_event() {
+            Ok(quick_xml::events::Event::Start(e)) => {
+                depth += 1;
+                if depth > MAX_URDF_DEPTH {
+                    let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                    return Err(Error::File { path: "<urdf>".into(), message: format!("elements nest deeper than {MAX_URDF_DEPTH} levels (`<{}>` at byte {}): not a URDF", crate::io::printable(&name), reader.buffer_position()) });
+                }
+            }
+            Ok(quick_xml::events::Event::End(_)) => depth = depth.saturating_sub(1),
+            Ok(quick_xml::events::Event::Eof) | Err(_) => return Ok(()),
+            Ok(_) => {}
+        }
+    }
+}
+
 /// Parse a model from URDF text.
 pub fn model_from_urdf_str(text: &str) -> Result<Model> {
+    check_depth(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::File { path: "<urdf>".into(), message: format!("the URDF does not parse: {e}") })?;
     let tree = Tree::new(&robot)?;
     let movable: Vec<&urdf_rs::Joint> = robot.joints.iter().filter(|j| j.joint_type != urdf_rs::JointType::Fixed).collect();

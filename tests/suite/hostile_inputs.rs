@@ -82,7 +82,9 @@ fn model_files_that_overflow_or_ask_for_absurd_memory_are_refused_or_finish() {
     let many = |n: usize| (0..n).fold("name = \"many\"\n".to_string(), |s, _| s + "[[joint]]\ntype = \"revolute\"\nd = 0.1\n[joint.params]\nXX = 0.01\nYY = 0.01\nZZ = 0.01\nMX = 0.1\nM = 1.0\n");
     refused(&["model", "show", &file("j5000.toml", &many(5000))], "1000 joints", 10.0);
     // 500 joints: refused within 20 s (with the estimate), not 3.2 GB later.
-    refused(&["model", "show", &file("j500.toml", &many(500))], "200 joints", 20.0);
+    refused(&["model", "show", &file("j500.toml", &many(500))], "180 joints", 20.0);
+    // 200 joints took 16-20 s: refused at once, with the estimate.
+    refused(&["model", "show", &file("j200.toml", &many(200))], "about 180 joints", 2.0);
     // 100 joints: the base parameters in a couple of seconds (they took 14 s).
     let start = Instant::now();
     let (code, out, err) = idim_cli(&["model", "show", &file("j100.toml", &many(100))]);
@@ -196,4 +198,44 @@ fn settings_refused_after_loading_name_their_file() {
     let sc = file("initial.toml", &scenario(&[("initial = ", "initial = { NOPE1 = 1.0 }\n# ")]));
     refused(&["simulate", &sc], "initial.toml", 10.0);
     refused(&["ilic", &sc], "initial.toml", 10.0);
+}
+
+#[test]
+fn deeply_nested_xml_is_refused_with_the_limit_in_linear_time() {
+    // urdf-rs's reader recursed per level: 20 000 levels overflowed the stack (an abort) and
+    // the cost grew quadratically.
+    for levels in [101usize, 20_000, 100_000] {
+        let text = String::from("<robot name=\"r\"><link name=\"a\"/>") + &"<foo>".repeat(levels) + &"</foo>".repeat(levels) + "</robot>";
+        let p = file(&format!("nest{levels}.urdf"), &text);
+        refused(&["model", "show", &p], "nest deeper than 100 levels", 5.0);
+    }
+    // A robot's own nesting (6 levels under <robot>) loads.
+    let ok = "<robot name=\"r\"><link name=\"a\"><visual><geometry><box size=\"1 1 1\"/></geometry></visual></link><link name=\"b\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\
+              <joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+    let (code, _, err) = idim_cli(&["model", "show", &file("shallow.urdf", ok)]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn files_of_gigabytes_nul_bytes_and_endless_lines_are_refused_without_reading_them_whole() {
+    // A sparse file: its size on disk is nothing, its holes read as NUL bytes.
+    let sparse = |name: &str, len: u64| {
+        let p = dir().join(name);
+        std::fs::File::create(&p).unwrap().set_len(len).unwrap();
+        p.display().to_string()
+    };
+    let csv = sparse("sparse.csv", 8 << 30);
+    refused(&["predict", "planar2", &csv], "the most idim reads as a log", 5.0);
+    let small = sparse("holes.csv", 64 << 20);
+    refused(&["predict", "planar2", &small], "NUL byte", 5.0);
+    refused(&["model", "show", &sparse("sparse.toml", 1 << 30)], "more than 256 MiB", 5.0);
+    refused(&["model", "show", &sparse("holes.urdf", 1 << 20)], "NUL byte", 5.0);
+    // Devices that never end.
+    if std::path::Path::new("/dev/zero").exists() {
+        refused(&["predict", "planar2", "/dev/zero"], "NUL byte", 5.0);
+        refused(&["model", "show", "/dev/zero"], "NUL byte", 5.0);
+    }
+    // One line of 8 MiB without a newline.
+    let long = file("long.csv", &"1".repeat(8 << 20));
+    refused(&["predict", "planar2", &long], "a line longer than 4 MiB", 5.0);
 }
