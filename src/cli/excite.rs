@@ -120,14 +120,19 @@ pub fn run(a: ExciteArgs) -> Result<()> {
         d.evaluations, d.gradients, d.seconds, d.check_rate
     );
     for (j, u) in d.limit_use.iter().enumerate() {
+        let l = model.joint(j).limits;
+        let part = |what: &str, used: f64, limit: f64| if limit.is_finite() { format!("{:.1} % of {what}", 100.0 * used) } else { format!("no {what} limit") };
         println!(
-            "  joint {}: uses {:.1} % of its position range, {:.1} % of velocity, {:.1} % of acceleration{}",
+            "  joint {}: uses {}, {}, {}{}",
             model.joint(j).name,
-            100.0 * u[0],
-            100.0 * u[1],
-            100.0 * u[2],
-            if u[3].is_finite() && u[3] > 0.0 { format!(", {:.1} % of torque", 100.0 * u[3]) } else { String::new() }
+            if l.q_min.is_finite() || l.q_max.is_finite() { format!("{:.1} % of its position range", 100.0 * u[0]) } else { "no position limit".into() },
+            part("velocity", u[1], l.qd_max),
+            part("acceleration", u[2], l.qdd_max),
+            if l.tau_max.is_finite() { format!(", {:.1} % of torque", 100.0 * u[3]) } else { String::new() }
         );
+    }
+    for w in &d.warnings {
+        println!("warning: {w}");
     }
     if let Some(p) = &a.output {
         if csv {

@@ -17,6 +17,7 @@ pub mod output;
 pub mod problem;
 pub mod series;
 pub mod solver;
+mod verdict;
 
 pub use criterion::{Criterion, Information};
 pub use problem::{Cartesian, Problem};
@@ -107,6 +108,12 @@ pub struct Start {
     pub cond: f64,
     pub logdet: f64,
     pub status: String,
+    /// Whether the last stage's optimiser converged (not stopped by time or iterations).
+    pub converged: bool,
+    /// Its final fixed-point residual (converged below 1e-5) and the largest violation of a
+    /// limit row (scaled units, before the final scaling onto the limits).
+    pub fixed_point_residual: f64,
+    pub constraint_violation: f64,
     pub outer_iterations: usize,
     pub inner_iterations: usize,
     pub seconds: f64,
@@ -148,6 +155,9 @@ pub struct Design {
     /// criterion's sampling rate matters).
     pub cond_dense: f64,
     pub random_best_cond_dense: f64,
+    /// What the figures do not say: main parameters the design leaves unidentified at the
+    /// stated noise, starts the budget ended, no clear gain over the random series.
+    pub warnings: Vec<String>,
 }
 
 fn check_options(model: &Model, o: &ExciteOptions) -> Result<Vec<f64>> {
@@ -411,6 +421,7 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
         // Continuation on the softness of `cond` (see `Information::objective`).
         let stages: &[f64] = if o.criterion == Criterion::Cond { &[4.0, 16.0, 64.0] } else { &[0.0] };
         let (mut x, mut status, mut outer, mut inner) = (x0.clone(), String::new(), 0, 0);
+        let (mut converged, mut fpr, mut violation) = (false, f64::INFINITY, f64::INFINITY);
         for &p in stages {
             problem.softness.set(p);
             match solver::solve(&problem, &x, budget / stages.len() as u32) {
@@ -419,9 +430,10 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
                     status = s.status;
                     outer += s.outer_iterations;
                     inner += s.inner_iterations;
+                    (converged, fpr, violation) = (s.converged, s.fixed_point_residual, s.infeasibility);
                 }
                 Err(e) => {
-                    status = format!("failed: {e}");
+                    (status, converged) = (format!("failed: {e}"), false);
                     break;
                 }
             }
@@ -437,6 +449,9 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
             cond: f.cond,
             logdet: f.logdet,
             status,
+            converged,
+            fixed_point_residual: fpr,
+            constraint_violation: violation,
             outer_iterations: outer,
             inner_iterations: inner,
             seconds: t0.elapsed().as_secs_f64(),
@@ -451,21 +466,7 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
         x = randoms[order[0]].0.clone();
         fig = random_best.clone();
     }
-    // Equilibrated columns hide amplitudes: a joint that may move 1e-12 rad still gives unit
-    // columns, nearly parallel. Beyond 1e6 no identification can separate the parameters.
-    if !(fig.cond < 1e6) {
-        let tight = model
-            .joints()
-            .iter()
-            .map(|j| (j.name.clone(), j.limits.qd_max / series.wf))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .expect("a joint");
-        return Err(Error::numerical(format!(
-            "no exciting trajectory within the limits: the best base regressor has condition number {:.3e}; \
-             joint {}'s velocity limit allows a position excursion of about {:.3e} rad with period {} s",
-            fig.cond, tight.0, tight.1, o.period
-        )));
-    }
+    let warnings = verdict::judge(model, o, series.wf, &base.names, &base_values, &fig, &random_best, &starts)?;
     let limit_use = limit_use(&problem, &x, &check);
     let lowest_origin = (!o.cartesian.is_empty()).then(|| problem.origins(&x, &check).iter().map(|p| p[2]).fold(f64::INFINITY, f64::min));
     let dense_cond = |x: &[f64]| Information::of(&problem.regressor(x, &check, Coulomb::Sign).0).cond();
@@ -493,6 +494,7 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
         lowest_origin,
         cond_dense,
         random_best_cond_dense,
+        warnings,
     })
 }
 

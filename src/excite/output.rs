@@ -108,6 +108,8 @@ pub fn to_json(d: &Design) -> serde_json::Value {
         "limit_use": d.limit_use.iter().map(|u| json!({"position": u[0], "velocity": u[1], "acceleration": u[2], "torque": finite(u[3])})).collect::<Vec<_>>(),
         "lowest_origin": d.lowest_origin,
         "starts": d.starts,
+        "converged": d.starts.iter().all(|s| s.converged),
+        "warnings": d.warnings,
         "base": d.names.iter().enumerate().map(|(i, name)| json!({
             "name": name,
             "value": d.base_values[i],

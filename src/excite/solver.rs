@@ -15,6 +15,9 @@ use std::time::Duration;
 /// L-BFGS memory of the inner solver: 20 reached lower condition numbers than 10, 15 or 30
 /// on the TX40 design (NOTES.md, "Exciting trajectories").
 const LBFGS_MEMORY: usize = 20;
+/// The inner solver's tolerance on the fixed-point residual: a start converged when its final
+/// residual is below it (and the constraints hold to `1e-4`).
+pub const EPSILON_TOLERANCE: f64 = 1e-5;
 
 /// The outcome of one start.
 #[derive(Debug, Clone)]
@@ -23,6 +26,11 @@ pub struct Solve {
     pub outer_iterations: usize,
     pub inner_iterations: usize,
     pub status: String,
+    /// Whether the optimiser reported convergence.
+    pub converged: bool,
+    /// The norm of the inner problem's fixed-point residual at the end (see
+    /// [`EPSILON_TOLERANCE`]).
+    pub fixed_point_residual: f64,
     /// Largest distance of `F1(x)` from `C` at the end (scaled units).
     pub infeasibility: f64,
 }
@@ -80,7 +88,7 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, S
     let mut cache = AlmCache::new(PANOCCache::new(nx, 1e-5, LBFGS_MEMORY), n1, 0);
     let mut optimizer = AlmOptimizer::new(&mut cache, alm_problem)
         .with_delta_tolerance(1e-4)
-        .with_epsilon_tolerance(1e-5)
+        .with_epsilon_tolerance(EPSILON_TOLERANCE)
         .with_max_outer_iterations(40)
         .with_max_inner_iterations(300)
         .with_initial_inner_tolerance(1e-2)
@@ -105,6 +113,8 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, S
         outer_iterations: r.num_outer_iterations(),
         inner_iterations: r.num_inner_iterations(),
         status: format!("{:?}", r.exit_status()),
+        converged: r.exit_status() == optimization_engine::core::ExitStatus::Converged,
+        fixed_point_residual: r.last_problem_norm_fpr(),
         infeasibility,
     })
 }

@@ -292,6 +292,9 @@ pub fn excite_page(d: &crate::excite::Design, model: &crate::model::Model) -> Re
         vec!["median predicted %σ".into(), format_sig(d.figures.median_percent_sigma, 4), format_sig(d.random_best.median_percent_sigma, 4)],
     ];
     b.push_str(&table(&["figure", "designed", &format!("best of {} random series", d.random)], &rows, false));
+    for w in &d.warnings {
+        let _ = write!(b, "<div class=\"warn\">{}</div>", escape(w));
+    }
     b.push_str("<h2>Predicted %σ per base parameter</h2>");
     b.push_str(&bar_chart(&d.names, &d.figures.percent_sigma, 50.0, "%"));
     let rows: Vec<Vec<String>> = d

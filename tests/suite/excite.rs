@@ -352,3 +352,26 @@ fn torque_limits_and_a_floor_hold_on_the_dense_grid() {
     }
     assert!(d.figures.cond.is_finite() && d.figures.cond < 20.0, "{}", d.figures.cond);
 }
+
+#[test]
+fn a_joint_that_cannot_move_is_refused_and_a_budget_cut_design_says_so() {
+    let dir = tmp("degenerate");
+    let model = std::fs::read_to_string(common::example("planar2/model.toml")).unwrap();
+    // Joint 1 may move 2e-6 rad: the column-scaled cond stays small (every column has unit
+    // norm), the design cannot identify the joint's inertia at any realistic noise.
+    let pinned = dir.join("pinned.toml");
+    std::fs::write(&pinned, model.replacen("q_min = -3.14159", "q_min = -1e-6", 1).replacen("q_max = 3.14159", "q_max = 1e-6", 1)).unwrap();
+    let (code, out, err) = common::idim_cli(&["excite", &pinned.display().to_string(), "--max-seconds", "3"]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(err.contains("no exciting trajectory within the limits identifies") && err.contains("joint shoulder's position range allows a motion of about 1.000e-6 rad"), "{err}");
+    // A budget far too short: the design is written, and both the screen and the JSON say that
+    // the budget, not convergence, ended it.
+    let json = dir.join("cut.json");
+    let (code, out, err) = common::idim_cli(&["excite", "planar2", "--max-seconds", "0.05", "--json", &json.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("ended before converging") && out.contains("by the time budget of 0.05 s"), "{out}");
+    let v = common::json(json);
+    assert_eq!(v["converged"], false);
+    assert!(v["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("time budget")), "{v}");
+    assert!(v["starts"].as_array().unwrap().iter().all(|s| s["converged"] == false && s["fixed_point_residual"].as_f64().is_some()));
+}
