@@ -66,3 +66,29 @@ pub fn config(data: &[u8]) {
         let _ = s.ilic.as_ref().map(|i| i.check(s.rate));
     }
 }
+
+/// The URDF reader's graph checks on link graphs built from the bytes, which random bytes
+/// would seldom make well-formed enough to reach: byte 0 gives the number of links (1-16),
+/// then each 4 bytes a joint (parent link, child link, type, axis). Self-joints, cycles,
+/// links with two parents, several roots, fixed chains and merges all arise.
+pub fn urdf_graph(data: &[u8]) {
+    let Some((&first, rest)) = data.split_first() else { return };
+    let links = 1 + (first as usize % 16);
+    let types = ["fixed", "revolute", "continuous", "prismatic", "floating", "planar"];
+    let axes = ["0 0 1", "0 1 0", "1 0 0", "0 0 0", "0 1e200 0", "1 1 0"];
+    let mut text = String::from("<robot name=\"g\">\n");
+    for l in 0..links {
+        let mass = if l % 3 == 2 { String::new() } else { format!("<inertial><mass value=\"{}\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>", 1 + l) };
+        text.push_str(&format!("<link name=\"l{l}\">{mass}</link>\n"));
+    }
+    for (k, j) in rest.chunks_exact(4).take(32).enumerate() {
+        let (parent, child) = (j[0] as usize % links, j[1] as usize % links);
+        let kind = types[j[2] as usize % types.len()];
+        text.push_str(&format!(
+            "<joint name=\"j{k}\" type=\"{kind}\"><parent link=\"l{parent}\"/><child link=\"l{child}\"/><origin xyz=\"0 0.1 0.2\" rpy=\"0.1 0 0\"/><axis xyz=\"{}\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"2\"/></joint>\n",
+            axes[j[3] as usize % axes.len()]
+        ));
+    }
+    text.push_str("</robot>\n");
+    urdf(text.as_bytes());
+}

@@ -41,3 +41,23 @@ fn csv_reader_regressions() {
 fn config_and_scenario_regressions() {
     run("config", idim::fuzzing::config);
 }
+
+#[test]
+fn urdf_graph_regressions() {
+    run("urdf_graph", idim::fuzzing::urdf_graph);
+}
+
+/// The graph target on random graphs, on stable: every one comes back, quickly.
+#[test]
+fn urdf_graphs_at_random_come_back() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+    let start = std::time::Instant::now();
+    for _ in 0..3000 {
+        let len = rng.random_range(1..64);
+        let bytes: Vec<u8> = (0..len).map(|_| rng.random()).collect();
+        let outcome = std::panic::catch_unwind(|| idim::fuzzing::urdf_graph(&bytes));
+        assert!(outcome.is_ok(), "panicked on {bytes:?}");
+    }
+    assert!(start.elapsed().as_secs_f64() < 60.0, "{:.1} s", start.elapsed().as_secs_f64());
+}
