@@ -355,107 +355,19 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
     );
     let check_rate = o.check_rate.max(1000.0).max(10.0 * o.rate);
     let check = series.basis(((o.period * check_rate).round() as usize).max(samples));
-    // The rest position must satisfy the nonlinear limits, or no motion from it can.
-    let mut data = Data::new(model);
-    if o.torque_limits {
-        let mut g = vec![0.0; n];
-        gravity_torque(model, &mut data, &q0, &mut g);
-        for (j, t) in g.iter().enumerate() {
-            let lim = model.joint(j).limits.tau_max;
-            if t.abs() >= lim {
-                return Err(Error::setting(
-                    "q0",
-                    format!("holding q0 takes {t:.4} N m at joint {} (limit {lim}): no trajectory from it respects the torque limits", model.joint(j).name),
-                ));
-            }
-        }
-    }
-    if !o.cartesian.is_empty() {
-        let poses = frame_poses(model, &mut data, &q0);
-        for (j, p) in poses.iter().enumerate() {
-            for (c, lo, hi) in o.cartesian.rows() {
-                if p.pos[c] < lo || p.pos[c] > hi {
-                    return Err(Error::setting(
-                        "cartesian",
-                        format!(
-                            "at q0 the origin of link {} has {} = {:.4} m, outside [{lo}, {hi}]: no trajectory from q0 respects the bounds",
-                            model.joint(j).name,
-                            ["x", "y", "z"][c],
-                            p.pos[c]
-                        ),
-                    ));
-                }
-            }
-        }
-    }
-    // Random series fitted to the limits: the baseline and the pool of starts.
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(o.seed);
-    let mut randoms: Vec<(Vec<f64>, Figures)> = Vec::with_capacity(o.random);
-    for _ in 0..o.random {
-        let mut x: Vec<f64> = (0..series.n_free()).map(|_| rng.random_range(-1.0..1.0)).collect();
-        make_feasible(&problem, o, &mut x, &check, f64::INFINITY);
-        let f = figures(&problem, o, &x, &base_values);
-        randoms.push((x, f));
-    }
-    let mut order: Vec<usize> = (0..randoms.len()).collect();
-    order.sort_by(|&a, &b| {
-        if better(o.criterion, &randoms[a].1, &randoms[b].1) {
-            std::cmp::Ordering::Less
-        } else if better(o.criterion, &randoms[b].1, &randoms[a].1) {
-            std::cmp::Ordering::Greater
-        } else {
-            std::cmp::Ordering::Equal
-        }
-    });
-    let mut conds: Vec<f64> = randoms.iter().map(|r| r.1.cond).collect();
+    rest_is_feasible(model, o, &q0)?;
+    let randoms = random_pool(&problem, o, &check, &base_values);
+    let mut conds: Vec<f64> = randoms.iter().map(|r| r.2.cond).collect();
     conds.sort_by(f64::total_cmp);
     let random_median_cond = conds[conds.len() / 2];
-    let random_best = randoms[order[0]].1.clone();
+    let random_best = randoms[0].2.clone();
     // Optimise from the best random series, inside the optimiser's margin.
     let mut best: Option<(Vec<f64>, Figures)> = None;
     let mut starts = Vec::new();
     let budget = Duration::from_secs_f64(o.max_seconds / o.starts as f64);
-    for &r in order.iter().take(o.starts) {
-        let t0 = Instant::now();
-        let x0: Vec<f64> = randoms[r].0.iter().map(|c| c * (1.0 - 2.0 * o.margin)).collect();
-        // Continuation on the softness of `cond` (see `Information::objective`).
-        let stages: &[f64] = if o.criterion == Criterion::Cond { &[4.0, 16.0, 64.0] } else { &[0.0] };
-        let (mut x, mut status, mut outer, mut inner) = (x0.clone(), String::new(), 0, 0);
-        let (mut converged, mut fpr, mut violation) = (false, f64::INFINITY, f64::INFINITY);
-        for &p in stages {
-            problem.softness.set(p);
-            match solver::solve(&problem, &x, budget / stages.len() as u32) {
-                Ok(s) => {
-                    x = s.x;
-                    status = s.status;
-                    outer += s.outer_iterations;
-                    inner += s.inner_iterations;
-                    (converged, fpr, violation) = (s.converged, s.fixed_point_residual, s.infeasibility);
-                }
-                Err(e) => {
-                    (status, converged) = (format!("failed: {e}"), false);
-                    break;
-                }
-            }
-        }
-        if x.iter().any(|v| !v.is_finite()) {
-            x = x0;
-        }
-        make_feasible(&problem, o, &mut x, &check, 1.0);
-        let f = figures(&problem, o, &x, &base_values);
-        starts.push(Start {
-            from_random: r + 1,
-            start_cond: randoms[r].1.cond,
-            cond: f.cond,
-            logdet: f.logdet,
-            status,
-            converged,
-            fixed_point_residual: fpr,
-            constraint_violation: violation,
-            outer_iterations: outer,
-            inner_iterations: inner,
-            seconds: t0.elapsed().as_secs_f64(),
-        });
+    for (r, x_random, f_random) in randoms.iter().take(o.starts) {
+        let (x, f, start) = optimise_start(&problem, o, &check, &base_values, x_random, budget);
+        starts.push(Start { from_random: r + 1, start_cond: f_random.cond, ..start });
         if best.as_ref().is_none_or(|(_, b)| better(o.criterion, &f, b)) {
             best = Some((x, f));
         }
@@ -463,14 +375,14 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
     let (mut x, mut fig) = best.expect("at least one start");
     // Never hand back something worse than the best random series.
     if better(o.criterion, &random_best, &fig) {
-        x = randoms[order[0]].0.clone();
+        x = randoms[0].1.clone();
         fig = random_best.clone();
     }
     let warnings = verdict::judge(model, o, series.wf, &base.names, &base_values, &fig, &random_best, &starts)?;
     let limit_use = limit_use(&problem, &x, &check);
     let lowest_origin = (!o.cartesian.is_empty()).then(|| problem.origins(&x, &check).iter().map(|p| p[2]).fold(f64::INFINITY, f64::min));
     let dense_cond = |x: &[f64]| Information::of(&problem.regressor(x, &check, Coulomb::Sign).0).cond();
-    let (cond_dense, random_best_cond_dense) = (dense_cond(&x), dense_cond(&randoms[order[0]].0));
+    let (cond_dense, random_best_cond_dense) = (dense_cond(&x), dense_cond(&randoms[0].1));
     let (evaluations, gradients) = *problem.evaluations.borrow();
     Ok(Design {
         trajectory: series.trajectory(&x),
@@ -480,7 +392,7 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
         figures: fig,
         random_best,
         random_median_cond,
-        random_best_x: randoms[order[0]].0.clone(),
+        random_best_x: randoms[0].1.clone(),
         random: o.random,
         starts,
         evaluations,
@@ -496,6 +408,116 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
         random_best_cond_dense,
         warnings,
     })
+}
+
+/// The rest position must satisfy the nonlinear limits (torque, Cartesian), or no motion
+/// from it can.
+fn rest_is_feasible(model: &Model, o: &ExciteOptions, q0: &[f64]) -> Result<()> {
+    let mut data = Data::new(model);
+    if o.torque_limits {
+        let mut g = vec![0.0; model.dof()];
+        gravity_torque(model, &mut data, q0, &mut g);
+        for (j, t) in g.iter().enumerate() {
+            let lim = model.joint(j).limits.tau_max;
+            if t.abs() >= lim {
+                return Err(Error::setting(
+                    "q0",
+                    format!("holding q0 takes {t:.4} N m at joint {} (limit {lim}): no trajectory from it respects the torque limits", model.joint(j).name),
+                ));
+            }
+        }
+    }
+    if o.cartesian.is_empty() {
+        return Ok(());
+    }
+    let poses = frame_poses(model, &mut data, q0);
+    for (j, p) in poses.iter().enumerate() {
+        for (c, lo, hi) in o.cartesian.rows() {
+            if p.pos[c] < lo || p.pos[c] > hi {
+                return Err(Error::setting(
+                    "cartesian",
+                    format!(
+                        "at q0 the origin of link {} has {} = {:.4} m, outside [{lo}, {hi}]: no trajectory from q0 respects the bounds",
+                        model.joint(j).name,
+                        ["x", "y", "z"][c],
+                        p.pos[c]
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `o.random` random series fitted to the limits (seeded), best first by the criterion, each
+/// with its draw's index: the baseline of the output and the pool of starts.
+fn random_pool(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base_values: &[f64]) -> Vec<(usize, Vec<f64>, Figures)> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(o.seed);
+    let mut randoms: Vec<(usize, Vec<f64>, Figures)> = (0..o.random)
+        .map(|k| {
+            let mut x: Vec<f64> = (0..problem.series.n_free()).map(|_| rng.random_range(-1.0..1.0)).collect();
+            make_feasible(problem, o, &mut x, check, f64::INFINITY);
+            let f = figures(problem, o, &x, base_values);
+            (k, x, f)
+        })
+        .collect();
+    randoms.sort_by(|a, b| {
+        if better(o.criterion, &a.2, &b.2) {
+            std::cmp::Ordering::Less
+        } else if better(o.criterion, &b.2, &a.2) {
+            std::cmp::Ordering::Greater
+        } else {
+            std::cmp::Ordering::Equal
+        }
+    });
+    randoms
+}
+
+/// One optimiser start from a random series (shrunk inside the optimiser's margin), through
+/// the continuation stages, then scaled onto the limits of the check grid: the coefficients,
+/// their figures and the start's record (`from_random` and `start_cond` left for the caller).
+fn optimise_start(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base_values: &[f64], x_random: &[f64], budget: Duration) -> (Vec<f64>, Figures, Start) {
+    let t0 = Instant::now();
+    let x0: Vec<f64> = x_random.iter().map(|c| c * (1.0 - 2.0 * o.margin)).collect();
+    // Continuation on the softness of `cond` (see `Information::objective`).
+    let stages: &[f64] = if o.criterion == Criterion::Cond { &[4.0, 16.0, 64.0] } else { &[0.0] };
+    let (mut x, mut status, mut outer, mut inner) = (x0.clone(), String::new(), 0, 0);
+    let (mut converged, mut fpr, mut violation) = (false, f64::INFINITY, f64::INFINITY);
+    for &p in stages {
+        problem.softness.set(p);
+        match solver::solve(problem, &x, budget / stages.len() as u32) {
+            Ok(s) => {
+                x = s.x;
+                status = s.status;
+                outer += s.outer_iterations;
+                inner += s.inner_iterations;
+                (converged, fpr, violation) = (s.converged, s.fixed_point_residual, s.infeasibility);
+            }
+            Err(e) => {
+                (status, converged) = (format!("failed: {e}"), false);
+                break;
+            }
+        }
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        x = x0;
+    }
+    make_feasible(problem, o, &mut x, check, 1.0);
+    let f = figures(problem, o, &x, base_values);
+    let start = Start {
+        from_random: 0,
+        start_cond: f64::NAN,
+        cond: f.cond,
+        logdet: f.logdet,
+        status,
+        converged,
+        fixed_point_residual: fpr,
+        constraint_violation: violation,
+        outer_iterations: outer,
+        inner_iterations: inner,
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    (x, f, start)
 }
 
 fn limit_use(problem: &Problem, x: &[f64], check: &series::Basis) -> Vec<[f64; 4]> {
