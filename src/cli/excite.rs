@@ -98,6 +98,30 @@ pub fn run(a: ExciteArgs) -> Result<()> {
         ..ExciteOptions::default()
     };
     let d = design(&model, &opts)?;
+    print_design(&d, &model, &a, criterion);
+    if let Some(p) = &a.output {
+        if csv {
+            output::to_table(&d, a.rate, &p.display().to_string()).write_csv(p)?;
+        } else {
+            std::fs::write(p, output::to_toml(&d, &model.name)).map_err(|e| Error::io(p, e))?;
+        }
+        println!("trajectory written to {}", p.display());
+    }
+    if let Some(p) = &a.json {
+        super::write_json(Some(p), &output::to_json(&d))?;
+    }
+    if let Some(dir) = &a.report {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let page = idim::report::html::excite_page(&d, &model)?;
+        let path = dir.join("index.html");
+        std::fs::write(&path, page).map_err(|e| Error::io(&path, e))?;
+        println!("report written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// The design's figures, each joint's use of its limits, and the warnings.
+fn print_design(d: &idim::excite::Design, model: &idim::model::Model, a: &ExciteArgs, criterion: Criterion) {
     println!(
         "Exciting trajectory for `{}`: {} joints, {} harmonics, period {} s, criterion {}",
         model.name,
@@ -134,23 +158,4 @@ pub fn run(a: ExciteArgs) -> Result<()> {
     for w in &d.warnings {
         println!("warning: {w}");
     }
-    if let Some(p) = &a.output {
-        if csv {
-            output::to_table(&d, a.rate, &p.display().to_string()).write_csv(p)?;
-        } else {
-            std::fs::write(p, output::to_toml(&d, &model.name)).map_err(|e| Error::io(p, e))?;
-        }
-        println!("trajectory written to {}", p.display());
-    }
-    if let Some(p) = &a.json {
-        super::write_json(Some(p), &output::to_json(&d))?;
-    }
-    if let Some(dir) = &a.report {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let page = idim::report::html::excite_page(&d, &model)?;
-        let path = dir.join("index.html");
-        std::fs::write(&path, page).map_err(|e| Error::io(&path, e))?;
-        println!("report written to {}", path.display());
-    }
-    Ok(())
 }

@@ -65,11 +65,6 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     // Settings refused once the data are read (`columns.q`, `known.M9`) name the config file.
     let run = idim::identification::run(&cfg).map_err(|e| e.in_config(&args.config))?;
-    let (model, pm, id, validation) = (&run.model, &run.parameters, &run.identification, &run.validation);
-    let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
-    let n = model.dof();
-    let s = &id.solution;
-    let not_excited: Vec<&str> = (0..pm.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
     let report = idim::identification::run_json(&run);
     if let Some(p) = &args.json {
         if p.as_os_str() == "-" {
@@ -77,7 +72,18 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         }
         super::write_json(Some(p), &report)?;
     }
-    println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, pm.len(), s.rank);
+    let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
+    let id = &run.identification;
+    println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, run.parameters.len(), id.solution.rank);
+    print_processing(id);
+    print_parameters(id);
+    print_fit(&run, &cfg);
+    write_outputs(&args, &run)
+}
+
+/// How each log was processed: resampling, the derived settings and their spectra, the
+/// selection, the torque delay, the warnings.
+fn print_processing(id: &idim::identification::Identification) {
     for x in &id.observation.experiments {
         if let Some(j) = &x.jitter {
             println!("{} resampled: its time stamps had a median step of {:.6e} s (mean {:.6e} s, std {:.3e} s, smallest {:.6e} s, worst gap {:.6e} s at row {})", x.name, j.median_step, j.mean_step, j.std_step, j.min_step, j.max_step, j.max_row);
@@ -103,9 +109,14 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     for w in &id.warnings {
         println!("warning: {w}");
     }
+}
+
+/// The IDIM-LS estimate with sigma, the parameters not excited or confounded, the consistent set.
+fn print_parameters(id: &idim::identification::Identification) {
+    let s = &id.solution;
     let w = id.names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
     println!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "σ", "%σ");
-    for i in 0..pm.len() {
+    for i in 0..id.names.len() {
         if s.excited[i] {
             let pct = s.std_pct(i).map_or("-".to_string(), |v| format!("{v:.4}"));
             println!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], format_sig(s.values[i], 8), format_sig(s.std[i], 4), pct);
@@ -113,6 +124,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             println!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], "not excited", "-", "-");
         }
     }
+    let not_excited: Vec<&str> = (0..id.names.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
     if !not_excited.is_empty() {
         println!("  not excited by this trajectory (not estimated): {}", not_excited.join(", "));
     }
@@ -123,18 +135,23 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     if let Some(c) = &id.consistent {
         print_consistent(&id.names, c, &id.std());
     }
-    println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", id.fit.relative_error_pct, id.fit.error_norm, id.fit.residual_std);
-    if n > 1 {
-        for j in &id.fit.per_joint {
+}
+
+/// The torque fit, per joint and experiment, and the cross-validation.
+fn print_fit(run: &idim::identification::IdentifyRun, cfg: &IdentifyConfig) {
+    let fit = &run.identification.fit;
+    println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", fit.relative_error_pct, fit.error_norm, fit.residual_std);
+    if run.model.dof() > 1 {
+        for j in &fit.per_joint {
             println!("  joint {}: relative error {}, rms {:.4}", j.joint, pct(j.relative_error_pct), j.rms);
         }
     }
-    if id.fit.per_experiment.len() > 1 {
-        for e in &id.fit.per_experiment {
+    if fit.per_experiment.len() > 1 {
+        for e in &fit.per_experiment {
             println!("  experiment {}: relative error {} ({} rows)", e.name, pct(e.relative_error_pct), e.rows);
         }
     }
-    if let Some(f) = validation {
+    if let Some(f) = &run.validation {
         let v = cfg.validate.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
         println!("cross-validation on {v}: relative error {:.4} %, condition number {:.4}, error norm {:.4}", f.relative_error_pct, f.condition_number, f.error_norm);
         if f.per_experiment.len() > 1 {
@@ -143,8 +160,12 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             }
         }
     }
+}
+
+/// `--write-model`, `--report`, `--plot`.
+fn write_outputs(args: &IdentifyArgs, run: &idim::identification::IdentifyRun) -> Result<()> {
     if let Some(p) = &args.write_model {
-        let m = identified_model(&run)?;
+        let m = identified_model(run)?;
         write_model(p, &m)?;
         println!("identified model written to {}", p.display());
         for note in m.notes.iter().filter(|n| n.starts_with("NOT PHYSICALLY")) {
@@ -153,13 +174,13 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     if let Some(dir) = &args.report {
         std::fs::create_dir_all(dir).map_err(|e| idim::Error::io(dir, e))?;
-        let page = idim::report::html::identification_page(&run, &format!("IDIM-LS: {}", args.config.display()))?;
+        let page = idim::report::html::identification_page(run, &format!("IDIM-LS: {}", args.config.display()))?;
         let path = dir.join("index.html");
         std::fs::write(&path, page).map_err(|e| idim::Error::io(&path, e))?;
         println!("report written to {}", path.display());
     }
     if let Some(p) = &args.plot {
-        idim::report::plot_identification(p, &id, n)?;
+        idim::report::plot_identification(p, &run.identification, run.model.dof())?;
         println!("plot written to {}", p.display());
     }
     Ok(())
