@@ -2,13 +2,14 @@
 //! period with the applied torque and the reference's hold rows, and the essential-parameter
 //! update when a window ends.
 
+use super::control_law::ControlLaw;
 use super::{select_essential, ConsistentUpdate, CoulombColumn, Formulation, Guard, HoldAverager, Identifier, WindowSchedule};
 use crate::control::{Controller, Ctc};
-use crate::dynamics::{mass_matrix, mass_times, Coulomb, Data};
+use crate::dynamics::{mass_matrix, Coulomb, Data};
 use crate::error::Result;
 use crate::identification::Estimation;
 use crate::consistency::ConsistencyMode;
-use crate::linalg::{dot, is_positive_definite};
+use crate::linalg::is_positive_definite;
 use crate::model::Model;
 use crate::parameters::ParameterModel;
 use crate::trajectory::Trajectory;
@@ -68,7 +69,7 @@ pub struct IlicOptions {
 /// CTC plus online identification. The run history is the caller's: [`update`](Self::update)
 /// returns each window's [`WindowRecord`].
 pub struct IlicController {
-    ctc: Ctc,
+    law: ControlLaw,
     hold: HoldAverager,
     ident: Identifier,
     schedule: WindowSchedule,
@@ -77,25 +78,21 @@ pub struct IlicController {
     /// The structure the controller's models are built on, and its parameterisation.
     model: Model,
     pm: ParameterModel,
-    /// `chi_hat` as a standard-parameter model (rebuilt at each update, never in a step): its
-    /// inertia gives the CTC's feedback term `M_hat(q_r) (Kp e + Kv e_dot)` ([`mass_times`]).
-    ctl_model: Model,
-    data: Data,
-    /// The feedback acceleration, the torque fed to the identifier, the reference.
-    fb: Vec<f64>,
+    /// The torque fed to the identifier, the reference.
     y: Vec<f64>,
     reference: [Vec<f64>; 3],
-    /// Each joint's row among the hold's structural entries (`pm.structure` is row by row),
-    /// and `chi_hat` at each entry's column.
-    row_entries: Vec<std::ops::Range<usize>>,
-    chi_entries: Vec<f64>,
-    /// Windows solved so far, the end of the one awaiting [`update`](Self::update), and the
-    /// last `%sigma`.
+    progress: Progress,
+    /// The consistent update's state (`estimation.consistency = lmi`).
+    consistent: Option<ConsistentUpdate>,
+}
+
+/// Windows solved so far, the end of the one awaiting [`IlicController::update`], and the
+/// last `%sigma`.
+#[derive(Default)]
+struct Progress {
     solved: usize,
     pending: Option<usize>,
     last_std_pct: Option<Vec<Option<f64>>>,
-    /// The consistent update's state (`estimation.consistency = lmi`).
-    consistent: Option<ConsistentUpdate>,
 }
 
 impl IlicController {
@@ -117,37 +114,30 @@ impl IlicController {
             schedule: WindowSchedule::new(o.window, o.update_every),
             guard: Guard::new(limit, o.settle_samples, o.trust),
             options: o,
-            ctl_model: pm.to_model(model, ctc.parameters())?,
-            data: Data::new(model),
-            fb: vec![0.0; n],
             y: vec![0.0; n],
             reference: std::array::from_fn(|_| vec![0.0; n]),
-            row_entries: pm.row_entries(),
-            chi_entries: at_entries(&pm, ctc.parameters()),
-            solved: 0,
-            pending: None,
-            last_std_pct: None,
+            progress: Progress::default(),
             consistent: (options.estimation.consistency == ConsistencyMode::Lmi).then(|| ConsistentUpdate::new(model, &pm, ctc.parameters())).transpose()?,
+            law: ControlLaw::new(ctc, model)?,
             model: model.clone(),
             pm,
-            ctc,
         })
     }
 
     /// Current `chi_hat` and the names of its entries.
     pub fn estimates(&self) -> (&[String], &[f64]) {
-        (&self.pm.names, self.ctc.parameters())
+        (&self.pm.names, self.law.parameters())
     }
 
     /// Whether a window has ended and its solve is due.
     pub fn update_pending(&self) -> bool {
-        self.pending.is_some()
+        self.progress.pending.is_some()
     }
 
     /// `%sigma` of the last window (`None` before the first one, or per parameter when it
     /// could not be given).
     pub fn std_pct(&self) -> Option<&[Option<f64>]> {
-        self.last_std_pct.as_deref()
+        self.progress.last_std_pct.as_deref()
     }
 
     /// One period of a real robot's loop: the reference at `t` (which should be `k T`), the
@@ -171,12 +161,12 @@ impl IlicController {
     /// [`Identifier::solve`] and a positive-definiteness check of the inertia matrix at 16
     /// reference states of the window.
     pub fn update(&mut self) -> Option<WindowRecord> {
-        let end = self.pending.take()?;
+        let end = self.progress.pending.take()?;
         let window = self.options.window;
-        self.solved += 1;
-        let chi = self.ctc.parameters().to_vec();
+        self.progress.solved += 1;
+        let chi = self.law.parameters().to_vec();
         let p = chi.len();
-        let mut record = WindowRecord { k: self.solved, start: end - window, end, estimate: chi.clone(), std_pct: vec![None; p], updated: vec![false; p], chi, torque_error_rel: None, error: None, refused: None };
+        let mut record = WindowRecord { k: self.progress.solved, start: end - window, end, estimate: chi.clone(), std_pct: vec![None; p], updated: vec![false; p], chi, torque_error_rel: None, error: None, refused: None };
         match self.ident.solve() {
             Ok(sol) => {
                 let states = self.window_positions(end);
@@ -191,18 +181,14 @@ impl IlicController {
                         Ok(chi) => e.chi = chi,
                         Err(err) => {
                             record.error = Some(format!("window ending at t = {:.3} s: consistent update: {err}", end as f64 * self.options.dt));
-                            self.last_std_pct = Some(sol.std_pct.clone());
+                            self.progress.last_std_pct = Some(sol.std_pct.clone());
                             return Some(WindowRecord { estimate: sol.values, std_pct: sol.std_pct, torque_error_rel: Some(sol.torque_error_rel), ..record });
                         }
                     }
                 }
                 let refused = self.guard.refuse(&record.chi, &e.chi);
                 if refused.is_none() {
-                    self.ctc.set_parameters(&e.chi);
-                    self.chi_entries = at_entries(&self.pm, &e.chi);
-                    if let Ok(m) = self.pm.to_model(&self.model, &e.chi) {
-                        self.ctl_model = m;
-                    }
+                    self.law.set_parameters(&self.model, &self.pm, &e.chi);
                     record.updated = e.updated;
                     record.chi = e.chi;
                 }
@@ -211,7 +197,7 @@ impl IlicController {
             }
             Err(e) => record.error = Some(format!("window ending at t = {:.3} s: {e}", end as f64 * self.options.dt)),
         }
-        self.last_std_pct = Some(record.std_pct.clone());
+        self.progress.last_std_pct = Some(record.std_pct.clone());
         Some(record)
     }
 
@@ -241,33 +227,7 @@ impl IlicController {
     /// window is frozen and an update marked pending.
     fn control(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], qddr: &[f64], tau: &mut [f64]) {
         let k = self.schedule.sample();
-        match self.options.formulation {
-            Formulation::Paper => {
-                self.ctc.command(q, qr, qdr, qddr, tau);
-                self.hold.hold(k, qr, qdr, qddr);
-            }
-            Formulation::Improved => {
-                // The CTC with its feed-forward averaged over the hold: the torque is held over
-                // [t_k, t_k + T], and the average of IDM(q_r, qd_r, qdd_r) over that interval
-                // is the constant torque that moves the plant along the reference on average;
-                // sampling it at t_k leaves a tracking error of T/2 times its rate of change,
-                // which the identification then sees (NOTES.md, "Averaged CTC feed-forward").
-                // So tau = avg(W_r) chi_hat + M_hat(q_r(t_k)) (Kp e + Kv e_dot).
-                self.ctc.feedback(q, qr, qdr, &mut self.fb);
-                self.hold.hold(k, qr, qdr, qddr);
-                // In four sums: one running sum per row, a chain of dependent additions, was
-                // 7 % of the step.
-                let entries = self.hold.entries();
-                for (t, r) in tau.iter_mut().zip(&self.row_entries) {
-                    *t = dot(&entries[r.clone()], &self.chi_entries[r.clone()]);
-                }
-                // M_hat fb into `y` (overwritten with the torque below).
-                mass_times(&self.ctl_model, &mut self.data, qr, &self.fb, &mut self.y);
-                for (t, m) in tau.iter_mut().zip(&self.y) {
-                    *t += m;
-                }
-            }
-        }
+        self.law.command(self.options.formulation, &mut self.hold, k, q, [qr, qdr, qddr], tau);
         self.y.copy_from_slice(tau);
         if self.options.rest_mask {
             self.mask_rest();
@@ -281,7 +241,7 @@ impl IlicController {
         self.ident.push_entries(&self.y, self.hold.entries());
         if self.schedule.advance() {
             self.ident.end_window();
-            self.pending = Some(self.schedule.sample());
+            self.progress.pending = Some(self.schedule.sample());
         }
     }
 
@@ -294,16 +254,10 @@ impl IlicController {
         for j in 0..self.y.len() {
             if self.hold.at_rest()[j] {
                 self.y[j] = 0.0;
-                self.hold.entries_mut()[self.row_entries[j].clone()].fill(0.0);
+                self.hold.entries_mut()[self.law.row(j)].fill(0.0);
             }
         }
     }
-}
-
-/// `chi` at each structural entry's column: the feed-forward's row products then run over
-/// contiguous slices.
-fn at_entries(pm: &ParameterModel, chi: &[f64]) -> Vec<f64> {
-    pm.structure.iter().map(|e| chi[e.col]).collect()
 }
 
 /// Whether the model with parameters `chi` has a positive definite inertia matrix at every

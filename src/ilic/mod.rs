@@ -4,6 +4,7 @@
 //! the essential ones (`%sigma < sigma_max`, section V-E) are put back into the controller.
 
 mod consistent;
+mod control_law;
 mod controller;
 mod essential;
 mod guard;
