@@ -90,6 +90,192 @@ pub(crate) struct Problem {
     pub notes: Vec<String>,
     basis: [Matrix4<f64>; 10],
 }
+/// The variables: every unknown inertial parameter of every body, and every carrier of a
+/// drive column (sorted), their names, and the map `K` from them to the identified columns.
+fn variables(model: &Model, pm: &ParameterModel, known: &[(usize, f64)]) -> (Vec<Carrier>, Vec<String>, DMatrix<f64>) {
+    let terms = pm.standard_map();
+    let is_known = |c: usize| known.iter().any(|(k, _)| *k == c);
+    let mut carriers: Vec<Carrier> = (0..model.dof()).flat_map(|j| (0..10).map(move |k| Carrier::Standard(j * N_STD + k))).filter(|c| !matches!(c, Carrier::Standard(s) if is_known(*s))).collect();
+    carriers.extend(terms.iter().flatten().map(|(c, _)| *c));
+    carriers.sort_unstable();
+    carriers.dedup();
+    let names: Vec<String> = carriers.iter().map(|c| match *c { Carrier::Standard(s) => model.standard_name(s), Carrier::Column(k) => pm.names[k].clone() }).collect();
+    let mut map = DMatrix::zeros(pm.len(), carriers.len());
+    for (c, t) in terms.iter().enumerate() {
+        for (carrier, coef) in t {
+            map[(c, carriers.binary_search(carrier).expect("every carrier is a variable"))] += coef;
+        }
+    }
+    (carriers, names, map)
+}
+
+/// The fit from the factor `R` of `[W | Y]`: `||W K x - Y||^2 = ||R K x - r||^2 + rho^2`,
+/// scaled by `s = ||Y||^2` (`A = R_W K / sqrt(s)`, `b = r / sqrt(s)`, `H0 = A'A`).
+struct Fit {
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    h0: DMatrix<f64>,
+    floor: f64,
+    y_norm2: f64,
+}
+
+impl Fit {
+    fn of(r_aug: &DMatrix<f64>, map: &DMatrix<f64>) -> Result<Fit> {
+        let p = map.nrows();
+        let rw = r_aug.view((0, 0), (p, p));
+        let r = r_aug.view((0, p), (p, 1)).column(0).into_owned();
+        let rho2: f64 = (p..r_aug.nrows()).map(|i| r_aug[(i, p)].powi(2)).sum();
+        let s = r.norm_squared() + rho2;
+        if !(s > 0.0) || !s.is_finite() {
+            return Err(Error::numerical("the torque is zero (or not finite) on the rows used: there is nothing to fit"));
+        }
+        let a = (rw * map) / s.sqrt();
+        let h0 = a.tr_mul(&a);
+        Ok(Fit { a, b: r / s.sqrt(), h0, floor: rho2 / s, y_norm2: s })
+    }
+}
+
+/// The prior value of each carrier (a known parameter's known value).
+struct Priors<'a> {
+    prior: &'a Prior,
+    known: &'a [(usize, f64)],
+}
+
+impl Priors<'_> {
+    fn of(&self, c: Carrier) -> f64 {
+        match c {
+            Carrier::Standard(i) => self.known.iter().find(|(k, _)| *k == i).map_or(self.prior.standard[i], |(_, v)| *v),
+            Carrier::Column(k) => self.prior.columns[k],
+        }
+    }
+}
+
+/// Scales that make a pseudo-inertia dimensionless: a typical link mass and length.
+struct Scale {
+    m_ref: f64,
+    l_ref: f64,
+}
+
+impl Scale {
+    fn of(model: &Model, priors: &Priors) -> Scale {
+        let masses: Vec<f64> = (0..model.dof()).map(|j| priors.of(Carrier::Standard(j * N_STD + idx::M))).filter(|m| *m > 0.0).collect();
+        let m_ref = if masses.is_empty() { 1.0 } else { masses.iter().sum::<f64>() / masses.len() as f64 };
+        let lengths: Vec<f64> = model.joints().iter().map(|j| j.placement.pos.norm()).filter(|l| *l > 1e-6).collect();
+        let l_ref = if lengths.is_empty() { 0.1 } else { lengths.iter().sum::<f64>() / lengths.len() as f64 };
+        Scale { m_ref, l_ref }
+    }
+
+    /// `S` with `S J S` dimensionless, and its inverse.
+    fn matrices(&self) -> (Matrix4<f64>, Matrix4<f64>) {
+        let l = self.l_ref;
+        let scale = Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0 / l, 1.0 / l, 1.0 / l, 1.0)) / self.m_ref.sqrt();
+        let unscale = Matrix4::from_diagonal(&nalgebra::Vector4::new(l, l, l, 1.0)) * self.m_ref.sqrt();
+        (scale, unscale)
+    }
+}
+
+/// Each body's divergence term: its prior made strictly positive (eigenvalues of the
+/// dimensionless pseudo-inertia raised to the floor), the start moved onto it.
+#[allow(clippy::too_many_arguments)]
+fn body_terms(model: &Model, priors: &Priors, sc: &Scale, var: &dyn Fn(Carrier) -> Option<usize>, e: &[Matrix4<f64>; 10], start: &mut [f64], warnings: &mut Vec<String>, notes: &mut Vec<String>) -> Result<Vec<BodyTerm>> {
+    let (scale, unscale) = sc.matrices();
+    let floor = priors.prior.body_floor;
+    let mut bodies = Vec::new();
+    let mut singular = Vec::new();
+    for j in 0..model.dof() {
+        let mut vars = [None; 10];
+        let mut fixed = [0.0; 10];
+        for k in 0..10 {
+            let c = Carrier::Standard(j * N_STD + k);
+            vars[k] = var(c);
+            fixed[k] = priors.of(c);
+        }
+        let j0 = pseudo_inertia(e, &fixed);
+        // The prior, made strictly positive: eigenvalues of the dimensionless
+        // pseudo-inertia raised to 1e-4 (a body of 1e-4 of the typical link).
+        let eig = (scale * j0 * scale).symmetric_eigen();
+        let min = eig.eigenvalues.min();
+        let j0r = if min < floor {
+            if min < -1e-12 {
+                warnings.push(format!(
+                    "the prior of body {} (`{}`) is not physically consistent (smallest eigenvalue of its pseudo-inertia {:.3e}): the regulariser pulls toward the nearest consistent body instead",
+                    j + 1,
+                    model.joint(j).name,
+                    j0.symmetric_eigenvalues().min()
+                ));
+            } else {
+                singular.push(format!("{}", j + 1));
+            }
+            let d = eig.eigenvalues.map(|v| v.max(floor));
+            unscale * (eig.eigenvectors * Matrix4::from_diagonal(&d) * eig.eigenvectors.transpose()) * unscale
+        } else {
+            j0
+        };
+        let j0r = (j0r + j0r.transpose()) * 0.5;
+        let prior = BodyPrior::new(&j0r).ok_or_else(|| Error::numerical(format!("the regularised prior of body {} is not positive definite", j + 1)))?;
+        let p0 = khalil_of(&j0r);
+        for k in 0..10 {
+            if let Some(v) = vars[k] {
+                start[v] = p0[k];
+            }
+        }
+        let term = BodyTerm { joint: j, vars, fixed, prior };
+        if term.prior.value(&pseudo_inertia(e, &term.params(start))).is_none() {
+            return Err(Error::setting("known", format!("the known parameters of body {} (`{}`) leave no physically consistent body", j + 1, model.joint(j).name)));
+        }
+        bodies.push(term);
+    }
+    if !singular.is_empty() {
+        notes.push(format!("massless or flat prior bodies (of joints {}): the regulariser pulls toward a body of {:e} of the typical link ({:.3} kg, {:.3} m) instead", singular.join(", "), floor, sc.m_ref, sc.l_ref));
+    }
+    Ok(bodies)
+}
+
+/// Drive terms that must stay positive (rotor inertias and friction), with their priors; a
+/// prior on the edge replaced by the largest share of an LS value the term could carry.
+#[allow(clippy::too_many_arguments)]
+fn drive_scalars(model: &Model, pm: &ParameterModel, carriers: &[Carrier], names: &[String], ls: &[f64], sc: &Scale, start: &mut [f64], notes: &mut Vec<String>) -> Vec<(usize, f64)> {
+    let n = model.dof();
+    let terms = pm.standard_map();
+    let mut scalars = Vec::new();
+    let mut zero_priors = Vec::new();
+    for (v, c) in carriers.iter().enumerate() {
+        let positive = match *c {
+            Carrier::Standard(s) if s < N_STD * n => matches!(s % N_STD, idx::IA | idx::FV | idx::FC),
+            Carrier::Standard(_) => true,
+            Carrier::Column(k) => pm.is_friction(k),
+        };
+        if !positive {
+            continue;
+        }
+        let mut x0 = start[v];
+        let share = terms.iter().enumerate().flat_map(|(k, t)| t.iter().filter(|(cc, _)| cc == c).map(move |(_, a)| (ls[k] / a).abs())).fold(0.0, f64::max);
+        // A prior within 1e-3 of the edge, relative to what the data put there, is on it
+        // too (a previous window's value pressed against zero would pin the term there).
+        if !(x0 > 1e-3 * share) {
+            // A zero prior is on the edge, and no information: pull toward the largest
+            // share of an identified value it could carry (`|chi_c / coef|` over the
+            // columns it enters: Fv's own estimate, a rotor inertia's regrouped
+            // ZZR), else a small scale.
+            let inertia_like = matches!(*c, Carrier::Standard(s) if s >= N_STD * n || s % N_STD == idx::IA);
+            x0 = if share > 0.0 && share.is_finite() {
+                share
+            } else if inertia_like {
+                1e-4 * sc.m_ref * sc.l_ref * sc.l_ref
+            } else {
+                1e-3
+            };
+            zero_priors.push(names[v].clone());
+            start[v] = x0;
+        }
+        scalars.push((v, x0));
+    }
+    if !zero_priors.is_empty() {
+        notes.push(format!("zero or negative priors (on the edge of the physical set) replaced by the largest share of an LS value they could carry: {}", zero_priors.join(", ")));
+    }
+    scalars
+}
+
 
 /// The ten parameters of a pseudo-inertia `[[S, h], [h', m]]`: `I = tr(S) 1 - S`.
 fn khalil_of(j: &Matrix4<f64>) -> [f64; 10] {
@@ -102,144 +288,24 @@ impl Problem {
     /// The problem for the factor `r_aug` of `[W | Y]` (`(p + 1) x (p + 1)`), the LS values
     /// `ls` (scales for zero priors), the prior and the user's bounds.
     pub fn build(model: &Model, pm: &ParameterModel, r_aug: &DMatrix<f64>, ls: &[f64], prior: &Prior, settings: &Consistency) -> Result<Problem> {
-        let (n, p) = (model.dof(), pm.len());
+        let p = pm.len();
         if r_aug.ncols() != p + 1 || r_aug.nrows() < p + 1 {
             return Err(Error::numerical(format!("the factor of [W | Y] is {} x {}, expected {} x {}", r_aug.nrows(), r_aug.ncols(), p + 1, p + 1)));
         }
-        let terms = pm.standard_map();
         let known: Vec<(usize, f64)> = pm.known().to_vec();
-        let is_known = |c: usize| known.iter().any(|(k, _)| *k == c);
-        let mut carriers: Vec<Carrier> = (0..n).flat_map(|j| (0..10).map(move |k| Carrier::Standard(j * N_STD + k))).filter(|c| !matches!(c, Carrier::Standard(s) if is_known(*s))).collect();
-        carriers.extend(terms.iter().flatten().map(|(c, _)| *c));
-        carriers.sort_unstable();
-        carriers.dedup();
-        let nx = carriers.len();
+        let (carriers, names, map) = variables(model, pm, &known);
+        let fit = Fit::of(r_aug, &map)?;
+        let priors = Priors { prior, known: &known };
+        let mut start: Vec<f64> = carriers.iter().map(|c| priors.of(*c)).collect();
+        let scale = Scale::of(model, &priors);
         let var = |c: Carrier| carriers.binary_search(&c).ok();
-        let names: Vec<String> = carriers.iter().map(|c| match *c { Carrier::Standard(s) => model.standard_name(s), Carrier::Column(k) => pm.names[k].clone() }).collect();
-        let mut map = DMatrix::zeros(p, nx);
-        for (c, t) in terms.iter().enumerate() {
-            for (carrier, coef) in t {
-                map[(c, var(*carrier).expect("every carrier is a variable"))] += coef;
-            }
-        }
-        // The fit from the factor: ||W K x - Y||^2 = ||R K x - r||^2 + rho^2.
-        let rw = r_aug.view((0, 0), (p, p));
-        let r = r_aug.view((0, p), (p, 1)).column(0).into_owned();
-        let rho2: f64 = (p..r_aug.nrows()).map(|i| r_aug[(i, p)].powi(2)).sum();
-        let s = r.norm_squared() + rho2;
-        if !(s > 0.0) || !s.is_finite() {
-            return Err(Error::numerical("the torque is zero (or not finite) on the rows used: there is nothing to fit"));
-        }
-        let a = (rw * &map) / s.sqrt();
-        let b = r / s.sqrt();
-        let h0 = a.tr_mul(&a);
-        let prior_of = |c: Carrier| match c {
-            Carrier::Standard(i) => known.iter().find(|(k, _)| *k == i).map_or(prior.standard[i], |(_, v)| *v),
-            Carrier::Column(k) => prior.columns[k],
-        };
-        let mut start: Vec<f64> = carriers.iter().map(|c| prior_of(*c)).collect();
         let (mut warnings, mut notes) = (Vec::new(), Vec::new());
         let e = basis();
-
-        // Scales that make a pseudo-inertia dimensionless: a typical link mass and length.
-        let masses: Vec<f64> = (0..n).map(|j| prior_of(Carrier::Standard(j * N_STD + idx::M))).filter(|m| *m > 0.0).collect();
-        let m_ref = if masses.is_empty() { 1.0 } else { masses.iter().sum::<f64>() / masses.len() as f64 };
-        let lengths: Vec<f64> = model.joints().iter().map(|j| j.placement.pos.norm()).filter(|l| *l > 1e-6).collect();
-        let l_ref = if lengths.is_empty() { 0.1 } else { lengths.iter().sum::<f64>() / lengths.len() as f64 };
-        let scale = Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0 / l_ref, 1.0 / l_ref, 1.0 / l_ref, 1.0)) / m_ref.sqrt();
-        let unscale = Matrix4::from_diagonal(&nalgebra::Vector4::new(l_ref, l_ref, l_ref, 1.0)) * m_ref.sqrt();
-
-        let mut bodies = Vec::new();
-        let mut singular = Vec::new();
-        for j in 0..n {
-            let mut vars = [None; 10];
-            let mut fixed = [0.0; 10];
-            for k in 0..10 {
-                let c = Carrier::Standard(j * N_STD + k);
-                vars[k] = var(c);
-                fixed[k] = prior_of(c);
-            }
-            let j0 = pseudo_inertia(&e, &fixed);
-            // The prior, made strictly positive: eigenvalues of the dimensionless
-            // pseudo-inertia raised to 1e-4 (a body of 1e-4 of the typical link).
-            let t = scale * j0 * scale;
-            let eig = t.symmetric_eigen();
-            let min = eig.eigenvalues.min();
-            let floor = prior.body_floor;
-            let j0r = if min < floor {
-                if min < -1e-12 {
-                    warnings.push(format!(
-                        "the prior of body {} (`{}`) is not physically consistent (smallest eigenvalue of its pseudo-inertia {:.3e}): the regulariser pulls toward the nearest consistent body instead",
-                        j + 1,
-                        model.joint(j).name,
-                        j0.symmetric_eigenvalues().min()
-                    ));
-                } else {
-                    singular.push(format!("{}", j + 1));
-                }
-                let d = eig.eigenvalues.map(|v| v.max(floor));
-                unscale * (eig.eigenvectors * Matrix4::from_diagonal(&d) * eig.eigenvectors.transpose()) * unscale
-            } else {
-                j0
-            };
-            let j0r = (j0r + j0r.transpose()) * 0.5;
-            let prior = BodyPrior::new(&j0r).ok_or_else(|| Error::numerical(format!("the regularised prior of body {} is not positive definite", j + 1)))?;
-            let p0 = khalil_of(&j0r);
-            for k in 0..10 {
-                if let Some(v) = vars[k] {
-                    start[v] = p0[k];
-                }
-            }
-            let term = BodyTerm { joint: j, vars, fixed, prior };
-            if term.prior.value(&pseudo_inertia(&e, &term.params(&start))).is_none() {
-                return Err(Error::setting("known", format!("the known parameters of body {} (`{}`) leave no physically consistent body", j + 1, model.joint(j).name)));
-            }
-            bodies.push(term);
-        }
-        if !singular.is_empty() {
-            notes.push(format!("massless or flat prior bodies (of joints {}): the regulariser pulls toward a body of {:e} of the typical link ({:.3} kg, {:.3} m) instead", singular.join(", "), prior.body_floor, m_ref, l_ref));
-        }
-
-        // Drive terms that must stay positive: rotor inertias and friction.
-        let mut scalars = Vec::new();
-        let mut zero_priors = Vec::new();
-        for (v, c) in carriers.iter().enumerate() {
-            let positive = match *c {
-                Carrier::Standard(s) if s < N_STD * n => matches!(s % N_STD, idx::IA | idx::FV | idx::FC),
-                Carrier::Standard(_) => true,
-                Carrier::Column(k) => pm.is_friction(k),
-            };
-            if !positive {
-                continue;
-            }
-            let mut x0 = start[v];
-            let share = terms.iter().enumerate().flat_map(|(k, t)| t.iter().filter(|(cc, _)| cc == c).map(move |(_, a)| (ls[k] / a).abs())).fold(0.0, f64::max);
-            // A prior within 1e-3 of the edge, relative to what the data put there, is on it
-            // too (a previous window's value pressed against zero would pin the term there).
-            if !(x0 > 1e-3 * share) {
-                // A zero prior is on the edge, and no information: pull toward the largest
-                // share of an identified value it could carry (`|chi_c / coef|` over the
-                // columns it enters: Fv's own estimate, a rotor inertia's regrouped
-                // ZZR), else a small scale.
-                let inertia_like = matches!(*c, Carrier::Standard(s) if s >= N_STD * n || s % N_STD == idx::IA);
-                x0 = if share > 0.0 && share.is_finite() {
-                    share
-                } else if inertia_like {
-                    1e-4 * m_ref * l_ref * l_ref
-                } else {
-                    1e-3
-                };
-                zero_priors.push(names[v].clone());
-                start[v] = x0;
-            }
-            scalars.push((v, x0));
-        }
-        if !zero_priors.is_empty() {
-            notes.push(format!("zero or negative priors (on the edge of the physical set) replaced by the largest share of an LS value they could carry: {}", zero_priors.join(", ")));
-        }
-
+        let bodies = body_terms(model, &priors, &scale, &var, &e, &mut start, &mut warnings, &mut notes)?;
+        let scalars = drive_scalars(model, pm, &carriers, &names, ls, &scale, &mut start, &mut notes);
         let bounds = bounds_of(model, settings, &var, &known)?;
-        let mut pb = Problem { carriers, names, map, a, b, h0, floor: rho2 / s, y_norm2: s, bodies, scalars, bounds, start, warnings, notes, basis: e };
+        let Fit { a, b, h0, floor, y_norm2 } = fit;
+        let mut pb = Problem { carriers, names, map, a, b, h0, floor, y_norm2, bodies, scalars, bounds, start, warnings, notes, basis: e };
         pb.fit_start_to_bounds(model, settings)?;
         Ok(pb)
     }
