@@ -6,7 +6,7 @@
 //! noise realisations (one realisation's error is a random draw whose spread is the
 //! estimate's own standard deviation: the best of a grid on one draw is partly luck).
 //!
-//! `cargo run --release --example corpus -- [table|landscape|spectrum] [--seeds R] [FILTER...]`
+//! `cargo run --release --example corpus -- [table|defaults|landscape|spectrum|candidates|rules|mujoco] [--seeds R] [FILTER...]`
 
 mod cases;
 mod score;
@@ -132,7 +132,7 @@ fn rms(v: &[f64]) -> f64 {
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let mode = if matches!(args.first().map(String::as_str), Some("table" | "landscape" | "spectrum" | "candidates" | "mujoco" | "rules")) { args.remove(0) } else { "table".into() };
+    let mode = if matches!(args.first().map(String::as_str), Some("table" | "landscape" | "spectrum" | "candidates" | "mujoco" | "rules" | "defaults")) { args.remove(0) } else { "table".into() };
     let mut seeds = 4;
     if let Some(i) = args.iter().position(|a| a == "--seeds") {
         seeds = args[i + 1].parse().expect("--seeds R");
@@ -145,7 +145,15 @@ fn main() {
         println!("| case | joints | rate [Hz] | band [Hz] | noise floor (rms) | band found [Hz] | defaults (first draw) | defaults: model error % | best hand setting | best hand: model error % | ratio | validation error %, defaults / hand |");
         println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
+    if mode == "defaults" {
+        println!("| case | defaults (first draw) | defaults: model error % | validation error % |");
+        println!("|---|---|---|---|");
+    }
     for case in corpus().into_iter().filter(|c| args.is_empty() || args.iter().any(|f| c.name.contains(f.as_str()))) {
+        if mode == "defaults" {
+            defaults_row(&case, seeds);
+            continue;
+        }
         let draws: Vec<Draw> = match (0..seeds).map(|s| draw(&case, s)).collect::<Result<Vec<_>, _>>() {
             Ok(d) => d,
             Err(e) => {
@@ -233,6 +241,20 @@ fn table_row(case: &Case, draws: &[Draw]) {
         dv,
         ev
     );
+}
+
+/// The defaults alone on the table's fresh draws (seeds `R..2R`), without the hand search:
+/// a change of the rules or the selection re-measured in minutes, against the hand column of
+/// a full table run with the same `--seeds`.
+fn defaults_row(case: &Case, seeds: u64) {
+    let fresh: Vec<Draw> = match (seeds..2 * seeds).map(|s| draw(case, s)).collect::<Result<Vec<_>, _>>() {
+        Ok(d) => d,
+        Err(e) => return println!("| {} | refused: {e} |", case.name),
+    };
+    let st = &fresh[0].run.identification.observation.experiments[0].settled;
+    let d = rms(&fresh.iter().map(Draw::defaults).collect::<Vec<_>>());
+    let dv = rms(&fresh.iter().map(Draw::defaults_validation).collect::<Vec<_>>());
+    println!("| {} | {} Hz, /{} | {:.4} | {:.3} |", case.name, idim::base::format_sig(st.lowpass_cutoff, 4), st.decimate, d, dv);
 }
 
 /// The MuJoCo logs of `../shared/data/mujoco_iiwa14` (an arm simulated by another engine, its
