@@ -25,24 +25,34 @@ pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>> {
 /// The text of `path` (UTF-8), refused by name beyond `limit` bytes or at a NUL byte (which
 /// no text file holds: `/dev/zero`, a sparse file's holes, binary data).
 pub fn read_text(path: &Path, limit: u64) -> Result<String> {
-    let bytes = read_limited(path, limit, |f| Box::new(TextGuard { inner: f, line: 0, line_limit: usize::MAX, total: 0, total_limit: u64::MAX }))?;
+    let bytes = read_limited(path, limit, |f| Box::new(TextGuard::text(f)))?;
     String::from_utf8(bytes).map_err(|e| Error::data(path.display().to_string(), format!("not UTF-8 text (byte {} of the file)", e.utf8_error().valid_up_to())))
 }
 
-fn read_limited(path: &Path, limit: u64, wrap: impl FnOnce(std::fs::File) -> Box<dyn Read>) -> Result<Vec<u8>> {
-    let too_big = || Error::data(path.display().to_string(), format!("the file holds more than {} MiB, the most idim reads of this kind of file", limit >> 20));
+/// `path` opened, refused by name when it is a regular file of more than `limit` bytes (a
+/// device or a pipe does not say its size: its reader counts); `what` says what the limit is
+/// ("of this kind of file").
+pub fn open_within(path: &Path, limit: u64, what: &str) -> Result<std::fs::File> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    // A regular file says its size; a device or a pipe is read up to the limit.
-    if file.metadata().is_ok_and(|m| m.is_file() && m.len() > limit) {
-        return Err(too_big());
+    match file.metadata() {
+        Ok(m) if m.is_file() && m.len() > limit => Err(too_big(path, limit, what)),
+        _ => Ok(file),
     }
+}
+
+fn too_big(path: &Path, limit: u64, what: &str) -> Error {
+    Error::data(path.display().to_string(), format!("the file holds more than {} MiB, the most idim reads {what}", limit >> 20))
+}
+
+fn read_limited(path: &Path, limit: u64, wrap: impl FnOnce(std::fs::File) -> Box<dyn Read>) -> Result<Vec<u8>> {
+    let file = open_within(path, limit, "of this kind of file")?;
     let mut bytes = Vec::new();
     wrap(file).take(limit + 1).read_to_end(&mut bytes).map_err(|e| match e.kind() {
         std::io::ErrorKind::InvalidData => Error::data(path.display().to_string(), e.to_string()),
         _ => Error::io(path, e),
     })?;
     if bytes.len() as u64 > limit {
-        return Err(too_big());
+        return Err(too_big(path, limit, "of this kind of file"));
     }
     Ok(bytes)
 }
@@ -63,6 +73,11 @@ impl<R: Read> TextGuard<R> {
     /// [`CSV_LIMIT`] refused.
     pub fn new(inner: R) -> TextGuard<R> {
         TextGuard { inner, line: 0, line_limit: LINE_LIMIT, total: 0, total_limit: CSV_LIMIT }
+    }
+
+    /// A guard for whole text files (their size bounded by the caller): NUL bytes refused.
+    fn text(inner: R) -> TextGuard<R> {
+        TextGuard { inner, line: 0, line_limit: usize::MAX, total: 0, total_limit: u64::MAX }
     }
 }
 

@@ -71,10 +71,7 @@ impl Table {
     /// is read as a decimal point).
     pub fn read_csv(path: impl AsRef<Path>) -> Result<Table> {
         let path = path.as_ref();
-        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        if let Some(m) = file.metadata().ok().map(|m| m.len()).filter(|&n| n > super::bounded::CSV_LIMIT) {
-            return Err(Error::data(path.display().to_string(), format!("{m} bytes: more than {} GiB, the most idim reads as a log (its numbers are held in memory)", super::bounded::CSV_LIMIT >> 30)));
-        }
+        let file = super::bounded::open_within(path, super::bounded::CSV_LIMIT, "as a log (its numbers are held in memory)")?;
         Self::from_reader(file, &path.display().to_string())
     }
 
