@@ -66,6 +66,8 @@ pub fn run(a: ExciteArgs) -> Result<()> {
         Some(Some(e)) if e == "toml" => false,
         Some(_) => return Err(Error::setting("-o", format!("{}: use a .toml (a scenario's [trajectory]) or .csv file name", a.output.as_ref().expect("given").display()))),
     };
+    super::check_output(a.output.as_deref(), "-o", &[])?;
+    super::check_output(a.json.as_deref(), "--json", &[])?;
     let model = super::model_arg(Some(&a.model), "tx40")?;
     if a.torque_limits && model.joints().iter().all(|j| !j.limits.tau_max.is_finite()) {
         return Err(Error::setting("--torque-limits", format!("model `{}` has no torque limit on any joint (URDF effort, or tau_max): there is nothing to keep the design within", model.name)));

@@ -365,9 +365,9 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
     let mut best: Option<(Vec<f64>, Figures)> = None;
     let mut starts = Vec::new();
     let budget = Duration::from_secs_f64(o.max_seconds / o.starts as f64);
-    for (r, x_random, f_random) in randoms.iter().take(o.starts) {
-        let (x, f, start) = optimise_start(&problem, o, &check, &base_values, x_random, budget);
-        starts.push(Start { from_random: r + 1, start_cond: f_random.cond, ..start });
+    for random in randoms.iter().take(o.starts) {
+        let (x, f, start) = optimise_start(&problem, o, &check, &base_values, random, budget);
+        starts.push(start);
         if best.as_ref().is_none_or(|(_, b)| better(o.criterion, &f, b)) {
             best = Some((x, f));
         }
@@ -475,9 +475,10 @@ fn random_pool(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base
 
 /// One optimiser start from a random series (shrunk inside the optimiser's margin), through
 /// the continuation stages, then scaled onto the limits of the check grid: the coefficients,
-/// their figures and the start's record (`from_random` and `start_cond` left for the caller).
-fn optimise_start(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base_values: &[f64], x_random: &[f64], budget: Duration) -> (Vec<f64>, Figures, Start) {
+/// their figures and the start's record.
+fn optimise_start(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base_values: &[f64], random: &(usize, Vec<f64>, Figures), budget: Duration) -> (Vec<f64>, Figures, Start) {
     let t0 = Instant::now();
+    let (draw, x_random, f_random) = random;
     let x0: Vec<f64> = x_random.iter().map(|c| c * (1.0 - 2.0 * o.margin)).collect();
     // Continuation on the softness of `cond` (see `Information::objective`).
     let stages: &[f64] = if o.criterion == Criterion::Cond { &[4.0, 16.0, 64.0] } else { &[0.0] };
@@ -505,8 +506,8 @@ fn optimise_start(problem: &Problem, o: &ExciteOptions, check: &series::Basis, b
     make_feasible(problem, o, &mut x, check, 1.0);
     let f = figures(problem, o, &x, base_values);
     let start = Start {
-        from_random: 0,
-        start_cond: f64::NAN,
+        from_random: draw + 1,
+        start_cond: f_random.cond,
         cond: f.cond,
         logdet: f.logdet,
         status,

@@ -111,7 +111,7 @@ impl ModelFormat {
 /// and by [`write_model`].
 pub fn check_target(path: &Path, source: &ModelSource) -> Result<ModelFormat> {
     let format = ModelFormat::of(path)?;
-    let urdf_in = matches!(source, ModelSource::File(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")));
+    let urdf_in = matches!(source, ModelSource::File(p) if crate::model::is_urdf_path(p));
     if format == ModelFormat::Urdf && !urdf_in {
         return Err(Error::setting("--write-model", format!("{}: only a model read from a URDF can be written as URDF (this one is {}); write a .toml model instead", path.display(), source.display())));
     }

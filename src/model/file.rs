@@ -199,11 +199,17 @@ impl ParamsFile {
     }
 }
 
+/// Whether `path` names a URDF (by its `.urdf` extension, any case): how every reader and
+/// writer of models tells the two formats apart.
+pub fn is_urdf_path(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+}
+
 /// Load a model file, TOML or (by its `.urdf` extension) URDF; every error names the file
 /// (and the line, where TOML gives one).
 pub fn load_model(path: impl AsRef<Path>) -> Result<Model> {
     let path = path.as_ref();
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")) {
+    if is_urdf_path(path) {
         return super::urdf::load_urdf(path);
     }
     let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;

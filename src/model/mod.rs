@@ -15,7 +15,7 @@ mod transmission;
 pub mod urdf;
 
 pub use examples::example_model;
-pub use file::{load_model, model_from_toml_str, model_to_toml_string, MotorFile, TransmissionFile};
+pub use file::{is_urdf_path, load_model, model_from_toml_str, model_to_toml_string, MotorFile, TransmissionFile};
 pub use params::{StandardParams, N_INERTIAL, N_STD, STD_NAMES};
 pub use source::ModelSource;
 pub use transmission::{CoupledMotor, MotorDrive, Transmission, MOTOR_NAMES};

@@ -312,6 +312,8 @@ fn infeasible_designs_are_refused_by_name() {
         (vec!["excite", "planar2", "--box", "1,2,3"], "xmin,ymin,zmin,xmax,ymax,zmax"),
         // Checked before the design: an output it cannot write, a limit the model lacks.
         (vec!["excite", "planar2", "-o", "x.json"], "use a .toml (a scenario's [trajectory]) or .csv"),
+        (vec!["excite", "planar2", "-o", "/nonexistent-idim-dir/x.csv"], "the folder /nonexistent-idim-dir does not exist"),
+        (vec!["excite", "planar2", "--json", "/nonexistent-idim-dir/x.json"], "the folder /nonexistent-idim-dir does not exist"),
         (vec!["excite", &nolimit, "--torque-limits"], "has no torque limit on any joint"),
         (vec!["bench", "planar2", "--states", "0"], "--states"),
         (vec!["bench", "planar2", "--repeats", "0"], "--repeats"),
