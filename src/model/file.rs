@@ -205,12 +205,15 @@ pub fn is_urdf_path(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
 }
 
-/// Load a model file, TOML or (by its `.urdf` extension) URDF; every error names the file
-/// (and the line, where TOML gives one).
+/// Load a model file, TOML, URDF (by its `.urdf` extension) or MJCF (`.xml`, `.mjcf`); every
+/// error names the file (and the line, where the format gives one).
 pub fn load_model(path: impl AsRef<Path>) -> Result<Model> {
     let path = path.as_ref();
     if is_urdf_path(path) {
         return super::urdf::load_urdf(path);
+    }
+    if super::mjcf::is_mjcf_path(path) {
+        return super::mjcf::load_mjcf(path);
     }
     let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
     model_from_toml_str(&text).map_err(|e| match e {

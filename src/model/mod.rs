@@ -9,6 +9,7 @@
 
 pub mod examples;
 mod file;
+pub mod mjcf;
 pub mod params;
 mod source;
 mod transmission;
@@ -82,6 +83,8 @@ pub struct Joint {
     pub drive_gain: Option<f64>,
     /// Where the joint came from in a URDF file.
     pub urdf: Option<UrdfJoint>,
+    /// Where the joint came from in an MJCF file.
+    pub mjcf: Option<mjcf::MjcfJoint>,
 }
 
 /// A joint read from a URDF file: its child link, and the rotation from this joint's frame
@@ -108,6 +111,7 @@ impl Joint {
             limits: Limits::default(),
             drive_gain: None,
             urdf: None,
+            mjcf: None,
         }
     }
     pub fn is_revolute(&self) -> bool {

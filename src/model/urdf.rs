@@ -52,7 +52,7 @@ fn pose(p: &urdf_rs::Pose) -> Placement {
 
 /// The minimal rotation taking `z` to the unit axis `a` (about `z x a`; half a turn about `x`
 /// for `-z`).
-fn axis_rotation(a: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn axis_rotation(a: &Vector3<f64>) -> Matrix3<f64> {
     let z = Vector3::z();
     let c = z.dot(a);
     if c > 1.0 - 1e-15 {
@@ -266,6 +266,7 @@ fn movable_joint(j: &urdf_rs::Joint, parent: Option<usize>, placement: Placement
         limits: limits(j)?,
         drive_gain: None,
         urdf: Some(UrdfJoint { link: j.child.link.clone(), axis_rotation, merged_links: Vec::new() }),
+        mjcf: None,
     })
 }
 

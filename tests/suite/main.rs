@@ -20,6 +20,7 @@ mod hostile_inputs;
 mod identification_ls;
 mod ilic;
 mod ilic_montecarlo;
+mod mjcf_reference;
 mod model_out;
 mod observation_blocks;
 mod observation_factored;
