@@ -189,9 +189,10 @@ class Result:
         return f"idim.Result({len(self.names)} parameters, relative error {self.relative_error_pct:.4f} %)"
 
 
-def identify(config: str) -> Result:
-    """IDIM-LS on a config file (as ``idim identify CONFIG``)."""
-    return Result(_json.loads(_idim._identify(str(config))))
+def identify(config: str, write_model: Optional[str] = None) -> Result:
+    """IDIM-LS on a config file (as ``idim identify CONFIG``); ``write_model`` writes the
+    identified model (``.toml``, ``.urdf`` or ``.xml`` for MJCF) as ``--write-model`` does."""
+    return Result(_json.loads(_idim._identify(str(config), None if write_model is None else str(write_model))))
 
 
 def _toml_value(v: Any) -> str:

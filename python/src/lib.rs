@@ -227,11 +227,20 @@ impl BaseParameters {
     }
 }
 
-/// IDIM-LS on a config file: the JSON of `idim identify --json`, as text.
+/// IDIM-LS on a config file: the JSON of `idim identify --json`, as text; with `write_model`,
+/// the identified model written as `idim identify --write-model` writes it.
 #[pyfunction]
-fn _identify(py: Python<'_>, config: &str) -> PyResult<String> {
+#[pyo3(signature = (config, write_model=None))]
+fn _identify(py: Python<'_>, config: &str, write_model: Option<&str>) -> PyResult<String> {
+    use idim::identification::model_out;
     let cfg = idim::identification::IdentifyConfig::load(config).map_err(err)?;
+    if let Some(path) = write_model {
+        model_out::check_target(Path::new(path), &cfg.model).map_err(err)?;
+    }
     let run = py.detach(|| idim::identification::run(&cfg)).map_err(err)?;
+    if let Some(path) = write_model {
+        model_out::write_model(Path::new(path), &model_out::identified_model(&run).map_err(err)?).map_err(err)?;
+    }
     Ok(idim::identification::run_json(&run).to_string())
 }
 

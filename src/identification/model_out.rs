@@ -1,4 +1,4 @@
-//! The identified robot as a model file (TOML or URDF): standard parameters that reproduce
+//! The identified robot as a model file (TOML, URDF or MJCF): standard parameters that reproduce
 //! the identified torques (`W_st chi_st = W_b chi_b`), each base value carried by its own
 //! standard parameter and the regrouped ones left at the input model's (prior) values, with
 //! notes saying so, and saying which bodies are not physically consistent.
@@ -87,27 +87,30 @@ pub fn consistency_notes(model: &Model) -> Vec<String> {
     notes
 }
 
-/// The two forms an identified model is written in, told by the file's extension.
+/// The forms an identified model is written in, told by the file's extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModelFormat {
     Toml,
     Urdf,
+    Mjcf,
 }
 
 impl ModelFormat {
-    /// The format of `path` (`.toml` or `.urdf`, any case), or an error naming `--write-model`.
+    /// The format of `path` (`.toml`, `.urdf`, `.xml` or `.mjcf`, any case), or an error
+    /// naming `--write-model`.
     pub fn of(path: &Path) -> Result<ModelFormat> {
         match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
             Some("toml") => Ok(ModelFormat::Toml),
             Some("urdf") => Ok(ModelFormat::Urdf),
-            _ => Err(Error::setting("--write-model", format!("{}: use a .toml or .urdf file name", path.display()))),
+            Some("xml" | "mjcf") => Ok(ModelFormat::Mjcf),
+            _ => Err(Error::setting("--write-model", format!("{}: use a .toml, .urdf or .xml (MJCF) file name", path.display()))),
         }
     }
 }
 
 /// Whether a model read from `source` can be written to `path`: its format from the extension,
 /// and a URDF only for a model read from a URDF (the written file is that source with the
-/// identified values put in). Called before the identification so that a run is not wasted,
+/// identified values put in); MJCF from any model (the source MJCF edited, or a new file). Called before the identification so that a run is not wasted,
 /// and by [`write_model`].
 pub fn check_target(path: &Path, source: &ModelSource) -> Result<ModelFormat> {
     let format = ModelFormat::of(path)?;
@@ -118,11 +121,12 @@ pub fn check_target(path: &Path, source: &ModelSource) -> Result<ModelFormat> {
     Ok(format)
 }
 
-/// Write an identified model as TOML or URDF (by the file's extension), its notes as
+/// Write an identified model as TOML, URDF or MJCF (by the file's extension), its notes as
 /// comments.
 pub fn write_model(path: &Path, m: &IdentifiedModel) -> Result<()> {
     let text = match ModelFormat::of(path)? {
         ModelFormat::Urdf => crate::model::urdf::urdf_with_parameters(&m.model, &m.notes)?,
+        ModelFormat::Mjcf => crate::model::mjcf::mjcf_with_parameters(&m.model, &m.notes)?,
         ModelFormat::Toml => {
             let head: String = m.notes.iter().map(|n| format!("# {n}\n")).collect();
             head + &crate::model::model_to_toml_string(&m.model)?

@@ -151,6 +151,8 @@ pub struct Model {
     transmission: Option<Transmission>,
     /// The URDF text the model was read from (for writing identified values back into it).
     urdf: Option<Arc<str>>,
+    /// The MJCF file the model was read from, and where its values are written.
+    mjcf: Option<Arc<mjcf::MjcfSource>>,
 }
 
 impl Model {
@@ -208,6 +210,7 @@ impl Model {
             chain,
             transmission: None,
             urdf: None,
+            mjcf: None,
         })
     }
 
@@ -234,6 +237,14 @@ impl Model {
     }
     pub(crate) fn set_urdf_source(&mut self, text: &str) {
         self.urdf = Some(Arc::from(text));
+    }
+
+    /// The MJCF file this model was read from.
+    pub fn mjcf_source(&self) -> Option<&mjcf::MjcfSource> {
+        self.mjcf.as_deref()
+    }
+    pub(crate) fn set_mjcf_source(&mut self, source: mjcf::MjcfSource) {
+        self.mjcf = Some(Arc::new(source));
     }
 
     /// Coupled motors (each adds `Iam, Fvm, Fcm` after the joints' standard parameters).

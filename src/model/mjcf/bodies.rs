@@ -15,6 +15,7 @@ use super::document::Element;
 use super::inertia;
 use super::orientation::frame;
 use super::values::{limited, number, numbers, Source};
+use super::anchors::MjcfSource;
 use super::MjcfJoint;
 use crate::error::Result;
 use crate::model::params::idx;
@@ -32,6 +33,8 @@ pub struct Tree<'a> {
     names: HashSet<String>,
     /// Bodies seen so far (the world is body 0, as in MuJoCo).
     body_count: usize,
+    /// Where each body and joint was written.
+    pub source: MjcfSource,
 }
 
 /// An element of a body with the frame offset and default class it is read in (`<frame>`
@@ -43,8 +46,8 @@ struct Item<'e> {
 }
 
 impl<'a> Tree<'a> {
-    pub fn new(compiler: &'a Compiler, defaults: &'a Defaults) -> Tree<'a> {
-        Tree { compiler, defaults, joints: Vec::new(), bodies: Vec::new(), names: HashSet::new(), body_count: 1 }
+    pub fn new(compiler: &'a Compiler, defaults: &'a Defaults, source: MjcfSource) -> Tree<'a> {
+        Tree { compiler, defaults, joints: Vec::new(), bodies: Vec::new(), names: HashSet::new(), body_count: 1, source }
     }
 
     /// The bodies of one `<worldbody>`: those without a joint are fixed to the world.
@@ -65,6 +68,7 @@ impl<'a> Tree<'a> {
         refuse_body_features(el)?;
         let name = el.attr("name").map_or_else(|| format!("body{}", self.body_count), str::to_string);
         self.body_count += 1;
+        self.source.add_body(&name, el);
         let class = el.attr("childclass").unwrap_or(&item.class).to_string();
         self.defaults.check_class(el, &class)?;
         let mut x = parent.compose(&item.offset).compose(&frame(el, self.compiler)?);
@@ -131,6 +135,7 @@ impl<'a> Tree<'a> {
         };
         let placement = x.compose(&Placement { rot: r_a, pos: p }).compose(&turn);
         let name = self.joint_name(j, body)?;
+        self.source.add_joint(&name, j.el);
         let joint = Joint {
             name,
             kind,
@@ -241,7 +246,7 @@ impl<'a> Tree<'a> {
 
     /// The joints with their bodies' inertias; a joint that moves no mass and has no
     /// armature is refused (its column of the inertia matrix would be zero).
-    pub fn finish(mut self) -> Result<Vec<Joint>> {
+    pub fn finish(mut self) -> Result<(Vec<Joint>, MjcfSource)> {
         let n = self.joints.len();
         let mut carries = vec![false; n];
         for k in (0..n).rev() {
@@ -255,7 +260,7 @@ impl<'a> Tree<'a> {
             let j = &self.joints[k];
             return Err(crate::error::Error::model(format!("joint `{}` (body `{}`) moves no mass and has no armature: its body and everything it carries are massless", j.name, j.mjcf.as_ref().map_or("?", |m| m.body.as_str()))));
         }
-        Ok(self.joints)
+        Ok((self.joints, self.source))
     }
 }
 

@@ -20,16 +20,17 @@ const MAX_INCLUDE_DEPTH: usize = 16;
 pub struct Element {
     pub tag: String,
     pub attrs: Vec<(String, String)>,
+    /// The byte range of each attribute's value (inside its quotes), as `attrs`.
+    pub values: Vec<Range<usize>>,
     pub children: Vec<Element>,
     pub at: Location,
 }
 
 /// Where an element was written: its file, line, and byte range in that file's text.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Location {
     pub file: Arc<PathBuf>,
     pub line: u32,
-    #[allow(dead_code)] // for writing the identified values back (MJCF out)
     pub range: Range<usize>,
 }
 
@@ -37,6 +38,11 @@ impl Element {
     /// The attribute `key` as written on this element.
     pub fn attr(&self, key: &str) -> Option<&str> {
         self.attrs.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+    }
+
+    /// The byte range of attribute `key`'s value.
+    pub fn value_range(&self, key: &str) -> Option<Range<usize>> {
+        self.attrs.iter().position(|(k, _)| k == key).map(|i| self.values[i].clone())
     }
 
     /// The element's children of tag `tag`.
@@ -90,7 +96,8 @@ fn element(doc: &roxmltree::Document, node: roxmltree::Node, depth: usize, ctx: 
         return Err(Error::File { path: ctx.file.as_ref().clone(), message: format!("line {}: <{}>: elements nest deeper than {MAX_MJCF_DEPTH} levels", at.line, crate::io::printable(&tag)) });
     }
     let attrs = node.attributes().map(|a| (a.name().to_string(), a.value().to_string())).collect();
-    let mut out = Element { tag, attrs, children: Vec::new(), at };
+    let values = node.attributes().map(|a| a.range_value()).collect();
+    let mut out = Element { tag, attrs, values, children: Vec::new(), at };
     for child in node.children().filter(|c| c.is_element()) {
         if child.tag_name().name() == "include" {
             let inc = element(doc, child, depth + 1, ctx)?;

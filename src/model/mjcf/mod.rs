@@ -27,6 +27,7 @@
 //! sites, cameras, lights, assets, actuators, sensors, contacts, keyframes, visual settings.
 //! An actuator's `gear` is not read as a drive gain: idim's torques are the joint's.
 
+mod anchors;
 mod bodies;
 mod compiler;
 mod defaults;
@@ -34,8 +35,11 @@ mod document;
 mod inertia;
 mod orientation;
 mod values;
+mod write;
 
+pub use anchors::MjcfSource;
 pub use document::MAX_MJCF_DEPTH;
+pub use write::mjcf_with_parameters;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -61,33 +65,36 @@ pub fn is_mjcf_path(path: &Path) -> bool {
 /// Load an MJCF file and its includes; errors name the file and line.
 pub fn load_mjcf(path: impl AsRef<Path>) -> Result<Model> {
     let path = path.as_ref();
-    let (root, _text) = document::read(path)?;
+    let (root, text) = document::read(path)?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    model_from_root(&root, &stem).map_err(|e| e.in_file(path))
+    model_from_root(&root, &stem, MjcfSource::new(path.to_path_buf(), &text, &root)).map_err(|e| e.in_file(path))
 }
 
 /// Parse a model from MJCF text; includes are read relative to `dir`.
 pub fn model_from_mjcf_str(text: &str, dir: &Path) -> Result<Model> {
-    let root = document::parse(text, Path::new("<mjcf>"), dir, &mut Vec::new())?;
-    model_from_root(&root, "mjcf")
+    let file = Path::new("<mjcf>");
+    let root = document::parse(text, file, dir, &mut Vec::new())?;
+    model_from_root(&root, "mjcf", MjcfSource::new(file.to_path_buf(), text, &root))
 }
 
 /// The model of a read document.
-fn model_from_root(root: &Element, fallback_name: &str) -> Result<Model> {
+fn model_from_root(root: &Element, fallback_name: &str, source: MjcfSource) -> Result<Model> {
     refuse_couplings(root)?;
     let compiler = compiler::Compiler::read(root)?;
     let gravity = compiler::gravity(root)?;
     let defaults = defaults::Defaults::read(root)?;
-    let mut tree = bodies::Tree::new(&compiler, &defaults);
+    let mut tree = bodies::Tree::new(&compiler, &defaults, source);
     for world in root.children_named("worldbody") {
         tree.world(world)?;
     }
-    let joints = tree.finish()?;
+    let (joints, source) = tree.finish()?;
     if joints.is_empty() {
         return Err(Error::model("the MJCF has no hinge or slide joint"));
     }
     let name = root.attr("model").unwrap_or(fallback_name);
-    Model::new(name, gravity, joints)
+    let mut model = Model::new(name, gravity, joints)?;
+    model.set_mjcf_source(source);
+    Ok(model)
 }
 
 /// Equality constraints and tendons: both tie joints together (or load them) beyond a tree
