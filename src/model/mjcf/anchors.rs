@@ -38,9 +38,9 @@ pub(super) struct JointAnchor {
 pub(super) const DRIVE_KEYS: [&str; 3] = ["armature", "damping", "frictionloss"];
 
 impl MjcfSource {
-    pub(super) fn new(file: PathBuf, text: &str, root: &Element) -> MjcfSource {
+    pub(super) fn new(file: PathBuf, root: &Element) -> MjcfSource {
         let from_geom_always = root.children_named("compiler").filter(|c| c.attr("inertiafromgeom") == Some("true")).map(|c| Location { range: c.value_range("inertiafromgeom").expect("present"), ..c.at.clone() }).collect();
-        MjcfSource { file, text: Arc::from(text), root: root.at.clone(), bodies: HashMap::new(), joints: HashMap::new(), from_geom_always }
+        MjcfSource { file, text: root.at.text.clone(), root: root.at.clone(), bodies: HashMap::new(), joints: HashMap::new(), from_geom_always }
     }
 
     pub(super) fn add_body(&mut self, name: &str, el: &Element) {

@@ -27,7 +27,7 @@ use std::collections::HashSet;
 /// The joints of the tree, in file order, with their bodies' inertias.
 pub struct Tree<'a> {
     compiler: &'a Compiler,
-    defaults: &'a Defaults,
+    defaults: &'a Defaults<'a>,
     pub joints: Vec<Joint>,
     bodies: Vec<BodyInertia>,
     names: HashSet<String>,
@@ -40,13 +40,13 @@ pub struct Tree<'a> {
 /// An element of a body with the frame offset and default class it is read in (`<frame>`
 /// elements moved their contents by their own frame and may change the class).
 struct Item<'e> {
-    el: &'e Element,
+    el: &'e Element<'e>,
     offset: Placement,
-    class: String,
+    class: &'e str,
 }
 
 impl<'a> Tree<'a> {
-    pub fn new(compiler: &'a Compiler, defaults: &'a Defaults, source: MjcfSource) -> Tree<'a> {
+    pub fn new(compiler: &'a Compiler, defaults: &'a Defaults<'a>, source: MjcfSource) -> Tree<'a> {
         Tree { compiler, defaults, joints: Vec::new(), bodies: Vec::new(), names: HashSet::new(), body_count: 1, source }
     }
 
@@ -210,32 +210,33 @@ impl<'a> Tree<'a> {
             FromGeom::Auto => inertials.is_empty(),
             FromGeom::Never => false,
         };
-        let mut body = BodyInertia::zero();
+        let (mut body, mut principal) = (BodyInertia::zero(), Some([0.0; 3]));
         if from_geoms {
             for g in items.iter().filter(|i| i.el.tag == "geom") {
                 let resolved = self.defaults.resolve(g.el, Kind::Geom, &g.class)?;
                 if let Some(b) = inertia::geom(&resolved, self.compiler)? {
                     body += g.offset.act_body(&b);
+                    principal = None;
                 }
             }
         } else if let Some(i) = inertials.first() {
-            body = inertia::explicit(i, self.compiler)?;
+            (body, principal) = inertia::explicit(i, self.compiler)?;
         }
-        inertia::bounded(body, self.compiler, el)
+        inertia::bounded(body, principal, self.compiler, el)
     }
 
     /// The body's elements with `<frame>`s opened: each element with the frame it is read in
     /// (relative to the body) and its default class.
-    fn items<'e>(&self, el: &'e Element, offset: Placement, class: &str) -> Result<Vec<Item<'e>>> {
+    fn items<'e>(&self, el: &'e Element<'e>, offset: Placement, class: &'e str) -> Result<Vec<Item<'e>>> {
         let mut out = Vec::new();
         for child in &el.children {
-            match child.tag.as_str() {
+            match &*child.tag {
                 "frame" => {
                     let class = child.attr("childclass").unwrap_or(class);
                     self.defaults.check_class(child, class)?;
                     out.extend(self.items(child, offset.compose(&frame(child, self.compiler)?), class)?);
                 }
-                "body" | "joint" | "geom" => out.push(Item { el: child, offset, class: class.to_string() }),
+                "body" | "joint" | "geom" => out.push(Item { el: child, offset, class }),
                 "freejoint" => return Err(child.error("free joints are not supported: idim models a robot on a fixed base (a floating base needs a free joint)")),
                 tag @ ("composite" | "flexcomp" | "replicate" | "attach" | "plugin") => return Err(child.error(format!("<{tag}> is not supported: expand it into bodies and joints"))),
                 _ => {}

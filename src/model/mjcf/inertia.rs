@@ -17,8 +17,9 @@ use std::f64::consts::PI;
 /// MuJoCo's `mjEPS`: geoms of smaller mass count for nothing.
 const EPS: f64 = 1e-14;
 
-/// The body an `<inertial>` describes, in the body's frame.
-pub fn explicit(el: &Element, compiler: &Compiler) -> Result<BodyInertia> {
+/// The body an `<inertial>` describes, in the body's frame, and its principal inertias when
+/// the element gives them (`diaginertia`).
+pub fn explicit(el: &Element, compiler: &Compiler) -> Result<(BodyInertia, Option<[f64; 3]>)> {
     let mass = numbers::<1>(el, "mass")?.ok_or_else(|| el.error("an <inertial> needs `mass`"))?[0];
     if numbers::<3>(el, "pos")?.is_none() {
         return Err(el.error("an <inertial> needs `pos`"));
@@ -40,7 +41,21 @@ pub fn explicit(el: &Element, compiler: &Compiler) -> Result<BodyInertia> {
     if mass < 0.0 || i_c.diagonal().iter().any(|v| *v < 0.0) {
         return Err(el.error("mass and inertia cannot be negative"));
     }
-    Ok(at.act_body(&BodyInertia::from_centre_of_mass(mass, Vector3::zeros(), i_c)))
+    Ok((at.act_body(&BodyInertia::from_centre_of_mass(mass, Vector3::zeros(), i_c)), diag))
+}
+
+/// Whether an inertia about the centre of mass is clearly that of a rigid body, without its
+/// eigenvalues: positive definite, and so is `tr(I)/2 - I` (the second moments of the mass,
+/// whose eigenvalues are `(B + C - A) / 2`: the triangle inequality), each by its leading
+/// minors with a margin. A body near the edge goes through the eigenvalues.
+fn clearly_inside(i: &Matrix3<f64>) -> bool {
+    let scale = i.trace();
+    let sigma = Matrix3::identity() * (scale / 2.0) - i;
+    let positive = |m: &Matrix3<f64>| {
+        let tol = 1e-9 * scale;
+        m[(0, 0)] > tol && m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)] > tol * tol && m.determinant() > tol * tol * tol
+    };
+    scale > 0.0 && positive(i) && positive(&sigma)
 }
 
 /// The mass and solid inertia of one geom, in the body's frame; `None` when it carries no
@@ -159,9 +174,19 @@ fn diagonal(kind: &str, s: &[f64; 3], m: f64) -> [f64; 3] {
 /// mass raised to `boundmass`, each principal inertia about the centre of mass to
 /// `boundinertia`; principal inertias that break `A + B >= C` replaced by their mean when
 /// `balanceinertia`, refused otherwise.
-pub fn bounded(body: BodyInertia, compiler: &Compiler, el: &Element) -> Result<BodyInertia> {
+/// `principal` are the body's principal inertias when known (they save the eigenvalues).
+pub fn bounded(body: BodyInertia, principal: Option<[f64; 3]>, compiler: &Compiler, el: &Element) -> Result<BodyInertia> {
+    let unbounded = compiler.bound_mass <= body.mass && compiler.bound_inertia == 0.0;
+    if let Some(p) = principal.filter(|_| unbounded) {
+        if (0..3).all(|k| p[(k + 1) % 3] + p[(k + 2) % 3] >= p[k] * (1.0 - 1e-12)) {
+            return Ok(body);
+        }
+    }
     let c = if body.mass > 0.0 { body.first_moment / body.mass } else { Vector3::zeros() };
     let i_c = body.inertia - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * body.mass;
+    if unbounded && clearly_inside(&i_c) {
+        return Ok(body);
+    }
     let eig = nalgebra::SymmetricEigen::new(i_c);
     let mut p = eig.eigenvalues;
     let mass = body.mass.max(compiler.bound_mass);

@@ -65,16 +65,18 @@ pub fn is_mjcf_path(path: &Path) -> bool {
 /// Load an MJCF file and its includes; errors name the file and line.
 pub fn load_mjcf(path: impl AsRef<Path>) -> Result<Model> {
     let path = path.as_ref();
-    let (root, text) = document::read(path)?;
+    let text = document::read(path)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let root = document::parse(&text, path, &dir, &mut document::stack_of(path))?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    model_from_root(&root, &stem, MjcfSource::new(path.to_path_buf(), &text, &root)).map_err(|e| e.in_file(path))
+    model_from_root(&root, &stem, MjcfSource::new(path.to_path_buf(), &root)).map_err(|e| e.in_file(path))
 }
 
 /// Parse a model from MJCF text; includes are read relative to `dir`.
 pub fn model_from_mjcf_str(text: &str, dir: &Path) -> Result<Model> {
     let file = Path::new("<mjcf>");
     let root = document::parse(text, file, dir, &mut Vec::new())?;
-    model_from_root(&root, "mjcf", MjcfSource::new(file.to_path_buf(), text, &root))
+    model_from_root(&root, "mjcf", MjcfSource::new(file.to_path_buf(), &root))
 }
 
 /// The model of a read document.

@@ -10,7 +10,7 @@ pub trait Source {
     fn error(&self, message: String) -> Error;
 }
 
-impl Source for Element {
+impl Source for Element<'_> {
     fn get(&self, key: &str) -> Option<&str> {
         self.attr(key)
     }
@@ -22,16 +22,29 @@ impl Source for Element {
 /// The finite numbers of attribute `key`, or `None` when it is absent.
 pub fn vector(src: &dyn Source, key: &str) -> Result<Option<Vec<f64>>> {
     let Some(text) = src.get(key) else { return Ok(None) };
-    text.split_ascii_whitespace()
-        .map(|w| w.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| src.error(format!("{key}=\"{}\": `{}` is not a finite number", crate::io::printable(text), crate::io::printable(w)))))
-        .collect::<Result<Vec<_>>>()
-        .map(Some)
+    text.split_ascii_whitespace().map(|w| finite(src, key, text, w)).collect::<Result<Vec<_>>>().map(Some)
 }
 
-/// Attribute `key` as exactly `N` finite numbers, or `None` when it is absent.
+/// Attribute `key` as exactly `N` finite numbers, or `None` when it is absent (read without
+/// an allocation: a model's reading is mostly this).
 pub fn numbers<const N: usize>(src: &dyn Source, key: &str) -> Result<Option<[f64; N]>> {
-    let Some(v) = vector(src, key)? else { return Ok(None) };
-    v.as_slice().try_into().map(Some).map_err(|_| src.error(format!("{key}: {} numbers, expected {N}", v.len())))
+    let Some(text) = src.get(key) else { return Ok(None) };
+    let mut out = [0.0; N];
+    let mut count = 0;
+    for w in text.split_ascii_whitespace() {
+        if count < N {
+            out[count] = finite(src, key, text, w)?;
+        }
+        count += 1;
+    }
+    if count != N {
+        return Err(src.error(format!("{key}: {count} numbers, expected {N}")));
+    }
+    Ok(Some(out))
+}
+
+fn finite(src: &dyn Source, key: &str, text: &str, word: &str) -> Result<f64> {
+    word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| src.error(format!("{key}=\"{}\": `{}` is not a finite number", crate::io::printable(text), crate::io::printable(word))))
 }
 
 /// Attribute `key` as one finite number, `default` when absent.

@@ -103,7 +103,7 @@ fn in_main(source: &MjcfSource, at: &super::document::Location, what: &str) -> R
     if *at.file == source.file {
         Ok(())
     } else {
-        Err(Error::setting("--write-model", format!("`{what}` is written in {} (line {}), an <include>d file: identify with that file as the model so that its values can be written", at.file.display(), at.line)))
+        Err(Error::setting("--write-model", format!("`{what}` is written in {} (line {}), an <include>d file: identify with that file as the model so that its values can be written", at.file.display(), at.line())))
     }
 }
 
