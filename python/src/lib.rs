@@ -235,7 +235,7 @@ fn _identify(py: Python<'_>, config: &str, write_model: Option<&str>) -> PyResul
     use idim::identification::model_out;
     let cfg = idim::identification::IdentifyConfig::load(config).map_err(err)?;
     if let Some(path) = write_model {
-        model_out::check_target(Path::new(path), &cfg.model).map_err(err)?;
+        model_out::check_target(Path::new(path), &cfg).map_err(err)?;
     }
     let run = py.detach(|| idim::identification::run(&cfg)).map_err(err)?;
     if let Some(path) = write_model {

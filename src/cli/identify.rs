@@ -61,7 +61,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     super::check_output(args.plot.as_deref(), "--plot", &["png", "svg"])?;
     super::check_output(args.write_model.as_deref(), "--write-model", &[])?;
     if let Some(p) = &args.write_model {
-        check_target(p, &cfg.model)?;
+        check_target(p, &cfg)?;
     }
     // Settings refused once the data are read (`columns.q`, `known.M9`) name the config file.
     let run = idim::identification::run(&cfg).map_err(|e| e.in_config(&args.config))?;

@@ -108,15 +108,20 @@ impl ModelFormat {
     }
 }
 
-/// Whether a model read from `source` can be written to `path`: its format from the extension,
-/// and a URDF only for a model read from a URDF (the written file is that source with the
-/// identified values put in); MJCF from any model (the source MJCF edited, or a new file). Called before the identification so that a run is not wasted,
-/// and by [`write_model`].
-pub fn check_target(path: &Path, source: &ModelSource) -> Result<ModelFormat> {
+/// Whether the model of `cfg` can be written to `path`: its format from the extension, a
+/// URDF only for a model read from a URDF (the written file is that source with the
+/// identified values put in), MJCF from any model without a transmission (the source MJCF
+/// edited, or a new file). Called before the identification so that a run is not wasted, and
+/// by [`write_model`]'s callers.
+pub fn check_target(path: &Path, cfg: &super::IdentifyConfig) -> Result<ModelFormat> {
     let format = ModelFormat::of(path)?;
+    let source = &cfg.model;
     let urdf_in = matches!(source, ModelSource::File(p) if crate::model::is_urdf_path(p));
     if format == ModelFormat::Urdf && !urdf_in {
         return Err(Error::setting("--write-model", format!("{}: only a model read from a URDF can be written as URDF (this one is {}); write a .toml model instead", path.display(), source.display())));
+    }
+    if format == ModelFormat::Mjcf && cfg.load_model()?.transmission().is_some() {
+        return Err(Error::setting("--write-model", format!("{}: {} has a transmission (coupled motors), which MJCF joints cannot hold; write a .toml model", path.display(), source.display())));
     }
     Ok(format)
 }

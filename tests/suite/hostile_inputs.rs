@@ -181,7 +181,8 @@ fn outputs_are_checked_before_the_work() {
     let cfg = example("tx40/identify-real.toml").display().to_string();
     let scenario = example("planar2/scenario.toml").display().to_string();
     refused(&["identify", &cfg, "--plot", "out.jpg"], "use a .png or .svg file name", 5.0);
-    refused(&["identify", &cfg, "--write-model", "out.xml"], "use a .toml or .urdf file name", 5.0);
+    refused(&["identify", &cfg, "--write-model", "out.obj"], "use a .toml, .urdf or .xml (MJCF) file name", 5.0);
+    refused(&["identify", &cfg, "--write-model", "out.xml"], "has a transmission (coupled motors), which MJCF joints cannot hold", 1.0);
     refused(&["identify", &cfg, "--json", "/nonexistent/dir/out.json"], "the folder /nonexistent/dir does not exist", 5.0);
     refused(&["identify", &example("emps/identify.toml").display().to_string(), "--write-model", "out.urdf"], "only a model read from a URDF can be written as URDF", 5.0);
     refused(&["simulate", &scenario, "--plot", "out.jpg"], "use a .png or .svg file name", 5.0);
