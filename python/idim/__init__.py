@@ -15,6 +15,7 @@ the compiled kernels with the GIL released, batches split over threads.
 from __future__ import annotations
 
 import json as _json
+import os as _os
 import re as _re
 from typing import Any, Dict, List, Optional
 
@@ -27,6 +28,7 @@ __all__ = [
     "BaseParameters",
     "Result",
     "IlicController",
+    "ilic_controller",
     "identify",
     "identify_arrays",
     "simulate",
@@ -187,6 +189,36 @@ class Result:
 
     def __repr__(self) -> str:
         return f"idim.Result({len(self.names)} parameters, relative error {self.relative_error_pct:.4f} %)"
+
+
+def ilic_controller(model: str, reference: Any, rate: float, omega: float, xi: float = 1.0, alpha: float = 1000.0, torque_limit: Optional[List[float]] = None, **ilic: Any) -> IlicController:
+    """IDIM-ILIC for an external plant (a robot, MuJoCo), without a scenario file.
+
+    ``model``: the controller's model (file or built-in name); its parameters are the start
+    ``chi_hat^0``, and a parameter no window updates keeps the model's value. ``reference``: a
+    design of ``idim excite -o X.toml`` (a ``.toml`` path), a log of samples (a ``.csv`` or
+    ``.mat`` path with columns ``t``, ``q1..qn``), or a dict as a scenario's ``[trajectory]``
+    table. ``rate`` [Hz], ``omega`` [rad/s] and ``xi``: the loop and its CTC gains;
+    ``torque_limit`` per joint; ``ilic``: the ``[ilic]`` settings (``t_obs``, ``sigma_max``,
+    ``lowpass``, ``keep_every``, ``coulomb`` (default ``"sign"``), ``consistency``, ...).
+    ``update()`` returns each window's dict, ``updated_names`` the parameters put in."""
+    n = Model.load(model).dof
+    if isinstance(reference, (str, _os.PathLike)):
+        path = str(reference)
+        if path.lower().endswith((".csv", ".mat")):
+            reference = {"kind": "table", "file": path, "columns": [f"q{j + 1}" for j in range(n)], "t": "t"}
+        else:
+            reference = {"kind": "file", "file": path}
+    if not isinstance(reference, dict):
+        raise ValueError("reference: expected a file name or a dict like a scenario's [trajectory] table")
+    lines = [f"rate = {_toml_value(float(rate))}", f"omega = {_toml_value(float(omega))}", f"xi = {_toml_value(float(xi))}", f"alpha = {_toml_value(float(alpha))}"]
+    if torque_limit is not None:
+        lines.append(f"torque_limit = {_toml_value([float(v) for v in torque_limit])}")
+    lines.append("[ilic]")
+    lines += [f"{_json.dumps(str(k))} = {_toml_value(v)}" for k, v in ilic.items()]
+    lines.append("[trajectory]")
+    lines += [f"{_json.dumps(str(k))} = {_toml_value(v)}" for k, v in reference.items()]
+    return IlicController.from_toml(str(model), "\n".join(lines) + "\n")
 
 
 def identify(config: str, write_model: Optional[str] = None) -> Result:

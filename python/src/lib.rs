@@ -336,6 +336,19 @@ struct IlicController {
 
 #[pymethods]
 impl IlicController {
+    /// For an external plant (a robot, MuJoCo): the controller's `model` (its parameters are
+    /// `chi_hat^0`) and the loop and reference as TOML text (`rate`, `omega`, `xi`, `alpha`,
+    /// `torque_limit`, `[ilic]`, `[trajectory]`), its files relative to the working directory.
+    /// `idim.ilic_controller` builds the text from keywords.
+    #[staticmethod]
+    fn from_toml(model: &str, setup: &str) -> PyResult<IlicController> {
+        let model = ModelSource::parse(model, Path::new(".")).load().map_err(err)?;
+        let (plant_loop, spec) = idim::ilic::plant_loop_from_toml(setup, Path::new(".")).map_err(err)?;
+        let reference = spec.build(&model).map_err(err)?;
+        let n = model.dof();
+        let inner = idim::ilic::IlicController::for_plant(&model, reference, &plant_loop).map_err(err)?;
+        Ok(IlicController { inner, tau: vec![0.0; n], last_t: None })
+    }
     /// From a scenario file (`[controller] kind = "ctc"`, `[ilic]`, the trajectory); the
     /// scenario's plant gives the model structure.
     #[staticmethod]
@@ -365,10 +378,15 @@ impl IlicController {
         self.inner.update_pending()
     }
     /// Solve the window that ended: a dict (`k`, `chi`, `estimate`, `std_pct`, `updated`,
-    /// `error`), or None when no window is pending.
+    /// `updated_names`, `torque_error_rel`, `error`, `refused`), or None when no window is
+    /// pending.
     fn update<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(w) = self.inner.update() else { return Ok(None) };
+        let names = self.inner.estimates().0;
+        let updated_names: Vec<&str> = names.iter().zip(&w.updated).filter(|(_, u)| **u).map(|(n, _)| n.as_str()).collect();
         let d = PyDict::new(py);
+        d.set_item("updated_names", updated_names)?;
+        d.set_item("refused", w.refused.clone())?;
         d.set_item("k", w.k)?;
         d.set_item("chi", w.chi)?;
         d.set_item("estimate", w.estimate)?;

@@ -109,38 +109,52 @@ pub fn controller_for(s: &Scenario, plant: &Model, formulation: Option<Formulati
 }
 
 fn controller(s: &Scenario, plant: &Model, set: &IlicSettings, formulation: Formulation) -> Result<(IlicController, ParameterModel, Vec<f64>)> {
-    let dt = 1.0 / s.rate;
-    let trajectory = s.trajectory(plant)?;
-    let t_obs = set.t_obs.or(trajectory.period()).ok_or_else(|| Error::setting("ilic.t_obs", "needed for a trajectory without a period"))?;
-    let window = (t_obs / dt).round() as usize;
-    let update_every = (set.update_rate.map_or(t_obs, |f| 1.0 / f) / dt).round() as usize;
-    let keep = (set.keep_every / dt).round().max(1.0) as usize;
     let ControllerSpec::Ctc { omega, xi, alpha, initial, .. } = &s.controller else {
         return Err(Error::setting("controller", "IDIM-ILIC needs `kind = \"ctc\"`"));
     };
     let pm = ParameterModel::new(plant, FrictionModel::Symmetric, set.offset)?;
     let chi0 = initial_parameters(&pm, plant, initial)?;
-    let edot = match formulation {
-        Formulation::Paper => EdotMode::Backward,
-        Formulation::Improved => EdotMode::ErrorDifference,
-    };
-    let ctc = Ctc::new(plant, pm.clone(), chi0.clone(), *omega, *xi, *alpha, edot, dt)?;
     let column = set.coulomb.unwrap_or(match (formulation, s.plant_friction) {
         (Formulation::Improved, PlantFriction::Sign) => CoulombColumn::Sign,
         _ => CoulombColumn::Atan,
     });
-    let rest_mask = set.rest_mask.unwrap_or(formulation == Formulation::Improved && column == CoulombColumn::Sign);
-    let estimation = set.estimation();
-    estimation.check("ilic")?;
     let sensors = s.sensors.resolve(plant)?;
     let torque_limit: Vec<f64> = sensors.gain.iter().zip(&sensors.saturation).map(|(g, u)| (g * u).abs()).collect();
+    let gains = CtcGains { omega: *omega, xi: *xi, alpha: *alpha };
+    let ctrl = assemble(plant, s.trajectory(plant)?, 1.0 / s.rate, &gains, set, formulation, column, (pm.clone(), chi0.clone()), torque_limit)?;
+    Ok((ctrl, pm, chi0))
+}
+
+/// The gains of the CTC an ILIC controller runs (`omega` the closed loop's natural frequency
+/// [rad/s], `xi` its damping) and `alpha` of its `atan` friction compensation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CtcGains {
+    pub omega: f64,
+    pub xi: f64,
+    pub alpha: f64,
+}
+
+/// The controller on `model`'s structure following `trajectory` at period `dt`, from the
+/// parameterisation and `chi_hat^0` of `start`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn assemble(model: &Model, trajectory: Box<dyn crate::trajectory::Trajectory>, dt: f64, g: &CtcGains, set: &IlicSettings, formulation: Formulation, column: CoulombColumn, start: (ParameterModel, Vec<f64>), torque_limit: Vec<f64>) -> Result<IlicController> {
+    set.check(1.0 / dt)?;
+    let t_obs = set.t_obs.or(trajectory.period()).ok_or_else(|| Error::setting("ilic.t_obs", "needed for a trajectory without a period"))?;
+    let window = (t_obs / dt).round() as usize;
+    let update_every = (set.update_rate.map_or(t_obs, |f| 1.0 / f) / dt).round() as usize;
+    let keep = (set.keep_every / dt).round().max(1.0) as usize;
+    let edot = match formulation {
+        Formulation::Paper => EdotMode::Backward,
+        Formulation::Improved => EdotMode::ErrorDifference,
+    };
+    let (pm, chi0) = start;
+    let ctc = Ctc::new(model, pm, chi0, g.omega, g.xi, g.alpha, edot, dt)?;
+    let rest_mask = set.rest_mask.unwrap_or(formulation == Formulation::Improved && column == CoulombColumn::Sign);
+    let estimation = set.estimation();
     // The CTC's closed loop settles in about 4 / (xi omega).
-    let settle_samples = (4.0 / (xi * omega) / dt).ceil() as usize;
-    if !(set.trust > 0.0 && set.trust.is_finite()) {
-        return Err(Error::setting("ilic.trust", format!("{}: must be positive", set.trust)));
-    }
-    let options = IlicOptions { formulation, column, alpha: *alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation, torque_limit, settle_samples, trust: set.trust };
-    Ok((IlicController::new(ctc, plant, trajectory, &options)?, pm, chi0))
+    let settle_samples = (4.0 / (g.xi * g.omega) / dt).ceil() as usize;
+    let options = IlicOptions { formulation, column, alpha: g.alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation, torque_limit, settle_samples, trust: set.trust };
+    IlicController::new(ctc, model, trajectory, &options)
 }
 
 /// [`run_ilic`] on a given plant.

@@ -238,6 +238,46 @@ fn d_limit_margin() -> f64 {
     0.5
 }
 
+impl TrajectorySpec {
+    /// The trajectory this table describes, for `plant` (a `fourier` series is fitted to its
+    /// limits); a `file` must have been [`resolved`](Self::resolved).
+    pub fn build(&self, plant: &Model) -> Result<Box<dyn Trajectory>> {
+        Ok(match self {
+            TrajectorySpec::Emps => Box::new(Trapezoidal::emps_cycle()),
+            TrajectorySpec::Trapezoidal { start, moves, cycle } => Box::new(Trapezoidal::new(*start, moves, *cycle)?),
+            TrajectorySpec::Fourier { period, harmonics, seed, fraction } => {
+                Box::new(Fourier::exciting(plant, 2.0 * std::f64::consts::PI / period, *harmonics, *seed, *fraction)?)
+            }
+            TrajectorySpec::Series { period, q0, a, b } => {
+                Box::new(Fourier::at_rest(2.0 * std::f64::consts::PI / period, q0, a.clone(), b.clone())?)
+            }
+            TrajectorySpec::File { file } => return Err(Error::setting("trajectory", format!("{}: not loaded", file.display()))),
+            TrajectorySpec::Table { file, columns, t } => {
+                let is_mat = file.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"));
+                let table = if is_mat { MatFile::read(file)?.to_table() } else { Table::read_csv(file)? };
+                let tv = table.column(t.as_deref().unwrap_or("t"))?;
+                let dt = crate::identification::check_time(tv, &table.source)?;
+                let q = columns.iter().map(|c| table.column(c).map(|v| v.to_vec())).collect::<Result<Vec<_>>>()?;
+                Box::new(Sampled::new(tv[0], dt, q))
+            }
+        })
+    }
+
+    /// The table with its file relative to `dir`, and a `file` (another TOML's
+    /// `[trajectory]`, as `idim excite -o X.toml` writes it) read in.
+    pub fn resolved(mut self, dir: &Path) -> Result<TrajectorySpec> {
+        if let TrajectorySpec::Table { file, .. } | TrajectorySpec::File { file } = &mut self {
+            if file.is_relative() {
+                *file = dir.join(&*file);
+            }
+        }
+        match &self {
+            TrajectorySpec::File { file } => TrajectorySpec::from_file(file),
+            _ => Ok(self),
+        }
+    }
+}
+
 impl Scenario {
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
@@ -254,14 +294,7 @@ impl Scenario {
     pub fn parse(text: &str, dir: &Path) -> Result<Scenario> {
         let mut s: Scenario = toml::from_str(text).map_err(|e| Error::File { path: "<scenario>".into(), message: e.to_string() })?;
         s.plant = s.plant.resolved(dir);
-        if let TrajectorySpec::Table { file, .. } | TrajectorySpec::File { file } = &mut s.trajectory {
-            if file.is_relative() {
-                *file = dir.join(&*file);
-            }
-        }
-        if let TrajectorySpec::File { file } = &s.trajectory {
-            s.trajectory = TrajectorySpec::from_file(file)?;
-        }
+        s.trajectory = s.trajectory.clone().resolved(dir)?;
         s.check()?;
         Ok(s)
     }
@@ -378,25 +411,7 @@ pub fn initial_parameters(pm: &ParameterModel, plant: &Model, initial: &Option<I
 impl Scenario {
     /// The reference trajectory for `plant` (held from `hold_after` on, if set).
     pub fn trajectory(&self, plant: &Model) -> Result<Box<dyn Trajectory>> {
-        let traj: Box<dyn Trajectory> = match &self.trajectory {
-            TrajectorySpec::Emps => Box::new(Trapezoidal::emps_cycle()),
-            TrajectorySpec::Trapezoidal { start, moves, cycle } => Box::new(Trapezoidal::new(*start, moves, *cycle)?),
-            TrajectorySpec::Fourier { period, harmonics, seed, fraction } => {
-                Box::new(Fourier::exciting(plant, 2.0 * std::f64::consts::PI / period, *harmonics, *seed, *fraction)?)
-            }
-            TrajectorySpec::Series { period, q0, a, b } => {
-                Box::new(Fourier::at_rest(2.0 * std::f64::consts::PI / period, q0, a.clone(), b.clone())?)
-            }
-            TrajectorySpec::File { file } => return Err(Error::setting("trajectory", format!("{}: not loaded", file.display()))),
-            TrajectorySpec::Table { file, columns, t } => {
-                let is_mat = file.extension().is_some_and(|e| e.eq_ignore_ascii_case("mat"));
-                let table = if is_mat { MatFile::read(file)?.to_table() } else { Table::read_csv(file)? };
-                let tv = table.column(t.as_deref().unwrap_or("t"))?;
-                let dt = crate::identification::check_time(tv, &table.source)?;
-                let q = columns.iter().map(|c| table.column(c).map(|v| v.to_vec())).collect::<Result<Vec<_>>>()?;
-                Box::new(Sampled::new(tv[0], dt, q))
-            }
-        };
+        let traj = self.trajectory.build(plant)?;
         if traj.dof() != plant.dof() {
             return Err(Error::setting("trajectory", format!("{} joints, the plant has {}", traj.dof(), plant.dof())));
         }

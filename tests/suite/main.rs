@@ -19,6 +19,7 @@ mod hold_quadrature;
 mod hostile_inputs;
 mod identification_ls;
 mod ilic;
+mod ilic_external;
 mod ilic_montecarlo;
 mod mjcf_out;
 mod mjcf_reference;
