@@ -33,6 +33,41 @@ pub fn urdf(data: &[u8]) {
     }
 }
 
+/// The MJCF model reader (includes resolved against a folder that does not exist), and the
+/// writer on what it read.
+pub fn mjcf(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    if let Ok(m) = crate::model::mjcf::model_from_mjcf_str(text, std::path::Path::new("/nonexistent-idim-fuzz")) {
+        exercise(&m);
+        let _ = crate::model::mjcf::mjcf_with_parameters(&m, &[]);
+    }
+}
+
+/// MJCF body trees built from the bytes: nesting, joint types and counts per body, every
+/// orientation form with degenerate values (zero quaternions, parallel axes, huge angles),
+/// geoms of every type and size (zero, negative, `fromto` points that coincide), default
+/// classes and frames, then [`mjcf`] on the text.
+pub fn mjcf_tree(data: &[u8]) {
+    let Some((&first, rest)) = data.split_first() else { return };
+    let orient = ["", " quat=\"0 0 0 0\"", " quat=\"1 2 3 4\"", " euler=\"90 0 1e300\"", " axisangle=\"0 0 0 1\"", " xyaxes=\"1 0 0 2 0 0\"", " zaxis=\"0 0 -1\"", " quat=\"1 0 0 0\" euler=\"0 0 1\""];
+    let joints = ["", "<joint type=\"hinge\" axis=\"0 1 0\"/>", "<joint type=\"slide\" axis=\"1 1 0\" range=\"-1 1\"/>", "<joint type=\"ball\"/>", "<joint axis=\"0 0 0\"/>", "<joint class=\"c\" pos=\"0.1 0 0\"/><joint armature=\"-1\"/>", "<joint stiffness=\"1\"/>", "<freejoint/>"];
+    let geoms = ["", "<geom size=\"0.1\"/>", "<geom type=\"box\" size=\"0.1 0 0.1\"/>", "<geom type=\"capsule\" fromto=\"0 0 0 0 0 0\" size=\"0.1\"/>", "<geom type=\"cylinder\" size=\"0.1 0.2\" mass=\"-1\"/>", "<geom type=\"ellipsoid\" size=\"1e200 1e200 1e200\"/>", "<geom type=\"mesh\" mesh=\"m\"/>", "<inertial pos=\"0 0 0\" mass=\"1\" diaginertia=\"1 1 3\"/>", "<inertial pos=\"0 0 0\" mass=\"1\" fullinertia=\"1 1 1 0 0 0\"/>", "<frame euler=\"0 90 0\"><geom type=\"box\" size=\"0.1 0.2 0.3\"/></frame>"];
+    let mut text = format!("<mujoco><compiler angle=\"{}\"/><default><default class=\"c\"><joint damping=\"1\"/></default></default><worldbody>", if first % 2 == 0 { "degree" } else { "radian" });
+    let mut open = 0;
+    for b in rest.chunks_exact(4).take(40) {
+        let closes = (b[0] % 3) as usize;
+        for _ in 0..closes.min(open) {
+            text.push_str("</body>");
+            open -= 1;
+        }
+        text.push_str(&format!("<body pos=\"0 0 0.1\"{}>{}{}", orient[b[1] as usize % orient.len()], joints[b[2] as usize % joints.len()], geoms[b[3] as usize % geoms.len()]));
+        open += 1;
+    }
+    text.push_str(&"</body>".repeat(open));
+    text.push_str("</worldbody></mujoco>");
+    mjcf(text.as_bytes());
+}
+
 fn exercise(m: &crate::model::Model) {
     if m.dof() > 20 {
         return;

@@ -61,3 +61,21 @@ fn urdf_graphs_at_random_come_back() {
     }
     assert!(start.elapsed().as_secs_f64() < 60.0, "{:.1} s", start.elapsed().as_secs_f64());
 }
+
+#[test]
+fn mjcf_reader_regressions() {
+    run("mjcf", idim::fuzzing::mjcf);
+    run("mjcf_tree", idim::fuzzing::mjcf_tree);
+}
+
+#[test]
+fn mjcf_trees_at_random_come_back() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..3000 {
+        let len = rng.random_range(1..120);
+        let bytes: Vec<u8> = (0..len).map(|_| rng.random()).collect();
+        let outcome = std::panic::catch_unwind(|| idim::fuzzing::mjcf_tree(&bytes));
+        assert!(outcome.is_ok(), "{bytes:?}: panicked");
+    }
+}
