@@ -115,3 +115,16 @@ fn degrees_ranges_references_and_bounds_are_read_as_mujoco_reads_them() {
     let m = read(&arm("gravity", "<option gravity=\"1 2 3\"><flag gravity=\"disable\"/></option>", &format!("{JOINT}{MASS}"), ""));
     assert_eq!(m.gravity, nalgebra::Vector3::zeros());
 }
+
+#[test]
+fn a_chain_of_a_thousand_bodies_is_read_on_a_small_stack() {
+    let mut text = String::from("<mujoco><compiler angle=\"radian\"/><worldbody>");
+    for k in 0..1000 {
+        text += &format!("<body pos=\"0 0 0.01\"><inertial pos=\"0 0 0\" mass=\"0.1\" diaginertia=\"1e-4 1e-4 1e-4\"/><joint name=\"j{k}\" axis=\"0 1 0\"/>");
+    }
+    text += &"</body>".repeat(1000);
+    text += "</worldbody></mujoco>";
+    // A test thread's stack (2 MiB), as Python's threads and a library caller's may be.
+    let handle = std::thread::Builder::new().stack_size(2 << 20).spawn(move || idim::model::mjcf::model_from_mjcf_str(&text, std::path::Path::new(".")).map(|m| m.dof())).unwrap();
+    assert_eq!(handle.join().unwrap().unwrap(), 1000);
+}

@@ -37,6 +37,10 @@ pub struct Tree<'a> {
     pub source: MjcfSource,
 }
 
+/// A body still to read: its element, the joint carrying its parent, and the parent's frame in
+/// that joint's frame.
+type Pending<'e> = (Item<'e>, Option<usize>, Placement);
+
 /// An element of a body with the frame offset and default class it is read in (`<frame>`
 /// elements moved their contents by their own frame and may change the class).
 struct Item<'e> {
@@ -50,32 +54,35 @@ impl<'a> Tree<'a> {
         Tree { compiler, defaults, joints: Vec::new(), bodies: Vec::new(), names: HashSet::new(), body_count: 1, source }
     }
 
-    /// The bodies of one `<worldbody>`: those without a joint are fixed to the world.
-    pub fn world(&mut self, world: &Element) -> Result<()> {
-        let class = world.attr("childclass").unwrap_or("main").to_string();
-        for item in self.items(world, Placement::identity(), &class)? {
-            if item.el.tag == "body" {
-                self.body(&item, None, Placement::identity())?;
-            }
+    /// The bodies of one `<worldbody>` (those without a joint are fixed to the world), depth
+    /// first in file order (MuJoCo's numbering) from a list of the bodies still to read, not by
+    /// recursion: a chain of a thousand bodies nests a thousand deep.
+    pub fn world<'e>(&mut self, world: &'e Element<'e>) -> Result<()> {
+        let class = world.attr("childclass").unwrap_or("main");
+        let mut pending: Vec<Pending<'e>> = self.items(world, Placement::identity(), class)?.into_iter().filter(|i| i.el.tag == "body").rev().map(|i| (i, None, Placement::identity())).collect();
+        while let Some((item, owner, parent)) = pending.pop() {
+            let children = self.body(&item, owner, parent)?;
+            pending.extend(children.into_iter().rev());
         }
         Ok(())
     }
 
-    /// One body and its subtree: `owner` is the joint carrying its parent (`None`: the
-    /// world), `parent` the parent body's frame in that joint's frame.
-    fn body(&mut self, item: &Item, mut owner: Option<usize>, parent: Placement) -> Result<()> {
+    /// One body: `owner` is the joint carrying its parent (`None`: the world), `parent` the
+    /// parent body's frame in that joint's frame. Returns its child bodies, each with the joint
+    /// that carries this body and this body's frame in that joint's frame.
+    fn body<'e>(&mut self, item: &Item<'e>, mut owner: Option<usize>, parent: Placement) -> Result<Vec<Pending<'e>>> {
         let el = item.el;
         refuse_body_features(el)?;
         let name = el.attr("name").map_or_else(|| format!("body{}", self.body_count), str::to_string);
         self.body_count += 1;
         self.source.add_body(&name, el);
-        let class = el.attr("childclass").unwrap_or(&item.class).to_string();
-        self.defaults.check_class(el, &class)?;
+        let class: &'e str = el.attr("childclass").unwrap_or(item.class);
+        self.defaults.check_class(el, class)?;
         let mut x = parent.compose(&item.offset).compose(&frame(el, self.compiler)?);
-        let items = self.items(el, Placement::identity(), &class)?;
+        let items = self.items(el, Placement::identity(), class)?;
         let first_joint = self.joints.len();
         for j in items.iter().filter(|i| i.el.tag == "joint") {
-            let joint = self.defaults.resolve(j.el, Kind::Joint, &j.class)?;
+            let joint = self.defaults.resolve(j.el, Kind::Joint, j.class)?;
             let (placed, body_in_joint) = self.joint(&joint, &j.offset, owner, &x, &name)?;
             owner = Some(self.joints.len());
             self.joints.push(placed);
@@ -92,10 +99,7 @@ impl<'a> Tree<'a> {
                 self.joints[o].mjcf.as_mut().expect("MJCF joints carry their body").welded.push(name.clone());
             }
         }
-        for child in items.iter().filter(|i| i.el.tag == "body") {
-            self.body(child, owner, x)?;
-        }
-        Ok(())
+        Ok(items.into_iter().filter(|i| i.el.tag == "body").map(|i| (i, owner, x)).collect())
     }
 
     /// A joint read from `j` (offset by its `<frame>`s) in the body whose frame is `x` in

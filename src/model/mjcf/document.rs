@@ -115,7 +115,7 @@ pub fn parse<'t>(text: &'t str, file: &Path, dir: &Path, stack: &mut Vec<PathBuf
         return Err(Error::File { path: file.to_path_buf(), message: format!("the root element is <{}>, an MJCF file's is <mujoco>", crate::io::printable(root.tag_name().name())) });
     }
     let mut ctx = Context { file: file_arc, text: Arc::from(text), dir, stack };
-    element(root, 0, &mut ctx)
+    element(root, &mut ctx)
 }
 
 /// What every element of one file shares while it is read.
@@ -126,8 +126,42 @@ struct Context<'a> {
     stack: &'a mut Vec<PathBuf>,
 }
 
-/// One element and its children (includes spliced in); text and comments are dropped.
-fn element<'t>(node: roxmltree::Node<'_, 't>, depth: usize, ctx: &mut Context) -> Result<Element<'t>> {
+/// One element and its children (includes spliced in); text and comments are dropped. Built
+/// from a stack of the elements still open, not by recursion: bodies nest as deep as the
+/// robot's chain is long.
+fn element<'t>(root: roxmltree::Node<'_, 't>, ctx: &mut Context) -> Result<Element<'t>> {
+    let mut open = vec![(shallow(root, 0, ctx)?, root.children())];
+    loop {
+        let depth = open.len();
+        let (parent, children) = open.last_mut().expect("the root stays open until the end");
+        match children.next() {
+            Some(child) if !child.is_element() || UNREAD_ELEMENTS.contains(&child.tag_name().name()) => {}
+            Some(child) if child.tag_name().name() == "include" => {
+                let inc = shallow(child, depth, ctx)?;
+                parent.children.extend(include(&inc, ctx)?.children);
+            }
+            Some(child) => {
+                let el = shallow(child, depth, ctx)?;
+                if depth == 1 && UNREAD_SECTIONS.contains(&&*el.tag) {
+                    parent.children.push(el);
+                } else {
+                    open.push((el, child.children()));
+                }
+            }
+            None => {
+                let (done, _) = open.pop().expect("an open element");
+                match open.last_mut() {
+                    Some((parent, _)) => parent.children.push(done),
+                    None => return Ok(done),
+                }
+            }
+        }
+    }
+}
+
+/// One element's tag, attributes and place, without its children; refused deeper than
+/// [`MAX_MJCF_DEPTH`].
+fn shallow<'t>(node: roxmltree::Node<'_, 't>, depth: usize, ctx: &Context) -> Result<Element<'t>> {
     let range = node.range();
     let at = Location { file: ctx.file.clone(), text: ctx.text.clone(), range };
     let tag = Cow::Borrowed(node.tag_name().name());
@@ -144,20 +178,7 @@ fn element<'t>(node: roxmltree::Node<'_, 't>, depth: usize, ctx: &mut Context) -
             Attr { key: Cow::Borrowed(a.name()), value, range: a.range_value() }
         })
         .collect();
-    let unread = depth == 1 && UNREAD_SECTIONS.contains(&&*tag);
-    let mut out = Element { tag, attrs, children: Vec::new(), at };
-    if unread {
-        return Ok(out);
-    }
-    for child in node.children().filter(|c| c.is_element() && !UNREAD_ELEMENTS.contains(&c.tag_name().name())) {
-        if child.tag_name().name() == "include" {
-            let inc = element(child, depth + 1, ctx)?;
-            out.children.extend(include(&inc, ctx)?.children);
-        } else {
-            out.children.push(element(child, depth + 1, ctx)?);
-        }
-    }
-    Ok(out)
+    Ok(Element { tag, attrs, children: Vec::new(), at })
 }
 
 /// The root of the file an `<include file=..>` names, read with its own includes.

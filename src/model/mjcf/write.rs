@@ -35,7 +35,7 @@ fn edited(model: &Model, source: &MjcfSource, notes: &[String]) -> Result<String
     let mut notes = notes.to_vec();
     for joint in model.joints() {
         let m = joint.mjcf.as_ref().ok_or_else(|| Error::model(format!("joint `{}` was not read from the MJCF", joint.name)))?;
-        let anchor = &source.joints[&joint.name];
+        let anchor = source.joints.get(&joint.name).ok_or_else(|| Error::model(format!("joint `{}` is not in {}", joint.name, source.file.display())))?;
         in_main(source, &anchor.at, &joint.name)?;
         let p = &joint.params.0;
         for (key, k) in [("armature", idx::IA), ("damping", idx::FV), ("frictionloss", idx::FC)] {
@@ -81,7 +81,7 @@ fn edited(model: &Model, source: &MjcfSource, notes: &[String]) -> Result<String
 /// A body's `<inertial>` replaced, or inserted after the body's start tag (none for an empty
 /// `<body/>`, which holds no mass to replace).
 fn inertial_edit(source: &MjcfSource, body: &str, element: &str) -> Result<Option<Edit>> {
-    let anchor = &source.bodies[body];
+    let anchor = source.bodies.get(body).ok_or_else(|| Error::model(format!("body `{body}` is not in {}", source.file.display())))?;
     in_main(source, &anchor.at, body)?;
     let text = &*source.text;
     Ok(match &anchor.inertial {
