@@ -1,7 +1,6 @@
 //! MJCF features idim does not model are refused by name, with the file and the line; the
 //! details MuJoCo's compiler applies (units, classes, limits, bounds) are read as it reads them.
 
-use crate::common::*;
 use idim::model::{load_model, Model};
 use std::path::PathBuf;
 
