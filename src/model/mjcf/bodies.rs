@@ -61,16 +61,16 @@ impl<'a> Tree<'a> {
         let class = world.attr("childclass").unwrap_or("main");
         let mut pending: Vec<Pending<'e>> = self.items(world, Placement::identity(), class)?.into_iter().filter(|i| i.el.tag == "body").rev().map(|i| (i, None, Placement::identity())).collect();
         while let Some((item, owner, parent)) = pending.pop() {
-            let children = self.body(&item, owner, parent)?;
-            pending.extend(children.into_iter().rev());
+            self.body(&item, owner, parent, &mut pending)?;
         }
         Ok(())
     }
 
     /// One body: `owner` is the joint carrying its parent (`None`: the world), `parent` the
-    /// parent body's frame in that joint's frame. Returns its child bodies, each with the joint
-    /// that carries this body and this body's frame in that joint's frame.
-    fn body<'e>(&mut self, item: &Item<'e>, mut owner: Option<usize>, parent: Placement) -> Result<Vec<Pending<'e>>> {
+    /// parent body's frame in that joint's frame. Its child bodies go onto `pending`, each with
+    /// the joint that carries this body and this body's frame in that joint's frame, the first
+    /// child last (read next).
+    fn body<'e>(&mut self, item: &Item<'e>, mut owner: Option<usize>, parent: Placement, pending: &mut Vec<Pending<'e>>) -> Result<()> {
         let el = item.el;
         refuse_body_features(el)?;
         let name = el.attr("name").map_or_else(|| format!("body{}", self.body_count), str::to_string);
@@ -99,7 +99,8 @@ impl<'a> Tree<'a> {
                 self.joints[o].mjcf.as_mut().expect("MJCF joints carry their body").welded.push(name.clone());
             }
         }
-        Ok(items.into_iter().filter(|i| i.el.tag == "body").map(|i| (i, owner, x)).collect())
+        pending.extend(items.into_iter().rev().filter(|i| i.el.tag == "body").map(|i| (i, owner, x)));
+        Ok(())
     }
 
     /// A joint read from `j` (offset by its `<frame>`s) in the body whose frame is `x` in
