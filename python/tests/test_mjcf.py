@@ -43,23 +43,30 @@ def rel(a, b):
     return np.abs(a - b).max() / np.abs(b).max()
 
 
-def test_an_identified_mjcf_loads_in_mujoco_and_reproduces_the_identified_torques(tmp_path):
+def identify_and_write(tmp_path, model, data, settings):
+    """IDIM-LS (physically consistent) of `data` on `model`, the model written as MJCF: the
+    model, its identified standard parameters without dry friction, and the written file."""
     config = tmp_path / "identify.toml"
-    config.write_text(
-        f'model = "{IIWA / "iiwa14.xml"}"\ndata = "{IIWA / "est.csv"}"\n'
-        "[processing]\nhold_midpoint = true\nlowpass_cutoff = 20.0\ndecimate = 50\n"
-        '[estimation]\ndrive = { OFF = false }\nconsistency = "lmi"\n'
-    )
+    config.write_text(f'model = "{model}"\ndata = "{data}"\n' + settings + 'consistency = "lmi"\n')
     out = tmp_path / "identified.xml"
     result = idim.identify(str(config), write_model=str(out))
     standard = result.to_dict()["consistent"]["standard"]
-    names = [p["name"] for p in standard]
-    chi = without_dry_friction(names, [p["value"] for p in standard])
-    model = idim.Model.load(str(IIWA / "iiwa14.xml"))
-    assert model.standard_names == names
-    q, qd, qdd = states(model, 25, 3)
+    m = idim.Model.load(str(model))
+    assert m.standard_names == [p["name"] for p in standard]
+    return m, without_dry_friction(m.standard_names, [p["value"] for p in standard]), out
+
+
+def mujoco_against_identified(model, chi, out, seed):
+    """MuJoCo's torques on the written file against the identified torques, relative."""
+    q, qd, qdd = states(model, 25, seed)
     identified = (model.regressor(q, qd, qdd) @ chi).reshape(q.shape)
-    e = rel(mujoco_torques(out, q, qd, qdd), identified)
+    return rel(mujoco_torques(out, q, qd, qdd), identified)
+
+
+def test_an_identified_mjcf_loads_in_mujoco_and_reproduces_the_identified_torques(tmp_path):
+    settings = "[processing]\nhold_midpoint = true\nlowpass_cutoff = 20.0\ndecimate = 50\n[estimation]\ndrive = { OFF = false }\n"
+    model, chi, out = identify_and_write(tmp_path, IIWA / "iiwa14.xml", IIWA / "est.csv", settings)
+    e = mujoco_against_identified(model, chi, out, 3)
     assert e < 1e-8, e
     # The drive terms went into the joints, near the simulation's truth (armature 0.1 or 0.05,
     # damping 1 or 0.5, frictionloss 1 or 0.5).
@@ -71,19 +78,8 @@ def test_an_identified_mjcf_loads_in_mujoco_and_reproduces_the_identified_torque
 
 def test_a_toml_model_written_as_mjcf_has_mujocos_torques_equal_to_idims(tmp_path):
     arm = REPO / "tests" / "data" / "pinocchio" / "seed3_dof6"
-    config = tmp_path / "identify.toml"
-    config.write_text(
-        f'model = "{arm / "model.toml"}"\ndata = "{arm / "trajectory.csv"}"\n'
-        '[processing]\nderivatives = "logged"\ndrop_start = 0\ndecimate = 1\n'
-        '[estimation]\nfriction = "symmetric"\noffset = false\nconsistency = "lmi"\n'
-    )
-    out = tmp_path / "arm.xml"
-    result = idim.identify(str(config), write_model=str(out))
-    standard = result.to_dict()["consistent"]["standard"]
-    model = idim.Model.load(str(arm / "model.toml"))
-    chi = without_dry_friction(model.standard_names, [p["value"] for p in standard])
-    q, qd, qdd = states(model, 25, 4)
-    identified = (model.regressor(q, qd, qdd) @ chi).reshape(q.shape)
-    e = rel(mujoco_torques(out, q, qd, qdd), identified)
+    settings = '[processing]\nderivatives = "logged"\ndrop_start = 0\ndecimate = 1\n[estimation]\nfriction = "symmetric"\noffset = false\n'
+    model, chi, out = identify_and_write(tmp_path, arm / "model.toml", arm / "trajectory.csv", settings)
+    e = mujoco_against_identified(model, chi, out, 4)
     assert e < 1e-8, e
     assert idim.Model.load(str(out)).names == model.names
