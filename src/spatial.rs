@@ -246,6 +246,13 @@ impl BodyInertia {
         BodyInertia { inertia: j, first_moment: c * mass, mass }
     }
 
+    /// The inverse of [`from_centre_of_mass`](Self::from_centre_of_mass): the centre of mass
+    /// (the frame's origin for a massless body) and the inertia about it, in the frame's axes.
+    pub fn at_centre_of_mass(&self) -> (Vector3<f64>, Matrix3<f64>) {
+        let c = if self.mass != 0.0 { self.first_moment / self.mass } else { Vector3::zeros() };
+        (c, self.inertia - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * self.mass)
+    }
+
     /// Khalil's order `[XX XY XZ YY YZ ZZ MX MY MZ M]`, with `XY = J[0][1]` the entry of the
     /// tensor (minus the product of inertia).
     pub fn to_khalil(&self) -> [f64; 10] {

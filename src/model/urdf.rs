@@ -446,8 +446,7 @@ pub fn urdf_with_parameters(model: &Model, notes: &[String]) -> Result<String> {
 /// URDF's `<inertial>` of a body: mass, centre of mass as origin (no rotation), inertia about
 /// the centre of mass. A body of zero mass is written at its frame origin.
 fn urdf_inertial(b: &BodyInertia) -> urdf_rs::Inertial {
-    let c = if b.mass != 0.0 { b.first_moment / b.mass } else { Vector3::zeros() };
-    let i_c = b.inertia - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * b.mass;
+    let (c, i_c) = b.at_centre_of_mass();
     urdf_rs::Inertial {
         origin: urdf_rs::Pose { xyz: urdf_rs::Vec3([c.x, c.y, c.z]), rpy: urdf_rs::Vec3([0.0; 3]) },
         mass: urdf_rs::Mass { value: b.mass },

@@ -182,8 +182,7 @@ pub fn bounded(body: BodyInertia, principal: Option<[f64; 3]>, compiler: &Compil
             return Ok(body);
         }
     }
-    let c = if body.mass > 0.0 { body.first_moment / body.mass } else { Vector3::zeros() };
-    let i_c = body.inertia - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * body.mass;
+    let (c, i_c) = body.at_centre_of_mass();
     if unbounded && clearly_inside(&i_c) {
         return Ok(body);
     }

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::model::params::idx;
 use crate::model::{Joint, JointType, Model};
 use crate::spatial::{BodyInertia, Placement};
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Rotation3, UnitQuaternion};
 use std::fmt::Write;
 
 /// The identified model as MJCF text, `notes` in a comment at the top.
@@ -111,9 +111,7 @@ fn in_main(source: &MjcfSource, at: &super::document::Location, what: &str) -> R
 /// principal inertias that break `A + B >= C`, negative armature, damping or frictionloss):
 /// the file would not load.
 fn loadable(b: &BodyInertia, joint: &Joint, body: &str) -> Result<()> {
-    let c = if b.mass != 0.0 { b.first_moment / b.mass } else { Vector3::zeros() };
-    let i = b.inertia - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * b.mass;
-    let p = nalgebra::SymmetricEigen::new(i).eigenvalues;
+    let p = nalgebra::SymmetricEigen::new(b.at_centre_of_mass().1).eigenvalues;
     let broken = (0..3).any(|k| p[(k + 1) % 3] + p[(k + 2) % 3] < p[k]);
     let negative_drive = [idx::IA, idx::FV, idx::FC].into_iter().any(|k| joint.params.0[k] < 0.0);
     if b.mass < 0.0 || p.min() < 0.0 || broken || negative_drive {
@@ -150,8 +148,7 @@ fn start_tag_end(text: &str, start: usize) -> usize {
 /// `<inertial>` of a body given at its frame's origin: the centre of mass, the mass and the
 /// full inertia about the centre of mass, in the body's axes.
 fn inertial(b: &BodyInertia) -> String {
-    let c = if b.mass != 0.0 { b.first_moment / b.mass } else { Vector3::zeros() };
-    let i = b.inertia - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * b.mass;
+    let (c, i) = b.at_centre_of_mass();
     format!(
         "<inertial pos=\"{}\" mass=\"{}\" fullinertia=\"{}\"/>",
         numbers(c.as_slice()),
