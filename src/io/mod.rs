@@ -9,6 +9,12 @@ pub use mat::{MatFile, MatVar};
 pub use table::Table;
 pub use trajectory::JointTrajectory;
 
+/// Text as XML and HTML hold it, in elements and in quoted attributes: `&`, `<`, `>`, `"`
+/// escaped.
+pub fn escape_markup(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
 /// A name read from a file as it may be printed: control characters and escape sequences
 /// shown escaped (`\u{1b}`), not sent to the terminal.
 pub fn printable(name: &str) -> String {

@@ -44,6 +44,11 @@ pub fn explicit(el: &Element, compiler: &Compiler) -> Result<(BodyInertia, Optio
     Ok((at.act_body(&BodyInertia::from_centre_of_mass(mass, Vector3::zeros(), i_c)), diag))
 }
 
+/// Whether principal inertias break `A + B >= C` (MuJoCo's check) by more than `slack`.
+pub(super) fn breaks_triangle(p: &[f64; 3], slack: f64) -> bool {
+    (0..3).any(|k| p[(k + 1) % 3] + p[(k + 2) % 3] < p[k] - slack)
+}
+
 /// Whether an inertia about the centre of mass is clearly that of a rigid body, without its
 /// eigenvalues: positive definite, and so is `tr(I)/2 - I` (the second moments of the mass,
 /// whose eigenvalues are `(B + C - A) / 2`: the triangle inequality), each by its leading
@@ -178,7 +183,7 @@ fn diagonal(kind: &str, s: &[f64; 3], m: f64) -> [f64; 3] {
 pub fn bounded(body: BodyInertia, principal: Option<[f64; 3]>, compiler: &Compiler, el: &Element) -> Result<BodyInertia> {
     let unbounded = compiler.bound_mass <= body.mass && compiler.bound_inertia == 0.0;
     if let Some(p) = principal.filter(|_| unbounded) {
-        if (0..3).all(|k| p[(k + 1) % 3] + p[(k + 2) % 3] >= p[k] * (1.0 - 1e-12)) {
+        if !breaks_triangle(&p, 1e-12 * p.iter().fold(0.0f64, |m, v| m.max(v.abs()))) {
             return Ok(body);
         }
     }
@@ -192,7 +197,7 @@ pub fn bounded(body: BodyInertia, principal: Option<[f64; 3]>, compiler: &Compil
     let raised = p.iter().any(|v| *v < compiler.bound_inertia);
     p.iter_mut().for_each(|v| *v = v.max(compiler.bound_inertia));
     let tolerance = 1e-12 * p.amax();
-    let broken = (0..3).any(|k| p[(k + 1) % 3] + p[(k + 2) % 3] < p[k] - tolerance);
+    let broken = breaks_triangle(&[p[0], p[1], p[2]], tolerance);
     if broken && !compiler.balance_inertia {
         return Err(el.error(format!("the principal inertias {:?} break A + B >= C: no rigid body has them (MuJoCo refuses them too; <compiler balanceinertia=\"true\"> replaces them by their mean)", p.as_slice())));
     }

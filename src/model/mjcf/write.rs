@@ -112,7 +112,7 @@ fn in_main(source: &MjcfSource, at: &super::document::Location, what: &str) -> R
 /// the file would not load.
 fn loadable(b: &BodyInertia, joint: &Joint, body: &str) -> Result<()> {
     let p = nalgebra::SymmetricEigen::new(b.at_centre_of_mass().1).eigenvalues;
-    let broken = (0..3).any(|k| p[(k + 1) % 3] + p[(k + 2) % 3] < p[k]);
+    let broken = super::inertia::breaks_triangle(&[p[0], p[1], p[2]], 0.0);
     let negative_drive = [idx::IA, idx::FV, idx::FC].into_iter().any(|k| joint.params.0[k] < 0.0);
     if b.mass < 0.0 || p.min() < 0.0 || broken || negative_drive {
         return Err(Error::setting(
@@ -192,7 +192,7 @@ fn self_contained(model: &Model, notes: &[String]) -> Result<String> {
         }
     }
     let g = model.gravity;
-    let mut out = format!("<mujoco model=\"{}\">\n{}\n", escape(&model.name), comment(&notes, "  "));
+    let mut out = format!("<mujoco model=\"{}\">\n{}\n", crate::io::escape_markup(&model.name), comment(&notes, "  "));
     out += "  <compiler angle=\"radian\" autolimits=\"true\"/>\n";
     let _ = writeln!(out, "  <option gravity=\"{}\"/>", numbers(g.as_slice()));
     out += "  <worldbody>\n";
@@ -202,7 +202,7 @@ fn self_contained(model: &Model, notes: &[String]) -> Result<String> {
     }
     out += "  </worldbody>\n  <actuator>\n";
     for joint in model.joints() {
-        let _ = writeln!(out, "    <motor name=\"{0}\" joint=\"{0}\"/>", escape(&joint.name));
+        let _ = writeln!(out, "    <motor name=\"{0}\" joint=\"{0}\"/>", crate::io::escape_markup(&joint.name));
     }
     Ok(out + "  </actuator>\n</mujoco>\n")
 }
@@ -213,7 +213,7 @@ fn write_body(model: &Model, j: usize, depth: usize, out: &mut String) {
     let pad = "  ".repeat(depth);
     let x: &Placement = &joint.placement;
     let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(x.rot));
-    let _ = writeln!(out, "{pad}<body name=\"{}\" pos=\"{}\" quat=\"{}\">", escape(&joint.name), numbers(x.pos.as_slice()), numbers(&[q.w, q.i, q.j, q.k]));
+    let _ = writeln!(out, "{pad}<body name=\"{}\" pos=\"{}\" quat=\"{}\">", crate::io::escape_markup(&joint.name), numbers(x.pos.as_slice()), numbers(&[q.w, q.i, q.j, q.k]));
     let _ = writeln!(out, "{pad}  {}", inertial(&BodyInertia::from_khalil(&joint.params.0[..10])));
     let _ = writeln!(out, "{pad}  {}", joint_element(joint));
     for k in j + 1..model.dof() {
@@ -227,7 +227,7 @@ fn write_body(model: &Model, j: usize, depth: usize, out: &mut String) {
 fn joint_element(joint: &Joint) -> String {
     let p = &joint.params.0;
     let kind = if joint.kind == JointType::Revolute { "hinge" } else { "slide" };
-    let mut s = format!("<joint name=\"{}\" type=\"{kind}\" axis=\"0 0 1\" armature=\"{}\" damping=\"{}\" frictionloss=\"{}\"", escape(&joint.name), number(p[idx::IA]), number(p[idx::FV]), number(p[idx::FC]));
+    let mut s = format!("<joint name=\"{}\" type=\"{kind}\" axis=\"0 0 1\" armature=\"{}\" damping=\"{}\" frictionloss=\"{}\"", crate::io::escape_markup(&joint.name), number(p[idx::IA]), number(p[idx::FV]), number(p[idx::FC]));
     let l = &joint.limits;
     if l.q_min.is_finite() && l.q_max.is_finite() {
         let _ = write!(s, " range=\"{} {}\"", number(l.q_min), number(l.q_max));
@@ -236,8 +236,4 @@ fn joint_element(joint: &Joint) -> String {
         let _ = write!(s, " actuatorfrcrange=\"{} {}\"", number(-l.tau_max), number(l.tau_max));
     }
     s + "/>"
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;")
 }
