@@ -5,6 +5,7 @@
 //! mutable [`Data`] workspace that holds every intermediate quantity, so that evaluating the
 //! torque, the regressor or the mass matrix into caller-provided buffers allocates nothing.
 
+mod adjoint;
 mod batch;
 mod crba;
 mod data;
@@ -18,6 +19,7 @@ mod regressor_lanes;
 mod rnea;
 mod tangent;
 
+pub use adjoint::{regressor_adjoint_prepared, AdjointData};
 pub use batch::{forward_dynamics_batch, mass_matrix_batch, regressor_batch, rnea_batch, thread_count};
 pub use crba::mass_matrix;
 pub use data::Data;
