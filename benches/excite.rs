@@ -5,7 +5,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use idim::base::{BaseOptions, BaseParameters};
 use idim::dynamics::Coulomb;
-use idim::excite::{design, Cartesian, Criterion as Crit, ExciteOptions, Problem, RestSeries};
+use idim::excite::{design, Cartesian, Criterion as Crit, ExciteOptions, Gradient, Problem, RestSeries};
 use idim::model::ModelSource;
 use rand::{Rng, SeedableRng};
 
@@ -32,8 +32,18 @@ fn bench(c: &mut Criterion) {
             problem.gradient(&xs[k], &mut g);
         })
     });
-    group.sample_size(10);
-    group.bench_function("design", |b| b.iter(|| design(&model, &ExciteOptions::default()).unwrap().figures.cond));
+    let mut tangent = Problem::new(&model, series.clone(), 100, Crit::Cond, base.independent.clone(), Coulomb::Smooth { alpha: 40.0 }, false, &Cartesian::default(), 0.003);
+    tangent.gradient = Gradient::Tangent;
+    group.bench_function("criterion_and_gradient_by_tangents", |b| {
+        b.iter(|| {
+            k = (k + 1) % xs.len();
+            tangent.gradient(&xs[k], &mut g);
+        })
+    });
+    if std::env::var_os("IDIM_BENCH_DESIGN").is_some() {
+        group.sample_size(10);
+        group.bench_function("design", |b| b.iter(|| design(&model, &ExciteOptions::default()).unwrap().figures.cond));
+    }
     group.finish();
 }
 

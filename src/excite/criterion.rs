@@ -11,7 +11,11 @@
 //!   variance). A fixed column scaling only shifts it by a constant, so it needs none; it
 //!   minimises the volume of the confidence ellipsoid, hence the predicted `%sigma`.
 //!
-//! Both are computed through `A`'s symmetric eigen-decomposition (`ln det W'W = ln det A +
+//! - `birdy`: BIRDy's criterion (Leboutet et al. 2021), `cond(W'W) + k / sigma_min(W)` with
+//!   `k = 100`, on the regressor in SI units as BIRDy uses it: the condition number squared,
+//!   plus a term that rewards amplitude (the smallest singular value in N m per unit).
+//!
+//! `cond` and `logdet` are computed through `A`'s symmetric eigen-decomposition (`ln det W'W = ln det A +
 //! sum ln C_cc`), which keeps the rounding of columns that differ by many decades out of it.
 
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -28,13 +32,19 @@ pub enum Criterion {
     Cond,
     /// D-optimality: `ln det` of the information matrix.
     Logdet,
+    /// BIRDy's `cond(W'W) + 100 / sigma_min(W)` (unscaled).
+    Birdy,
 }
+
+/// The weight `k` of BIRDy's `1 / sigma_min(W)` term.
+pub const BIRDY_WEIGHT: f64 = 100.0;
 
 impl Criterion {
     pub fn parse(s: &str) -> Option<Criterion> {
         match s {
             "cond" => Some(Criterion::Cond),
             "logdet" => Some(Criterion::Logdet),
+            "birdy" => Some(Criterion::Birdy),
             _ => None,
         }
     }
@@ -42,6 +52,7 @@ impl Criterion {
         match self {
             Criterion::Cond => "cond",
             Criterion::Logdet => "logdet",
+            Criterion::Birdy => "birdy",
         }
     }
 }
@@ -55,6 +66,8 @@ pub struct Information {
     pub d: Vec<f64>,
     /// `D^-1 W'W D^-1` and its eigen-decomposition.
     pub eig: SymmetricEigen<f64, nalgebra::Dyn>,
+    /// `W'W`'s own eigen-decomposition (BIRDy's criterion), when first asked for.
+    unscaled: std::cell::OnceCell<SymmetricEigen<f64, nalgebra::Dyn>>,
 }
 
 impl Information {
@@ -69,7 +82,30 @@ impl Information {
         let p = c.ncols();
         let d: Vec<f64> = (0..p).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
         let a = DMatrix::from_fn(p, p, |i, j| if d[i] > 0.0 && d[j] > 0.0 { c[(i, j)] / (d[i] * d[j]) } else { 0.0 });
-        Information { c, d, eig: SymmetricEigen::new(a) }
+        Information { c, d, eig: SymmetricEigen::new(a), unscaled: std::cell::OnceCell::new() }
+    }
+
+    fn unscaled_eig(&self) -> &SymmetricEigen<f64, nalgebra::Dyn> {
+        self.unscaled.get_or_init(|| SymmetricEigen::new(self.c.clone()))
+    }
+
+    /// The extreme eigenvalues of `W'W` and their indices (`(lo, hi)`).
+    fn unscaled_extremes(&self) -> (usize, usize) {
+        let ev = &self.unscaled_eig().eigenvalues;
+        let lo = (0..ev.len()).min_by(|&a, &b| ev[a].total_cmp(&ev[b])).unwrap_or(0);
+        let hi = (0..ev.len()).max_by(|&a, &b| ev[a].total_cmp(&ev[b])).unwrap_or(0);
+        (lo, hi)
+    }
+
+    /// BIRDy's criterion `cond(W'W) + k / sigma_min(W)` (infinite when rank-deficient).
+    pub fn birdy(&self) -> f64 {
+        let (lo, hi) = self.unscaled_extremes();
+        let ev = &self.unscaled_eig().eigenvalues;
+        if ev[lo] > 0.0 {
+            ev[hi] / ev[lo] + BIRDY_WEIGHT / ev[lo].sqrt()
+        } else {
+            f64::INFINITY
+        }
     }
 
     fn extremes(&self) -> (usize, usize) {
@@ -99,7 +135,7 @@ impl Information {
 
     /// Condition number of the regressor as it is, in SI units.
     pub fn cond_unscaled(&self) -> f64 {
-        let e = self.c.clone().symmetric_eigenvalues();
+        let e = &self.unscaled_eig().eigenvalues;
         let (l, h) = (e.min(), e.max());
         if l > 0.0 {
             (h / l).sqrt()
@@ -158,7 +194,25 @@ impl Information {
                 let ev = &self.eig.eigenvalues;
                 -(ev.iter().map(|l| l.max(floor).ln()).sum::<f64>() + self.d.iter().map(|d| 2.0 * d.max(1e-150).ln()).sum::<f64>())
             }
+            Criterion::Birdy => {
+                let (lo, hi) = self.unscaled_extremes();
+                let ev = &self.unscaled_eig().eigenvalues;
+                let l = ev[lo].max(floor * ev[hi].abs().max(f64::MIN_POSITIVE));
+                ev[hi] / l + BIRDY_WEIGHT / l.sqrt()
+            }
         }
+    }
+
+    /// [`gram_gradient`](Self::gram_gradient) of BIRDy's criterion.
+    fn birdy_gradient(&self) -> DMatrix<f64> {
+        // d(h / l) = dh / l - h dl / l^2, d(k l^-1/2) = -(k/2) l^-3/2 dl, and
+        // dl = v' dC v for the eigenpair (l, v) of C.
+        let (lo, hi) = self.unscaled_extremes();
+        let e = self.unscaled_eig();
+        let (l, h) = (e.eigenvalues[lo].max(EIGEN_FLOOR * e.eigenvalues[hi].abs().max(f64::MIN_POSITIVE)), e.eigenvalues[hi]);
+        let (vh, vl) = (e.eigenvectors.column(hi), e.eigenvectors.column(lo));
+        let wl = h / (l * l) + 0.5 * BIRDY_WEIGHT / (l * l.sqrt());
+        vh * vh.transpose() / l - vl * vl.transpose() * wl
     }
 
     /// `G` such that `d objective = sum_ab G_ab d(W'W)_ab` (symmetric), so that
@@ -188,6 +242,7 @@ impl Information {
                 vh * vh.transpose() / ev[hi].max(floor) - vl * vl.transpose() / ev[lo].max(floor)
             }
             Criterion::Logdet => -(v * DMatrix::from_diagonal(&ev.map(|l| 1.0 / l.max(floor))) * v.transpose()),
+            Criterion::Birdy => return self.birdy_gradient(),
         };
         // A_ab = C_ab / (d_a d_b), d_a = sqrt(C_aa): the diagonal of C enters the scaling.
         let a = &self.eig.recompose();
@@ -218,7 +273,7 @@ mod tests {
 
     #[test]
     fn gradient_matches_differences() {
-        for (crit, soft) in [(Criterion::Cond, 0.0), (Criterion::Cond, 8.0), (Criterion::Logdet, 0.0)] {
+        for (crit, soft) in [(Criterion::Cond, 0.0), (Criterion::Cond, 8.0), (Criterion::Logdet, 0.0), (Criterion::Birdy, 0.0)] {
             let w0 = w();
             let info = Information::of(&w0);
             let g = 2.0 * &w0 * info.gram_gradient(crit, soft);

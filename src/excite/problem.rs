@@ -6,7 +6,8 @@
 
 use super::criterion::{Criterion, Information};
 use super::series::{Basis, RestSeries};
-use crate::dynamics::{frame_poses, prepare_tangent, regressor_into, regressor_tangent_prepared, Coulomb, Data, TangentData};
+use super::gradient::{self, Gradient};
+use crate::dynamics::{frame_poses, regressor_into, Coulomb, Data};
 use crate::model::{JointType, Model};
 use nalgebra::DMatrix;
 use std::cell::RefCell;
@@ -76,6 +77,8 @@ pub struct Problem<'a> {
     pub margin: f64,
     /// Power-mean softness of the `cond` criterion (0: exact), see [`Information::objective`].
     pub softness: std::cell::Cell<f64>,
+    /// How the gradient is computed (see [`Gradient`]).
+    pub gradient: Gradient,
     cache: RefCell<Cache>,
     pub evaluations: RefCell<(usize, usize)>,
 }
@@ -91,7 +94,9 @@ struct Cache {
     /// Softness the gradient was computed with.
     gsoft: f64,
     grad: Vec<f64>,
-    /// `dtau_s / d(q|qd|qdd)_i`: `[s][order][i][row]`.
+    /// `q`, `qd`, `qdd` at `gx`.
+    states: [Vec<f64>; 3],
+    /// `dtau_s / d(q|qd|qdd)_i`: `[s][order][i][row]` (the tangent way only).
     dtau: Vec<f64>,
     /// `d origin_{s,l} / dq_i`: `[s][l][i][coordinate]`.
     dorigin: Vec<f64>,
@@ -141,6 +146,7 @@ impl<'a> Problem<'a> {
             cartesian: cartesian.rows(),
             margin,
             softness: std::cell::Cell::new(0.0),
+            gradient: Gradient::default(),
             cache: RefCell::new(Cache::default()),
             evaluations: RefCell::new((0, 0)),
         }
@@ -254,51 +260,24 @@ impl<'a> Problem<'a> {
         }
         self.evaluations.borrow_mut().1 += 1;
         let n = self.model.dof();
-        let m = self.series.per_joint();
-        let ns = self.samples();
-        let nstd = self.model.n_std();
         let w = c.w.as_ref().expect("ensured");
         let gw = 2.0 * w * c.info.as_ref().expect("ensured").gram_gradient(self.criterion, self.softness.get());
-        let [q, qd, qdd] = self.states(x, &self.basis);
-        let mut data = Data::new(self.model);
-        let mut tan = TangentData::new(self.model);
-        let mut dw = vec![0.0; n * nstd];
+        let states = self.states(x, &self.basis);
         let mut grad = vec![0.0; self.n_free()];
-        let want_tau = !self.torques.is_empty();
-        c.dtau.resize(if want_tau { ns * 3 * n * n } else { 0 }, 0.0);
-        let (zero, mut e) = (vec![0.0; n], vec![0.0; n]);
-        let bases = [&self.basis.q, &self.basis.v, &self.basis.a];
-        for s in 0..ns {
-            let r = s * n..(s + 1) * n;
-            let st = [&q[r.clone()], &qd[r.clone()], &qdd[r]];
-            prepare_tangent(self.model, &mut data, st);
-            for order in 0..3 {
-                for j in 0..n {
-                    e[j] = 1.0;
-                    let mut dir = [&zero[..], &zero[..], &zero[..]];
-                    dir[order] = &e;
-                    regressor_tangent_prepared(self.model, &data, &mut tan, st[1], dir, self.coulomb, &mut dw);
-                    e[j] = 0.0;
-                    let mut contraction = 0.0;
-                    for i in 0..n {
-                        let di = &dw[i * nstd..(i + 1) * nstd];
-                        for (b, &col) in self.columns.iter().enumerate() {
-                            contraction += gw[(s * n + i, b)] * di[col];
-                        }
-                        if want_tau {
-                            c.dtau[((s * 3 + order) * n + j) * n + i] = di.iter().zip(&self.chi).map(|(a, b)| a * b).sum();
-                        }
-                    }
-                    let basis = bases[order];
-                    for k in 0..m {
-                        grad[j * m + k] += contraction * basis[(s, k)];
-                    }
-                }
+        match self.gradient {
+            Gradient::Adjoint => {
+                gradient::adjoint(self, &states, gradient::criterion_weights(self, &gw), &mut grad);
+                c.dtau.clear();
+            }
+            Gradient::Tangent => {
+                c.dtau.resize(if self.torques.is_empty() { 0 } else { self.samples() * 3 * n * n }, 0.0);
+                gradient::tangent(self, &states, &gw, &self.chi, &mut grad, &mut c.dtau);
             }
         }
         if self.n_links() > 0 {
-            c.dorigin = self.origin_jacobians(&q);
+            c.dorigin = self.origin_jacobians(&states[0]);
         }
+        c.states = states;
         c.grad = grad;
         c.gx = x.to_vec();
         c.gsoft = self.softness.get();
@@ -337,8 +316,14 @@ impl<'a> Problem<'a> {
 
     /// Lower and upper ends of the set `C` for every row of `F1`.
     pub fn constraint_set(&self) -> (Vec<f64>, Vec<f64>) {
+        self.constraint_set_with(self.margin)
+    }
+
+    /// [`constraint_set`](Self::constraint_set) with the limit rows' margin `margin`
+    /// (0: the limits themselves).
+    pub fn constraint_set_with(&self, margin: f64) -> (Vec<f64>, Vec<f64>) {
         let (mut lo, mut hi) = (Vec::new(), Vec::new());
-        let inner = 1.0 - self.margin;
+        let inner = 1.0 - margin;
         for _ in 0..self.samples() {
             for _ in &self.limits {
                 lo.push(-inner);
@@ -394,6 +379,10 @@ impl<'a> Problem<'a> {
     pub fn constraints_jacobian_t(&self, x: &[f64], d: &[f64], out: &mut [f64]) {
         self.ensure_gradient(x);
         let c = self.cache.borrow();
+        let mut torque_part = vec![0.0; if self.gradient == Gradient::Adjoint && !self.torques.is_empty() { out.len() } else { 0 }];
+        if !torque_part.is_empty() {
+            self.torque_rows_adjoint(&c.states, d, &mut torque_part);
+        }
         let n = self.model.dof();
         let m = self.series.per_joint();
         let bases = [&self.basis.q, &self.basis.v, &self.basis.a];
@@ -413,7 +402,7 @@ impl<'a> Problem<'a> {
             for &(j, lim) in &self.torques {
                 let f = d[r] / lim;
                 r += 1;
-                if f == 0.0 {
+                if f == 0.0 || c.dtau.is_empty() {
                     continue;
                 }
                 for (order, b) in bases.iter().enumerate() {
@@ -441,5 +430,20 @@ impl<'a> Problem<'a> {
                 }
             }
         }
+        out.iter_mut().zip(&torque_part).for_each(|(o, t)| *o += t);
+    }
+
+    /// The torque rows' part of `JF1' d` by the adjoint: `sum_sj (d_sj / lim_j) tau_sj` is
+    /// the regressor paired with the weights `(d_sj / lim_j) chi`.
+    fn torque_rows_adjoint(&self, states: &[Vec<f64>; 3], d: &[f64], out: &mut [f64]) {
+        let ncol = self.model.n_std();
+        let per_sample = self.limits.len() + self.torques.len() + self.n_links() * self.cartesian.len();
+        let fill = |s: usize, g: &mut [f64]| {
+            for (t, &(j, lim)) in self.torques.iter().enumerate() {
+                let f = d[s * per_sample + self.limits.len() + t] / lim;
+                g[j * ncol..(j + 1) * ncol].iter_mut().zip(&self.chi).for_each(|(gc, chi)| *gc = f * chi);
+            }
+        };
+        gradient::adjoint(self, states, fill, out);
     }
 }

@@ -19,6 +19,18 @@ const LBFGS_MEMORY: usize = 20;
 /// residual is below it (and the constraints hold to `1e-4`).
 pub const EPSILON_TOLERANCE: f64 = 1e-5;
 
+/// Where an optimiser stage stops: iteration counts (the same design on any machine under any
+/// load), and a wall-clock limit that is only a safety stop (`None`: none).
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    pub outer_iterations: usize,
+    pub inner_iterations: usize,
+    /// Criterion evaluations (distinct points) the stage may use: its line searches make an
+    /// iteration cost 2 to 8 of them, so this, not the iteration caps, bounds a stage's time.
+    pub evaluations: usize,
+    pub safety_limit: Option<Duration>,
+}
+
 /// The outcome of one start.
 #[derive(Debug, Clone)]
 pub struct Solve {
@@ -33,22 +45,54 @@ pub struct Solve {
     pub fixed_point_residual: f64,
     /// Largest distance of `F1(x)` from `C` at the end (scaled units).
     pub infeasibility: f64,
+    /// When the evaluation budget ended the solve: the best point evaluated within each of
+    /// [`CANDIDATE_VIOLATIONS`] of the limits (the first is `x`), for the caller to scale
+    /// onto the limits and compare. Empty otherwise.
+    pub candidates: Vec<Vec<f64>>,
 }
 
-/// Minimise the problem's objective from `x0`, for at most `budget`.
-pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, String> {
+/// How far outside the limits (scaled units) a point cut off by the evaluation budget may
+/// lie to be a candidate. The augmented Lagrangian approaches an active limit from outside,
+/// so with `-ln det` (which grows with the amplitude) every iterate after the first steps
+/// lies a little beyond it, and the best point strictly inside is the start: the scaling
+/// onto the limits turns a point 1 % outside into one 1 % smaller.
+pub const CANDIDATE_VIOLATIONS: [f64; 4] = [0.0, 1e-3, 1e-2, 1e-1];
+
+/// Minimise the problem's objective from `x0` within `budget`.
+pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, String> {
     let nx = problem.n_free();
     let n1 = problem.n_constraints();
     let (lo, hi) = problem.constraint_set();
     let set_c = Rectangle::new(Some(&lo), Some(&hi));
     let (y_lo, y_hi) = (vec![-1e12; n1], vec![1e12; n1]);
+    // The evaluation budget: when it is spent the cost returns an error, which ends the
+    // solve wherever its line search stands; the stage then hands back the best point it
+    // evaluated inside the limits (the margin of `C` is for the iterates to approach them
+    // from inside; the final scaling onto the check grid absorbs the rest).
+    let first = problem.evaluations.borrow().0;
+    let (lim_lo, lim_hi) = problem.constraint_set_with(0.0);
+    let spent = std::cell::Cell::new(false);
+    let best = std::cell::RefCell::new(CANDIDATE_VIOLATIONS.map(|_| (f64::INFINITY, x0.to_vec())));
+    let rows = std::cell::RefCell::new(vec![0.0; n1]);
     let f = |u: &[f64], cost: &mut f64| -> Result<(), SolverError> {
-        *cost = problem.objective(u);
-        if cost.is_finite() {
-            Ok(())
-        } else {
-            Err(SolverError::Cost("the criterion is not finite (rank-deficient regressor)"))
+        if problem.evaluations.borrow().0 - first >= budget.evaluations {
+            spent.set(true);
+            return Err(SolverError::Cost("the evaluation budget is spent"));
         }
+        *cost = problem.objective(u);
+        if !cost.is_finite() {
+            return Err(SolverError::Cost("the criterion is not finite (rank-deficient regressor)"));
+        }
+        let mut r = rows.borrow_mut();
+        problem.constraints(u, &mut r);
+        let violation = r.iter().zip(lim_lo.iter().zip(&lim_hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max);
+        for (tolerance, b) in CANDIDATE_VIOLATIONS.iter().zip(best.borrow_mut().iter_mut()) {
+            if violation <= *tolerance && *cost < b.0 {
+                b.0 = *cost;
+                b.1.copy_from_slice(u);
+            }
+        }
+        Ok(())
     };
     let df = |u: &[f64], g: &mut [f64]| -> Result<(), SolverError> {
         problem.gradient(u, g);
@@ -89,25 +133,49 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, S
     let mut optimizer = AlmOptimizer::new(&mut cache, alm_problem)
         .with_delta_tolerance(1e-4)
         .with_epsilon_tolerance(EPSILON_TOLERANCE)
-        .with_max_outer_iterations(40)
-        .with_max_inner_iterations(300)
+        .with_max_outer_iterations(budget.outer_iterations)
+        .with_max_inner_iterations(budget.inner_iterations)
         .with_initial_inner_tolerance(1e-2)
         .with_inner_tolerance_update_factor(0.2)
         .with_initial_penalty(10.0)
-        .with_penalty_update_factor(5.0)
-        .with_max_duration(budget);
+        .with_penalty_update_factor(5.0);
+    if let Some(limit) = budget.safety_limit {
+        optimizer = optimizer.with_max_duration(limit);
+    }
     let mut x = x0.to_vec();
     // optimization_engine 0.12 panics ("last_problem_norm_fpr should not be negative") when
     // the time budget ends before its first inner iteration: caught here, so that no
     // dependency panics through idim; the start then counts as not solved.
     let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| optimizer.solve(&mut x)));
-    let r = match solved {
-        Ok(r) => r.map_err(|e| format!("{e:?}"))?,
-        Err(_) => return Err(format!("the time budget ({:.3} s) ended before the solver's first iteration", budget.as_secs_f64())),
+    let infeasibility = |x: &[f64]| {
+        let mut g = rows.borrow_mut();
+        problem.constraints(x, &mut g);
+        g.iter().zip(lo.iter().zip(&hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max)
     };
-    let mut g = vec![0.0; n1];
-    problem.constraints(&x, &mut g);
-    let infeasibility = g.iter().zip(lo.iter().zip(&hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max);
+    let r = match solved {
+        Ok(Err(_)) if spent.get() => {
+            let mut candidates: Vec<Vec<f64>> = Vec::new();
+            for (_, c) in best.borrow().iter() {
+                if !candidates.contains(c) {
+                    candidates.push(c.clone());
+                }
+            }
+            let x = candidates[0].clone();
+            return Ok(Solve {
+                candidates,
+                infeasibility: infeasibility(&x),
+                x,
+                outer_iterations: 0,
+                inner_iterations: 0,
+                status: "NotConvergedEvaluationBudget".into(),
+                converged: false,
+                fixed_point_residual: f64::NAN,
+            });
+        }
+        Ok(r) => r.map_err(|e| format!("{e:?}"))?,
+        Err(_) => return Err(format!("the safety time limit ({:.3} s) ended before the solver's first iteration", budget.safety_limit.unwrap_or_default().as_secs_f64())),
+    };
+    let infeasibility = infeasibility(&x);
     Ok(Solve {
         x,
         outer_iterations: r.num_outer_iterations(),
@@ -116,5 +184,6 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Duration) -> Result<Solve, S
         converged: r.exit_status() == optimization_engine::core::ExitStatus::Converged,
         fixed_point_residual: r.last_problem_norm_fpr(),
         infeasibility,
+        candidates: Vec::new(),
     })
 }

@@ -1,8 +1,8 @@
 //! What a design can be trusted for, told apart from what the criterion says: the
 //! column-equilibrated `cond` is blind to amplitude (a joint that may move 1e-6 rad still gives
 //! unit columns, 11.9 on the TX40), so the degenerate case is decided on the predicted `%sigma`
-//! of the parameters that carry the robot's dynamics; and a design the optimiser's time budget
-//! ended is said to be one.
+//! of the parameters that carry the robot's dynamics; and a design whose starts an iteration
+//! cap or the safety time limit ended is said to be one.
 
 use super::{Criterion, ExciteOptions, Figures, Start};
 use crate::base::format_sig;
@@ -14,6 +14,9 @@ use crate::model::Model;
 const REFUSE_SIGMA_RATIO: f64 = 100.0;
 /// Above this multiple (`sigma` larger than the value) the design is warned about.
 const WARN_SIGMA_RATIO: f64 = 1.0;
+/// A `cond` design above this fraction of the best random series' is said to be one (the
+/// TX40's converged designs reach 0.37-0.40).
+const GOOD_RATIO: f64 = 0.4;
 /// Within this fraction of the best random series the design is "not clearly better".
 const CLEARLY_BETTER: f64 = 0.05;
 
@@ -96,36 +99,58 @@ pub fn judge(model: &Model, o: &ExciteOptions, wf: f64, names: &[String], values
         Criterion::Cond => f.cond > (1.0 - CLEARLY_BETTER) * random_best.cond,
         // ln det per parameter: the geometric mean of the sigmas shrinks by less than 5 %.
         Criterion::Logdet => (f.logdet - random_best.logdet) / b < 2.0 * -(1.0 - CLEARLY_BETTER).ln(),
+        Criterion::Birdy => f.birdy > (1.0 - CLEARLY_BETTER) * random_best.birdy,
     };
     if not_better {
         warnings.push(format!(
             "the design is not clearly better than the best of {} random series (cond {:.4} against {:.4}, ln det {:.4} against {:.4})",
             o.random, f.cond, random_best.cond, f.logdet, random_best.logdet
         ));
+    } else if o.criterion == Criterion::Cond && f.cond > GOOD_RATIO * random_best.cond {
+        warnings.push(format!(
+            "the design's cond {:.4} is {:.3} of the best random series' {:.4}, not within {GOOD_RATIO} of it as a converged design usually is: more --evaluations or another --seed may find a better one",
+            f.cond,
+            f.cond / random_best.cond,
+            random_best.cond
+        ));
     }
     Ok(warnings)
 }
 
-/// The starts the time budget or the iteration cap ended before the optimiser converged,
-/// said with how far they were from converging.
+/// The starts that ended before the optimiser converged, by what ended them, with how far
+/// they were from converging.
 fn budget_warning(o: &ExciteOptions, starts: &[Start]) -> Option<String> {
     let cut: Vec<&Start> = starts.iter().filter(|s| !s.converged).collect();
     if cut.is_empty() {
         return None;
     }
-    let timed = cut.iter().filter(|s| s.status.contains("OutOfTime") || s.status.contains("time budget")).count();
-    let worst = cut.iter().map(|s| s.fixed_point_residual).fold(0.0, f64::max);
-    let by = if timed > 0 { format!("{timed} by the time budget of {} s", o.max_seconds) } else { String::new() };
-    let rest = cut.len() - timed;
-    let by_cap = if rest > 0 { format!("{rest} by the optimiser's iteration cap or a failure") } else { String::new() };
-    let causes: Vec<String> = [by, by_cap].into_iter().filter(|s| !s.is_empty()).collect();
+    let count = |what: &str| cut.iter().filter(|s| s.stopped_by == what).count();
+    let (timed, capped, failed) = (count("safety time limit"), count("iteration cap"), count("failed"));
+    let spent = count("evaluation budget");
+    // A start the evaluation budget ended mid-solve has no residual (NaN).
+    let worst = cut.iter().map(|s| s.fixed_point_residual).filter(|r| r.is_finite()).fold(f64::NAN, f64::max);
+    let mut causes = Vec::new();
+    if timed > 0 {
+        causes.push(format!("{timed} by the safety time limit of {} s, so the design depends on this machine's speed and load", o.max_seconds.unwrap_or(f64::NAN)));
+    }
+    if capped > 0 {
+        causes.push(format!("{capped} by the iteration cap ({} outer x {} inner per stage; a count, so the design is reproducible, and --iterations raises it)", o.outer_iterations, o.inner_iterations));
+    }
+    if spent > 0 {
+        causes.push(format!("{spent} by the evaluation budget ({} per start; a count, so the design is reproducible, and --evaluations raises it)", o.evaluations));
+    }
+    if failed > 0 {
+        causes.push(format!("{failed} by a failure of the optimiser"));
+    }
+    let residual = if worst.is_nan() {
+        String::new()
+    } else {
+        format!(" (fixed-point residual up to {worst:.2e} against the tolerance {:.0e})", super::solver::EPSILON_TOLERANCE)
+    };
     Some(format!(
-        "{} of {} optimiser starts ended before converging ({}): that, not convergence, decided where the design stopped (fixed-point residual up to {:.2e} against the tolerance {:.0e}){}",
+        "{} of {} optimiser starts ended before converging ({}): that, not convergence, decided where they stopped{residual}",
         cut.len(),
         starts.len(),
-        causes.join(", "),
-        worst,
-        super::solver::EPSILON_TOLERANCE,
-        if timed > 0 { "; a larger --max-seconds may find a better design" } else { "" }
+        causes.join("; "),
     ))
 }

@@ -231,6 +231,16 @@ impl Model {
         Ok(m)
     }
 
+    /// A copy with these joint limits (one per joint).
+    pub fn with_limits(&self, limits: &[Limits]) -> Result<Model> {
+        if limits.len() != self.dof() {
+            return Err(Error::setting("limits", format!("{} joints' limits, the model has {}", limits.len(), self.dof())));
+        }
+        let mut m = self.clone();
+        m.joints.iter_mut().zip(limits).for_each(|(j, l)| j.limits = *l);
+        Ok(m)
+    }
+
     /// The URDF text this model was read from.
     pub fn urdf_source(&self) -> Option<&str> {
         self.urdf.as_deref()

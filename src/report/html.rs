@@ -314,7 +314,7 @@ pub fn excite_page(d: &crate::excite::Design, model: &crate::model::Model) -> Re
         .enumerate()
         .map(|(j, u)| {
             let mut r = vec![model.joint(j).name.clone()];
-            r.extend(u.iter().map(|v| if v.is_finite() { format!("{:.1}", 100.0 * v) } else { "-".into() }));
+            r.extend(u.iter().map(|v| v.map_or("no limit".into(), |v| format!("{:.1}", 100.0 * v))));
             r
         })
         .collect();
