@@ -18,8 +18,8 @@ pub struct ExciteArgs {
     /// or `birdy` (BIRDy's `cond(W'W) + 100 / sigma_min(W)`, unscaled).
     #[arg(long, default_value = "cond")]
     pub criterion: String,
-    /// Samples per second of the criterion (the figures). Above the coarse rate (20 samples
-    /// per period of the highest harmonic) the starts run at the coarse rate and the best is
+    /// Samples per second of the criterion (the figures). Above the coarse rate (100 samples
+    /// per period) the starts run at the coarse rate and the best is
     /// refined at this one.
     #[arg(long, default_value_t = 10.0)]
     pub rate: f64,

@@ -83,12 +83,20 @@ impl Default for ExciteOptions {
 /// The default iteration caps of one optimiser stage (NOTES.md, "Exciting trajectories").
 pub const OUTER_ITERATIONS: usize = 40;
 pub const INNER_ITERATIONS: usize = 300;
-pub const EVALUATIONS: usize = 2000;
+/// Criterion evaluations per start: on the TX40 (5 harmonics, 10 s) 2000 reached cond 4.11
+/// in 2.5 s, 4000 3.89 in 3.5 s, 5000 3.89 in 4.0 s (the 25 s design of before: 3.93).
+pub const EVALUATIONS: usize = 4000;
+/// Samples per period of the starts. 20 per period of the highest harmonic did as well for 5
+/// harmonics (the same 10 Hz) but worse for 20 (TX40 at `--rate 40`, seeds 1 and 3: 0.33 and
+/// 0.48 of the best random series' cond, against 0.26 and 0.32 from 100 samples, in 2-3 s
+/// either way): the coarse criterion is a smoother landscape, and the refinement at the
+/// criterion's rate corrects it.
+pub const COARSE_SAMPLES: f64 = 100.0;
 
-/// The rate the starts run at: 20 samples per period of the highest harmonic (10 Hz for 5
-/// harmonics over 10 s), or the criterion's rate when it is lower.
+/// The rate the starts run at: [`COARSE_SAMPLES`] per period (10 Hz over 10 s), or the
+/// criterion's rate when it is lower.
 pub fn coarse_rate(o: &ExciteOptions) -> f64 {
-    (20.0 * o.harmonics as f64 / o.period).min(o.rate)
+    (COARSE_SAMPLES / o.period).min(o.rate)
 }
 
 /// The rest position (checked), after checking every setting.

@@ -19,6 +19,19 @@ const LBFGS_MEMORY: usize = 20;
 /// residual is below it (and the constraints hold to `1e-4`).
 pub const EPSILON_TOLERANCE: f64 = 1e-5;
 
+/// The augmented Lagrangian's initial penalty up to 6 harmonics (10 coefficients per joint).
+const INITIAL_PENALTY: f64 = 10.0;
+
+/// The initial penalty for `m` free coefficients per joint: [`INITIAL_PENALTY`] up to 10,
+/// falling as `(10 / m)^2` beyond. With 10 and 20 harmonics a penalty of 10 held every start
+/// at the first constrained stationary point near it (TX40, 20 harmonics, seeds 3 and 4:
+/// 0.82 and 0.80 of the best random series' cond, "converged" in under a second); with the
+/// lower penalty the iterates cross the limits early, while the penalty grows, and reach
+/// 0.28-0.32 (NOTES.md, "Exciting trajectories"). Designs of 5 harmonics are unchanged.
+fn initial_penalty(m: usize) -> f64 {
+    INITIAL_PENALTY * (10.0 / m as f64).powi(2).min(1.0)
+}
+
 /// Where an optimiser stage stops: iteration counts (the same design on any machine under any
 /// load), and a wall-clock limit that is only a safety stop (`None`: none).
 #[derive(Debug, Clone, Copy)]
@@ -137,7 +150,7 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, Str
         .with_max_inner_iterations(budget.inner_iterations)
         .with_initial_inner_tolerance(1e-2)
         .with_inner_tolerance_update_factor(0.2)
-        .with_initial_penalty(10.0)
+        .with_initial_penalty(initial_penalty(problem.series.per_joint()))
         .with_penalty_update_factor(5.0);
     if let Some(limit) = budget.safety_limit {
         optimizer = optimizer.with_max_duration(limit);

@@ -272,6 +272,19 @@ fn tx40_cond_design_beats_random_series_and_respects_every_limit_at_1khz() {
 }
 
 #[test]
+fn tx40_twenty_harmonic_design_is_within_0_4_of_the_random_best_in_the_default_budget() {
+    // BIRDy's designs have 20 harmonics: 38 coefficients per joint, 228 in all.
+    let model = tx40();
+    let o = ExciteOptions { harmonics: 20, rate: 40.0, seed: 3, ..ExciteOptions::default() };
+    let d = design(&model, &o).unwrap();
+    assert!(d.figures.cond <= 0.4 * d.random_best.cond, "designed cond {} against random best {}", d.figures.cond, d.random_best.cond);
+    let svd = cond_by_svd(&model, &d.trajectory, o.period, 1000.0);
+    assert!((svd - d.cond_dense).abs() < 1e-6 * svd, "cond at 1 kHz by SVD {svd} against the design's {}", d.cond_dense);
+    assert!(d.starts.iter().all(|s| s.evaluations <= o.evaluations + 1), "a start overran the evaluation budget");
+    assert_limits_hold(&model, &d.trajectory, &d.series.q0, o.period);
+}
+
+#[test]
 fn planar_arm_and_emps_designs_separate_their_parameters() {
     for (name, names) in [("planar2", vec!["ZZ1R", "Fv1", "Fc1"]), ("emps", vec!["M1R", "Fv1", "Fc1", "OFF1"])] {
         let model = ModelSource::Example(name.into()).load().unwrap();
