@@ -86,15 +86,29 @@ pub struct ExciteArgs {
 
 pub fn run(a: ExciteArgs) -> Result<()> {
     // The outputs are checked before the design, not after it.
-    let csv = match a.output.as_ref().map(|p| p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase())) {
-        None => false,
-        Some(Some(e)) if e == "csv" => true,
-        Some(Some(e)) if e == "toml" => false,
-        Some(_) => return Err(Error::setting("-o", format!("{}: use a .toml (a scenario's [trajectory]) or .csv file name", a.output.as_ref().expect("given").display()))),
-    };
+    let csv = output_is_csv(&a)?;
     super::check_output(a.output.as_deref(), "-o", &[])?;
     super::check_output(a.json.as_deref(), "--json", &[])?;
     let model = super::model_arg(Some(&a.model), "tx40")?;
+    let opts = options(&a, &model)?;
+    let d = design(&model, &opts)?;
+    let output_cond = d.cond_at(&model, a.output_rate);
+    print_design(&d, &model, &a, opts.criterion, output_cond);
+    write_outputs(&d, &model, &a, csv, output_cond)
+}
+
+/// Whether `-o` names a CSV (else a TOML, or nothing).
+fn output_is_csv(a: &ExciteArgs) -> Result<bool> {
+    match a.output.as_ref().map(|p| p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase())) {
+        None => Ok(false),
+        Some(Some(e)) if e == "csv" => Ok(true),
+        Some(Some(e)) if e == "toml" => Ok(false),
+        Some(_) => Err(Error::setting("-o", format!("{}: use a .toml (a scenario's [trajectory]) or .csv file name", a.output.as_ref().expect("given").display()))),
+    }
+}
+
+/// The design's settings from the arguments, each checked against `model` where it can be.
+fn options(a: &ExciteArgs, model: &idim::model::Model) -> Result<ExciteOptions> {
     if a.torque_limits && model.joints().iter().all(|j| !j.limits.tau_max.is_finite()) {
         return Err(Error::setting("--torque-limits", format!("model `{}` has no torque limit on any joint (URDF effort, or tau_max): there is nothing to keep the design within", model.name)));
     }
@@ -110,7 +124,10 @@ pub fn run(a: ExciteArgs) -> Result<()> {
     if a.floor.is_some_and(|f| !f.is_finite()) {
         return Err(Error::setting("floor", "must be a finite height in m"));
     }
-    let opts = ExciteOptions {
+    if !(a.output_rate > 0.0 && a.output_rate <= 100_000.0 && a.period * a.output_rate <= 10_000_000.0) {
+        return Err(Error::setting("output-rate", format!("{}: expected a rate in (0, 100000] Hz and at most 1e7 samples per period", a.output_rate)));
+    }
+    Ok(ExciteOptions {
         period: a.period,
         harmonics: a.harmonics,
         criterion,
@@ -129,30 +146,28 @@ pub fn run(a: ExciteArgs) -> Result<()> {
         max_seconds: a.max_seconds,
         threads: a.threads,
         ..ExciteOptions::default()
-    };
-    if !(a.output_rate > 0.0 && a.output_rate <= 100_000.0 && a.period * a.output_rate <= 10_000_000.0) {
-        return Err(Error::setting("output-rate", format!("{}: expected a rate in (0, 100000] Hz and at most 1e7 samples per period", a.output_rate)));
-    }
-    let d = design(&model, &opts)?;
-    let output_cond = d.cond_at(&model, a.output_rate);
-    print_design(&d, &model, &a, criterion, output_cond);
+    })
+}
+
+/// The trajectory (`-o`), the figures (`--json`) and the page (`--report`) asked for.
+fn write_outputs(d: &idim::excite::Design, model: &idim::model::Model, a: &ExciteArgs, csv: bool, output_cond: f64) -> Result<()> {
     if let Some(p) = &a.output {
         if csv {
-            output::to_table(&d, a.output_rate, &p.display().to_string()).write_csv(p)?;
+            output::to_table(d, a.output_rate, &p.display().to_string()).write_csv(p)?;
         } else {
-            std::fs::write(p, output::to_toml(&d, &model.name)).map_err(|e| Error::io(p, e))?;
+            std::fs::write(p, output::to_toml(d, &model.name)).map_err(|e| Error::io(p, e))?;
         }
         println!("trajectory written to {}", p.display());
     }
     if let Some(p) = &a.json {
-        let mut v = output::to_json(&d);
+        let mut v = output::to_json(d);
         v["output_rate"] = serde_json::json!(a.output_rate);
         v["cond_at_output_rate"] = serde_json::json!(output_cond);
         super::write_json(Some(p), &v)?;
     }
     if let Some(dir) = &a.report {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let page = idim::report::html::excite_page(&d, &model)?;
+        let page = idim::report::html::excite_page(d, model)?;
         let path = dir.join("index.html");
         std::fs::write(&path, page).map_err(|e| Error::io(&path, e))?;
         println!("report written to {}", path.display());

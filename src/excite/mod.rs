@@ -186,17 +186,7 @@ pub fn design(model: &Model, o: &ExciteOptions) -> Result<Design> {
     let check_rate = o.check_rate.max(1000.0).max(10.0 * o.rate);
     let check = series.basis(((o.period * check_rate).round() as usize).max(samples));
     limits::rest_is_feasible(&limited, o, &q0)?;
-    // Ranked at the starts' rate, so that a finer criterion rate starts from the same series;
-    // the baseline is the best at the criterion's rate.
-    let coarse = setup.problem(setup.coarse_samples(samples));
-    let mut randoms = random_pool(&coarse, o, &check, &base_values);
-    if coarse.samples() < samples {
-        randoms.iter_mut().for_each(|r| r.2 = figures(&problem, o, &r.1, &base_values));
-    }
-    let best_random = (0..randoms.len()).fold(0, |b, k| if better(o.criterion, &randoms[k].2, &randoms[b].2) { k } else { b });
-    let mut conds: Vec<f64> = randoms.iter().map(|r| r.2.cond).collect();
-    conds.sort_by(f64::total_cmp);
-    let random_median_cond = conds[conds.len() / 2];
+    let (randoms, best_random, random_median_cond) = baseline(&setup, &problem, &check);
     let (random_best, random_best_x) = (randoms[best_random].2.clone(), randoms[best_random].1.clone());
     let deadline = o.max_seconds.map(|s| started + Duration::from_secs_f64(s));
     let outcome = setup.run(&randoms[..o.starts], &problem, &check, deadline);
@@ -254,11 +244,31 @@ impl Design {
     }
 }
 
+/// A random series: its draw's index, its coefficients fitted to the limits, its figures.
+pub(crate) type RandomSeries = (usize, Vec<f64>, Figures);
+
+/// The random series, ranked at the starts' rate (so that a finer criterion rate starts from
+/// the same series) with their figures at the criterion's; the best of them at the
+/// criterion's rate (the baseline) and their median `cond`.
+fn baseline(setup: &starts::Setup, problem: &Problem, check: &series::Basis) -> (Vec<RandomSeries>, usize, f64) {
+    let o = setup.options;
+    let coarse = setup.problem(setup.coarse_samples(problem.samples()));
+    let mut randoms = random_pool(&coarse, o, check, setup.base_values);
+    if coarse.samples() < problem.samples() {
+        randoms.iter_mut().for_each(|r| r.2 = figures(problem, o, &r.1, setup.base_values));
+    }
+    let best = (0..randoms.len()).fold(0, |b, k| if better(o.criterion, &randoms[k].2, &randoms[b].2) { k } else { b });
+    let mut conds: Vec<f64> = randoms.iter().map(|r| r.2.cond).collect();
+    conds.sort_by(f64::total_cmp);
+    let median = conds[conds.len() / 2];
+    (randoms, best, median)
+}
+
 /// `o.random` random series fitted to the limits (seeded), best first by the criterion, each
 /// with its draw's index: the baseline of the output and the pool of starts.
-fn random_pool(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base_values: &[f64]) -> Vec<(usize, Vec<f64>, Figures)> {
+fn random_pool(problem: &Problem, o: &ExciteOptions, check: &series::Basis, base_values: &[f64]) -> Vec<RandomSeries> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(o.seed);
-    let mut randoms: Vec<(usize, Vec<f64>, Figures)> = (0..o.random)
+    let mut randoms: Vec<RandomSeries> = (0..o.random)
         .map(|k| {
             let mut x: Vec<f64> = (0..problem.series.n_free()).map(|_| rng.random_range(-1.0..1.0)).collect();
             limits::make_feasible(problem, o, &mut x, check, f64::INFINITY);

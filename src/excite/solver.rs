@@ -10,6 +10,7 @@ use optimization_engine::{
     panoc::PANOCCache,
     SolverError,
 };
+use std::cell::{Cell, RefCell};
 use std::time::Duration;
 
 /// L-BFGS memory of the inner solver: 20 reached lower condition numbers than 10, 15 or 30
@@ -71,42 +72,108 @@ pub struct Solve {
 /// onto the limits turns a point 1 % outside into one 1 % smaller.
 pub const CANDIDATE_VIOLATIONS: [f64; 4] = [0.0, 1e-3, 1e-2, 1e-1];
 
-/// Minimise the problem's objective from `x0` within `budget`.
-pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, String> {
-    let nx = problem.n_free();
-    let n1 = problem.n_constraints();
-    let (lo, hi) = problem.constraint_set();
-    let set_c = Rectangle::new(Some(&lo), Some(&hi));
-    let (y_lo, y_hi) = (vec![-1e12; n1], vec![1e12; n1]);
-    // The evaluation budget: when it is spent the cost returns an error, which ends the
-    // solve wherever its line search stands; the stage then hands back the best point it
-    // evaluated inside the limits (the margin of `C` is for the iterates to approach them
-    // from inside; the final scaling onto the check grid absorbs the rest).
-    let first = problem.evaluations.borrow().0;
-    let (lim_lo, lim_hi) = problem.constraint_set_with(0.0);
-    let spent = std::cell::Cell::new(false);
-    let best = std::cell::RefCell::new(CANDIDATE_VIOLATIONS.map(|_| (f64::INFINITY, x0.to_vec())));
-    let rows = std::cell::RefCell::new(vec![0.0; n1]);
-    let f = |u: &[f64], cost: &mut f64| -> Result<(), SolverError> {
-        if problem.evaluations.borrow().0 - first >= budget.evaluations {
-            spent.set(true);
+/// Largest distance of the rows `r` outside `[lo, hi]`.
+fn violation(r: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
+    r.iter().zip(lo.iter().zip(hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max)
+}
+
+/// The cost under the evaluation budget: once it is spent the cost returns an error, which
+/// ends the solve wherever its line search stands, and the stage hands back the best points
+/// it evaluated near the limits ([`CANDIDATE_VIOLATIONS`]; the margin of `C` is for the
+/// iterates to approach them from inside, the final scaling onto the check grid absorbs the rest).
+struct BudgetedCost<'a> {
+    problem: &'a Problem<'a>,
+    first: usize,
+    evaluations: usize,
+    spent: Cell<bool>,
+    limits: (Vec<f64>, Vec<f64>),
+    best: RefCell<[(f64, Vec<f64>); CANDIDATE_VIOLATIONS.len()]>,
+    rows: RefCell<Vec<f64>>,
+}
+
+impl<'a> BudgetedCost<'a> {
+    fn new(problem: &'a Problem<'a>, x0: &[f64], evaluations: usize) -> Self {
+        BudgetedCost {
+            problem,
+            first: problem.evaluations.borrow().0,
+            evaluations,
+            spent: Cell::new(false),
+            limits: problem.constraint_set_with(0.0),
+            best: RefCell::new(CANDIDATE_VIOLATIONS.map(|_| (f64::INFINITY, x0.to_vec()))),
+            rows: RefCell::new(vec![0.0; problem.n_constraints()]),
+        }
+    }
+
+    fn cost(&self, u: &[f64], cost: &mut f64) -> Result<(), SolverError> {
+        if self.problem.evaluations.borrow().0 - self.first >= self.evaluations {
+            self.spent.set(true);
             return Err(SolverError::Cost("the evaluation budget is spent"));
         }
-        *cost = problem.objective(u);
+        *cost = self.problem.objective(u);
         if !cost.is_finite() {
             return Err(SolverError::Cost("the criterion is not finite (rank-deficient regressor)"));
         }
-        let mut r = rows.borrow_mut();
-        problem.constraints(u, &mut r);
-        let violation = r.iter().zip(lim_lo.iter().zip(&lim_hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max);
-        for (tolerance, b) in CANDIDATE_VIOLATIONS.iter().zip(best.borrow_mut().iter_mut()) {
-            if violation <= *tolerance && *cost < b.0 {
+        let v = self.violation(u, &self.limits.0, &self.limits.1);
+        for (tolerance, b) in CANDIDATE_VIOLATIONS.iter().zip(self.best.borrow_mut().iter_mut()) {
+            if v <= *tolerance && *cost < b.0 {
                 b.0 = *cost;
                 b.1.copy_from_slice(u);
             }
         }
         Ok(())
-    };
+    }
+
+    fn violation(&self, u: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
+        let mut r = self.rows.borrow_mut();
+        self.problem.constraints(u, &mut r);
+        violation(&r, lo, hi)
+    }
+
+    /// The solve the budget cut: the best points, the strictly feasible one first (`x`),
+    /// without repeats; `lo`, `hi` the set `C` of the infeasibility.
+    fn cut(&self, lo: &[f64], hi: &[f64]) -> Solve {
+        let mut candidates: Vec<Vec<f64>> = Vec::new();
+        for (_, c) in self.best.borrow().iter() {
+            if !candidates.contains(c) {
+                candidates.push(c.clone());
+            }
+        }
+        let x = candidates[0].clone();
+        Solve {
+            infeasibility: self.violation(&x, lo, hi),
+            x,
+            candidates,
+            outer_iterations: 0,
+            inner_iterations: 0,
+            status: "NotConvergedEvaluationBudget".into(),
+            converged: false,
+            fixed_point_residual: f64::NAN,
+        }
+    }
+}
+
+/// A box on the coefficients, ten times the start's largest per joint: the limits bound
+/// every feasible series far inside it, and it keeps the inner solver's trial steps from
+/// running off where `-ln det` is unbounded below (the penalty grows, but only after the step).
+fn coefficient_box(problem: &Problem, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let m = problem.series.per_joint();
+    let (mut lo, mut hi) = (vec![0.0; x0.len()], vec![0.0; x0.len()]);
+    for j in 0..problem.series.dof() {
+        let r = 10.0 * x0[j * m..(j + 1) * m].iter().fold(1e-6f64, |a, v| a.max(v.abs()));
+        lo[j * m..(j + 1) * m].fill(-r);
+        hi[j * m..(j + 1) * m].fill(r);
+    }
+    (lo, hi)
+}
+
+/// Minimise the problem's objective from `x0` within `budget`.
+pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, String> {
+    let n1 = problem.n_constraints();
+    let (lo, hi) = problem.constraint_set();
+    let set_c = Rectangle::new(Some(&lo), Some(&hi));
+    let (y_lo, y_hi) = (vec![-1e12; n1], vec![1e12; n1]);
+    let budgeted = BudgetedCost::new(problem, x0, budget.evaluations);
+    let f = |u: &[f64], cost: &mut f64| budgeted.cost(u, cost);
     let df = |u: &[f64], g: &mut [f64]| -> Result<(), SolverError> {
         problem.gradient(u, g);
         Ok(())
@@ -119,20 +186,10 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, Str
         problem.constraints_jacobian_t(u, d, out);
         Ok(())
     };
-    // A box on the coefficients, ten times the start's largest per joint: the limits bound
-    // every feasible series far inside it, and it keeps the inner solver's trial steps from
-    // running off where `-ln det` is unbounded below (the penalty grows, but only after the step).
-    let m = problem.series.per_joint();
-    let (mut x_lo, mut x_hi) = (vec![0.0; nx], vec![0.0; nx]);
-    for j in 0..problem.series.dof() {
-        let r = 10.0 * x0[j * m..(j + 1) * m].iter().fold(1e-6f64, |a, v| a.max(v.abs()));
-        x_lo[j * m..(j + 1) * m].fill(-r);
-        x_hi[j * m..(j + 1) * m].fill(r);
-    }
-    let bounds = Rectangle::new(Some(&x_lo), Some(&x_hi));
+    let (x_lo, x_hi) = coefficient_box(problem, x0);
     let factory = AlmFactory::new(f, df, Some(f1), Some(jf1t), NO_MAPPING, NO_JACOBIAN_MAPPING, Some(set_c), 0);
     let alm_problem = AlmProblem::new(
-        bounds,
+        Rectangle::new(Some(&x_lo), Some(&x_hi)),
         Some(set_c),
         Some(Rectangle::new(Some(&y_lo), Some(&y_hi))),
         |u: &[f64], xi: &[f64], cost: &mut f64| factory.psi(u, xi, cost),
@@ -142,7 +199,7 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, Str
         n1,
         0,
     );
-    let mut cache = AlmCache::new(PANOCCache::new(nx, 1e-5, LBFGS_MEMORY), n1, 0);
+    let mut cache = AlmCache::new(PANOCCache::new(problem.n_free(), 1e-5, LBFGS_MEMORY), n1, 0);
     let mut optimizer = AlmOptimizer::new(&mut cache, alm_problem)
         .with_delta_tolerance(1e-4)
         .with_epsilon_tolerance(EPSILON_TOLERANCE)
@@ -160,43 +217,19 @@ pub fn solve(problem: &Problem, x0: &[f64], budget: Budget) -> Result<Solve, Str
     // the time budget ends before its first inner iteration: caught here, so that no
     // dependency panics through idim; the start then counts as not solved.
     let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| optimizer.solve(&mut x)));
-    let infeasibility = |x: &[f64]| {
-        let mut g = rows.borrow_mut();
-        problem.constraints(x, &mut g);
-        g.iter().zip(lo.iter().zip(&hi)).map(|(v, (a, b))| (a - v).max(v - b).max(0.0)).fold(0.0, f64::max)
-    };
     let r = match solved {
-        Ok(Err(_)) if spent.get() => {
-            let mut candidates: Vec<Vec<f64>> = Vec::new();
-            for (_, c) in best.borrow().iter() {
-                if !candidates.contains(c) {
-                    candidates.push(c.clone());
-                }
-            }
-            let x = candidates[0].clone();
-            return Ok(Solve {
-                candidates,
-                infeasibility: infeasibility(&x),
-                x,
-                outer_iterations: 0,
-                inner_iterations: 0,
-                status: "NotConvergedEvaluationBudget".into(),
-                converged: false,
-                fixed_point_residual: f64::NAN,
-            });
-        }
+        Ok(Err(_)) if budgeted.spent.get() => return Ok(budgeted.cut(&lo, &hi)),
         Ok(r) => r.map_err(|e| format!("{e:?}"))?,
         Err(_) => return Err(format!("the safety time limit ({:.3} s) ended before the solver's first iteration", budget.safety_limit.unwrap_or_default().as_secs_f64())),
     };
-    let infeasibility = infeasibility(&x);
     Ok(Solve {
+        infeasibility: budgeted.violation(&x, &lo, &hi),
         x,
         outer_iterations: r.num_outer_iterations(),
         inner_iterations: r.num_inner_iterations(),
         status: format!("{:?}", r.exit_status()),
         converged: r.exit_status() == optimization_engine::core::ExitStatus::Converged,
         fixed_point_residual: r.last_problem_norm_fpr(),
-        infeasibility,
         candidates: Vec::new(),
     })
 }

@@ -7,7 +7,7 @@ use super::limits::make_feasible;
 use super::problem::Problem;
 use super::series::{Basis, RestSeries};
 use super::solver::{self, Budget};
-use super::{better, coarse_rate, figures, Criterion, ExciteOptions, Figures, Start};
+use super::{better, coarse_rate, figures, Criterion, ExciteOptions, Figures, RandomSeries, Start};
 use crate::dynamics::Coulomb;
 use crate::model::Model;
 use std::time::{Duration, Instant};
@@ -69,7 +69,7 @@ impl Setup<'_> {
     }
 
     /// Every start (in parallel), the best of them, and its refinement.
-    pub fn run(&self, randoms: &[(usize, Vec<f64>, Figures)], full: &Problem, check: &Basis, deadline: Option<Instant>) -> Outcome {
+    pub fn run(&self, randoms: &[RandomSeries], full: &Problem, check: &Basis, deadline: Option<Instant>) -> Outcome {
         let o = self.options;
         let samples = full.samples();
         let coarse = self.coarse_samples(samples);
