@@ -1,7 +1,8 @@
 //! The scores of a selection's candidates: each candidate's estimates, fitted without each
 //! held-back span (or on all the estimation rows), predicting the held-back rows as every
 //! candidate processes them: `held[c][y]`, the relative error [%] of candidate `c` on
-//! candidate `y`'s rows.
+//! candidate `y`'s rows, within the motion band (the residual averaged over blocks of half
+//! a period of the band, [`error_pct`]).
 
 use super::candidates::Observed;
 use super::FOLDS;
@@ -89,16 +90,52 @@ fn solve_normal(g: &DMatrix<f64>, h: &DVector<f64>) -> DVector<f64> {
     DVector::from_fn(p, |i, _| x[i] * d[i])
 }
 
-/// The relative error [%] over the used rows `keep` assigns an estimate to.
-fn error_pct(obs: &Observation, keep: impl Fn(usize) -> Option<usize>, chi: &[DVector<f64>]) -> f64 {
+/// Blocks of the held-back residual are this fraction of a period of the motion band `B`
+/// long: `1 / (2 B)`. Measured on the defaults corpus (NOTES.md, "Scoring within the motion
+/// band"): against the plain residual, blocks of `1/(4 B)` to `1/B` mended fewer cases or
+/// spoiled the 1e-6 m EMPS, `1/(8 B)` was the plain residual again.
+const BLOCKS_PER_PERIOD: f64 = 2.0;
+
+/// Each experiment's block length [s]: [`BLOCKS_PER_PERIOD`] per period of its motion band;
+/// none (every row its own block) when the band is not a positive number.
+fn blocks(obs: &Observation) -> Vec<Option<f64>> {
+    obs.experiments.iter().map(|x| (x.settled.excitation_hz > 0.0 && x.settled.excitation_hz.is_finite()).then(|| 1.0 / (BLOCKS_PER_PERIOD * x.settled.excitation_hz))).collect()
+}
+
+/// The relative error [%] over the used rows `keep` assigns an estimate to, of the residual
+/// averaged over blocks of [`blocks`] (per experiment, joint and held-back span): the part
+/// of it within the motion band. Every candidate's residual holds the same white torque
+/// noise, which the plain mean square adds to each of them alike, so that their true
+/// differences (the quantised EMPS: 2.6x in model error) became differences of 0.35 % in
+/// the score; over a block the noise averages out and the model's error, which moves with
+/// the motion, stays. Rows are joint-major within an experiment and in time order, so a
+/// block is a run of consecutive rows.
+fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> Option<usize>, chi: &[DVector<f64>]) -> f64 {
     let w = obs.w.dense().expect("a dense observation");
+    let block = blocks(obs);
     let (mut e, mut y) = (0.0, 0.0);
+    // The block being summed: (experiment, joint, estimate, block index), residual sum, rows.
+    let mut run: Option<((usize, usize, usize, i64), f64, usize)> = None;
+    let close = |run: Option<((usize, usize, usize, i64), f64, usize)>, e: &mut f64| {
+        if let Some((_, sum, rows)) = run {
+            *e += sum * sum / rows as f64;
+        }
+    };
     for r in 0..w.nrows() {
         let Some(k) = keep(r).filter(|_| obs.used[r]) else { continue };
+        let (x, t) = times[r];
+        let index = block[x].map_or(r as i64, |b| (t / b).floor() as i64);
+        let key = (x, obs.joint[r], k, index);
+        if run.as_ref().is_some_and(|(current, _, _)| *current != key) {
+            close(run.take(), &mut e);
+        }
         let pred: f64 = obs.cols[obs.joint[r]].iter().map(|&c| w[(r, c)] * chi[k][c]).sum();
-        e += (obs.y[r] - pred).powi(2);
+        let current = run.get_or_insert((key, 0.0, 0));
+        current.1 += obs.y[r] - pred;
+        current.2 += 1;
         y += obs.y[r] * obs.y[r];
     }
+    close(run, &mut e);
     if y > 0.0 { 100.0 * (e / y).sqrt() } else { f64::NAN }
 }
 
@@ -124,7 +161,7 @@ pub(super) fn held_out(observed: &[Observed]) -> Vec<Vec<f64>> {
                 .collect()
         })
         .collect();
-    estimates.iter().map(|chi| observed.iter().zip(&times).map(|(y, t)| error_pct(&y.obs, |r| folds.held(t[r]), chi)).collect()).collect()
+    estimates.iter().map(|chi| observed.iter().zip(&times).map(|(y, t)| error_pct(&y.obs, t, |r| folds.held(t[r]), chi)).collect()).collect()
 }
 
 /// `held[c][y]`: candidate `c`'s estimate on all the estimation rows, on candidate `y`'s
@@ -137,5 +174,6 @@ pub(super) fn on_validation(observed: &[Observed]) -> Vec<Vec<f64>> {
             vec![solve_normal(&g, &h)]
         })
         .collect();
-    estimates.iter().map(|chi| observed.iter().map(|y| error_pct(y.validation.as_ref().expect("validation rows"), |_| Some(0), chi)).collect()).collect()
+    let rows: Vec<(&Observation, Vec<(usize, f64)>)> = observed.iter().map(|y| y.validation.as_ref().expect("validation rows")).map(|v| (v, row_times(v))).collect();
+    estimates.iter().map(|chi| rows.iter().map(|(v, t)| error_pct(v, t, |_| Some(0), chi)).collect()).collect()
 }
