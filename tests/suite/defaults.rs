@@ -152,3 +152,22 @@ fn a_sticking_joint_is_identified_better_with_the_dead_band_before_the_decimatio
     let e = IdentifyConfig::parse(&text, &cases::repo()).unwrap_err().to_string();
     assert!(e.contains("processing.dead_band_stage") && e.contains("torque_delay"), "{e}");
 }
+
+#[test]
+fn the_score_within_the_motion_band_ranks_the_quantised_emps_candidates_as_their_true_errors_do() {
+    // The EMPS drive with its position quantised to 20 µm: the rules' 40 Hz cut-off against
+    // half of it at the same decimation. Their held-back residuals share the torque noise,
+    // which made their plain mean squares differ by 0.3 % the wrong way (NOTES.md, "Near-ties").
+    let mut c = Case::base("emps-quant-score", "emps");
+    (c.encoder_noise, c.counts) = (0.0, 50.0);
+    let w = written(c);
+    let r = w.run("");
+    let sel = r.identification.selection.as_ref().expect("a selection: every setting derived");
+    let score = |m: (f64, f64)| sel.candidates.iter().find(|c| c.multiples == Some(m)).unwrap_or_else(|| panic!("no candidate {m:?}: {sel:?}"));
+    let (rules, half) = (score((1.0, 1.0)), score((0.5, 1.0)));
+    assert!(half.score < rules.score - 0.01, "half the cut-off scores {} against the rules' {}", half.score, rules.score);
+    // And the truth agrees: half the cut-off predicts the true robot's torque better.
+    let explicit = |c: &idim::identification::select::Candidate| w.run(&format!("lowpass_cutoff = {}\ndecimate = {}", c.lowpass_cutoff_hz[0], c.decimate[0]));
+    let (e_rules, e_half) = (w.model_error(&explicit(rules)), w.model_error(&explicit(half)));
+    assert!(e_half < 0.7 * e_rules, "model error {e_half} % at half the cut-off against {e_rules} %");
+}
