@@ -498,14 +498,18 @@ fn a_joint_that_cannot_move_is_refused_and_a_budget_cut_design_says_so() {
     // A safety time limit far too short: the design is written, and both the screen and the
     // JSON say that the limit, not convergence, ended it (and that it depends on the machine).
     let json = dir.join("cut.json");
-    let (code, out, err) = common::idim_cli(&["excite", "planar2", "--max-seconds", "0.05", "--json", &json.display().to_string()]);
+    let (code, out, err) = common::idim_cli(&["excite", "planar2", "--max-seconds", "0.01", "--json", &json.display().to_string()]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("ended before converging") && out.contains("by the safety time limit of 0.05 s"), "{out}");
+    assert!(out.contains("ended before converging") && out.contains("by the safety time limit of 0.01 s"), "{out}");
     let v = common::json(json);
     assert_eq!(v["converged"], false);
     assert_eq!(v["stopped_by_time_limit"], true);
     assert!(v["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("depends on this machine")), "{v}");
-    assert!(v["starts"].as_array().unwrap().iter().all(|s| s["converged"] == false && s["stopped_by"] == "safety time limit"), "{v}");
+    // On a fast machine a start may still converge inside the limit; every other one says
+    // the limit ended it.
+    let starts = v["starts"].as_array().unwrap();
+    assert!(starts.iter().all(|s| s["converged"] == true || s["stopped_by"] == "safety time limit"), "{v}");
+    assert!(starts.iter().any(|s| s["stopped_by"] == "safety time limit"), "{v}");
     // An evaluation budget far too small: a count, so reproducible, and said.
     let json = dir.join("budget.json");
     let (code, out, err) = common::idim_cli(&["excite", "planar2", "--evaluations", "20", "--json", &json.display().to_string()]);
