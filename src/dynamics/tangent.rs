@@ -119,7 +119,8 @@ pub fn prepare_tangent(model: &Model, data: &mut Data, [q, qd, qdd]: [&[f64]; 3]
 }
 
 /// [`regressor_tangent_into`] at the state of the last [`prepare_tangent`] call on `data`
-/// (with the same `qd`).
+/// (with the same `qd`): the tangent of the placements, of the forward motion recursion, then
+/// of each row's backward sweep, and the coupled motors' columns.
 pub fn regressor_tangent_prepared(
     model: &Model,
     data: &Data,
@@ -131,15 +132,21 @@ pub fn regressor_tangent_prepared(
 ) {
     let [dq, dqd, dqdd] = direction;
     let n = model.dof();
-    let ncol = model.n_std();
     assert!(qd.len() == n && dq.len() == n && dqd.len() == n && dqdd.len() == n);
-    assert!(out.len() == n * ncol && tan.w.len() == n);
-    let z = Vector3::z();
+    assert!(out.len() == n * model.n_std() && tan.w.len() == n);
     for (j, joint) in model.joints().iter().enumerate() {
         let own = dq[j] != 0.0 || dqd[j] != 0.0 || dqdd[j] != 0.0;
         tan.active[j] = own || joint.parent.is_some_and(|p| tan.active[p]);
     }
-    // Tangent of the placements.
+    placements_tangent(model, data, tan, dq);
+    motion_tangent(model, data, tan, qd, dqd, dqdd);
+    out.fill(0.0);
+    rows_tangent(model, data, tan, qd, dqd, dqdd, coulomb, out);
+    coupled_motors_tangent(model, qd, dqd, dqdd, coulomb, out);
+}
+
+/// The tangent of each joint's placement in its parent along `dq`.
+fn placements_tangent(model: &Model, data: &Data, tan: &mut TangentData, dq: &[f64]) {
     for (j, joint) in model.joints().iter().enumerate() {
         let r = &data.placement[j].rot;
         match joint.kind {
@@ -155,27 +162,38 @@ pub fn regressor_tangent_prepared(
             }
         }
     }
-    // Tangent of the forward motion recursion (kinematics::motion).
+}
+
+/// The parent's `(w, dw, wd, dwd, a, da)` seen at joint `j`'s origin (the base: at rest under
+/// gravity, with no tangent).
+fn parent_motion(model: &Model, data: &Data, tan: &TangentData, j: usize) -> [Vector3<f64>; 6] {
+    let (pj, dpj) = (data.placement[j].pos, tan.pos[j]);
+    match model.joint(j).parent {
+        Some(p) => {
+            let (w, wd, dw, dwd) = (data.w[p], data.wd[p], tan.w[p], tan.wd[p]);
+            let a = data.a[p] + wd.cross(&pj) + w.cross(&w.cross(&pj));
+            let da = tan.a[p] + dwd.cross(&pj) + wd.cross(&dpj) + dw.cross(&w.cross(&pj)) + w.cross(&(dw.cross(&pj) + w.cross(&dpj)));
+            [w, dw, wd, dwd, a, da]
+        }
+        None => {
+            let z3 = Vector3::zeros();
+            [z3, z3, z3, z3, -model.gravity, z3]
+        }
+    }
+}
+
+/// The tangent of the forward motion recursion (`kinematics::motion`): `dw`, `dwd`, `da` of
+/// every moved link (zero for the others).
+fn motion_tangent(model: &Model, data: &Data, tan: &mut TangentData, qd: &[f64], dqd: &[f64], dqdd: &[f64]) {
+    let z = Vector3::z();
     for (j, joint) in model.joints().iter().enumerate() {
         if !tan.active[j] {
             let z3 = Vector3::zeros();
             (tan.w[j], tan.wd[j], tan.a[j]) = (z3, z3, z3);
             continue;
         }
-        let x = &data.placement[j];
-        let (rot, drot, pj, dpj) = (&x.rot, &tan.rot[j], x.pos, tan.pos[j]);
-        let (w_p, dw_p, wd_p, dwd_p, a_p, da_p) = match joint.parent {
-            Some(p) => {
-                let (w, wd, dw, dwd) = (data.w[p], data.wd[p], tan.w[p], tan.wd[p]);
-                let a = data.a[p] + wd.cross(&pj) + w.cross(&w.cross(&pj));
-                let da = tan.a[p] + dwd.cross(&pj) + wd.cross(&dpj) + dw.cross(&w.cross(&pj)) + w.cross(&(dw.cross(&pj) + w.cross(&dpj)));
-                (w, dw, wd, dwd, a, da)
-            }
-            None => {
-                let z3 = Vector3::zeros();
-                (z3, z3, z3, z3, -model.gravity, z3)
-            }
-        };
+        let (rot, drot) = (&data.placement[j].rot, &tan.rot[j]);
+        let [w_p, dw_p, wd_p, dwd_p, a_p, da_p] = parent_motion(model, data, tan, j);
         let w_in = rot.tr_mul(&w_p);
         let dw_in = drot.tr_mul(&w_p) + rot.tr_mul(&dw_p);
         let dwd_in = drot.tr_mul(&wd_p) + rot.tr_mul(&dwd_p);
@@ -197,18 +215,24 @@ pub fn regressor_tangent_prepared(
             }
         }
     }
-    out.fill(0.0);
-    for i in 0..n {
+}
+
+/// Every row's tangent: joint `i`'s axis carried out to each descendant (the backward sweep's
+/// twists and their tangents), the inertial columns of the moved links, and the drive terms.
+#[allow(clippy::too_many_arguments)]
+fn rows_tangent(model: &Model, data: &Data, tan: &mut TangentData, qd: &[f64], dqd: &[f64], dqdd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
+    let (z, ncol) = (Vector3::z(), model.n_std());
+    let still = Twist { ang: Vector3::zeros(), lin: Vector3::zeros() };
+    for i in 0..model.dof() {
         let row = &mut out[i * ncol..(i + 1) * ncol];
         let t = match model.joint(i).kind {
             JointType::Revolute => Twist { ang: z, lin: Vector3::zeros() },
             JointType::Prismatic => Twist { ang: Vector3::zeros(), lin: z },
         };
-        let dt = Twist { ang: Vector3::zeros(), lin: Vector3::zeros() };
         tan.twist[i] = t;
-        tan.dtwist[i] = dt;
+        tan.dtwist[i] = still;
         if tan.active[i] {
-            inertial_row_tangent(&mut row[N_STD * i..N_STD * i + 10], &t, &dt, link_motion(data, tan, i));
+            inertial_row_tangent(&mut row[N_STD * i..N_STD * i + 10], &t, &still, link_motion(data, tan, i));
         }
         row[N_STD * i + idx::IA] = dqdd[i];
         row[N_STD * i + idx::FV] = dqd[i];
@@ -221,7 +245,7 @@ pub fn regressor_tangent_prepared(
             let tj = Twist { ang: x.rot.tr_mul(&tp.ang), lin: x.rot.tr_mul(&lever) };
             tan.twist[j] = tj;
             if !tan.active[j] {
-                tan.dtwist[j] = dt;
+                tan.dtwist[j] = still;
                 continue;
             }
             let dlever = dtp.lin + dtp.ang.cross(&x.pos) + tp.ang.cross(&tan.pos[j]);
@@ -233,6 +257,12 @@ pub fn regressor_tangent_prepared(
             inertial_row_tangent(&mut row[N_STD * j..N_STD * j + 10], &tj, &dtj, link_motion(data, tan, j));
         }
     }
+}
+
+/// The coupled motors' columns (rotor inertia, viscous and Coulomb friction of each motor
+/// velocity `v = sum c_j qd_j`) along the direction.
+fn coupled_motors_tangent(model: &Model, qd: &[f64], dqd: &[f64], dqdd: &[f64], coulomb: Coulomb, out: &mut [f64]) {
+    let (n, ncol) = (model.dof(), model.n_std());
     for (k, m) in model.coupled_motors().iter().enumerate() {
         let (v, dv, dvd) = (m.velocity(qd), m.velocity(dqd), m.velocity(dqdd));
         let col = N_STD * n + 3 * k;
