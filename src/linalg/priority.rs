@@ -23,6 +23,66 @@ pub struct PrioritySplit {
 }
 
 
+/// The orthonormal basis kept so far (the first `kept` columns of `q`), with its transpose
+/// beside it so that `Q' C` is a plain matrix product (nalgebra's `tr_mul` runs column dot
+/// products, ten times slower here).
+struct Basis {
+    q: DMatrix<f64>,
+    qt: DMatrix<f64>,
+    kept: usize,
+}
+
+impl Basis {
+    fn new(rows: usize, cols: usize) -> Basis {
+        Basis { q: DMatrix::zeros(rows, rows.min(cols)), qt: DMatrix::zeros(rows.min(cols), rows), kept: 0 }
+    }
+
+    /// Two passes of `C <- C - Q (Q' C)` against the basis; the coefficients removed.
+    fn project_out(&self, c: &mut DMatrix<f64>) -> DMatrix<f64> {
+        let mut proj = DMatrix::<f64>::zeros(self.kept, c.ncols());
+        if self.kept > 0 {
+            let (qk, qtk) = (self.q.columns(0, self.kept), self.qt.rows(0, self.kept));
+            for _ in 0..2 {
+                let p = qtk * &*c;
+                *c -= qk * &p;
+                proj += p;
+            }
+        }
+        proj
+    }
+
+    /// `v` orthogonalised (twice) against the basis columns `from..kept`, the coefficients
+    /// added to `pc`.
+    fn project_out_since(&self, from: usize, v: &mut [f64], pc: &mut [f64]) {
+        let rows = self.q.nrows();
+        for _ in 0..2 {
+            for i in from..self.kept {
+                let qi = &self.q.as_slice()[i * rows..(i + 1) * rows];
+                let d = dot(qi, v);
+                for (x, y) in v.iter_mut().zip(qi) {
+                    *x -= d * y;
+                }
+                pc[i] += d;
+            }
+        }
+    }
+
+    fn is_full(&self) -> bool {
+        self.kept >= self.q.ncols()
+    }
+
+    /// Keep `v / r` as the next basis column.
+    fn push(&mut self, v: &[f64], r: f64) {
+        let rows = self.q.nrows();
+        let kept = self.kept;
+        for (i, (dst, x)) in self.q.as_mut_slice()[kept * rows..(kept + 1) * rows].iter_mut().zip(v).enumerate() {
+            *dst = x / r;
+            self.qt[(kept, i)] = x / r;
+        }
+        self.kept += 1;
+    }
+}
+
 /// Split the columns of `w` in priority order: a unit-norm column is dependent when the part
 /// of it orthogonal to the columns kept before it has norm below `tol` (columns of norm below
 /// `zero_tol` times the largest are zero and always dependent). `block` columns at a time.
@@ -31,18 +91,13 @@ pub fn priority_split(w: &DMatrix<f64>, tol: f64, zero_tol: f64, block: usize) -
     let norms: Vec<f64> = (0..cols).map(|c| w.column(c).norm()).collect();
     let max_norm = norms.iter().cloned().fold(0.0, f64::max);
     let zero = |c: usize| !(norms[c] > zero_tol * max_norm && norms[c] > 0.0);
-    // The orthonormal basis kept so far (its first `kept` columns), and the coefficients of
-    // every dependent column on it when examined.
-    let mut q = DMatrix::<f64>::zeros(rows, rows.min(cols));
-    // Its transpose, kept beside it so that `Q' C` is a plain matrix product (nalgebra's
-    // `tr_mul` runs column dot products, ten times slower here).
-    let mut qt = DMatrix::<f64>::zeros(rows.min(cols), rows);
-    let mut kept = 0usize;
+    let mut basis = Basis::new(rows, cols);
+    // The coefficients on the basis of every dependent column when examined, and of the kept
+    // ones: R[i][j] = r_kept[j][i] (upper triangle).
     let mut coef: Vec<Vec<f64>> = vec![Vec::new(); cols];
+    let mut r_kept: Vec<Vec<f64>> = Vec::new();
     let (mut independent, mut dependent) = (Vec::new(), Vec::new());
     let mut residual = vec![0.0; cols];
-    // The kept columns' coefficients on the basis: R[i][j] = r_kept[j][i] (upper triangle).
-    let mut r_kept: Vec<Vec<f64>> = Vec::new();
     for b0 in (0..cols).step_by(block.max(1)) {
         let b1 = (b0 + block.max(1)).min(cols);
         let mut c = DMatrix::<f64>::zeros(rows, b1 - b0);
@@ -51,41 +106,18 @@ pub fn priority_split(w: &DMatrix<f64>, tol: f64, zero_tol: f64, block: usize) -
                 c.set_column(k, &(w.column(col) / norms[col]));
             }
         }
-        // Two passes against the kept basis: C <- C - Q (Q' C).
-        let before = kept;
-        let mut proj = DMatrix::<f64>::zeros(before, b1 - b0);
-        if before > 0 {
-            let qk = q.columns(0, before);
-            let qtk = qt.rows(0, before);
-            for _ in 0..2 {
-                let p = &qtk * &c;
-                c -= &qk * &p;
-                proj += p;
-            }
-        }
+        let before = basis.kept;
+        let proj = basis.project_out(&mut c);
         for (k, col) in (b0..b1).enumerate() {
             let mut v: Vec<f64> = c.column(k).iter().copied().collect();
             let mut pc: Vec<f64> = proj.column(k).iter().copied().collect();
-            pc.resize(kept, 0.0);
-            // Inside the block: against the columns of it kept so far (twice).
-            for _ in 0..2 {
-                for i in before..kept {
-                    let qi = &q.as_slice()[i * rows..(i + 1) * rows];
-                    let d = dot(qi, &v);
-                    for (x, y) in v.iter_mut().zip(qi) {
-                        *x -= d * y;
-                    }
-                    pc[i] += d;
-                }
-            }
+            pc.resize(basis.kept, 0.0);
+            // Inside the block: against the columns of it kept so far.
+            basis.project_out_since(before, &mut v, &mut pc);
             let r = dot(&v, &v).sqrt();
             residual[col] = if zero(col) { 0.0 } else { r };
-            if !zero(col) && r > tol && kept < q.ncols() {
-                for (i, (dst, x)) in q.as_mut_slice()[kept * rows..(kept + 1) * rows].iter_mut().zip(&v).enumerate() {
-                    *dst = x / r;
-                    qt[(kept, i)] = x / r;
-                }
-                kept += 1;
+            if !zero(col) && r > tol && !basis.is_full() {
+                basis.push(&v, r);
                 pc.push(r);
                 r_kept.push(pc);
                 independent.push(col);
@@ -95,8 +127,14 @@ pub fn priority_split(w: &DMatrix<f64>, tol: f64, zero_tol: f64, block: usize) -
             }
         }
     }
+    let beta = regrouping(&r_kept, &coef, &independent, &dependent, &norms, zero);
+    PrioritySplit { independent, dependent, residual, beta }
+}
+
+/// `beta = D1^-1 R^-1 C diag(|w_d|)` (unscaled columns), one triangular solve for all the
+/// dependent columns; a zero column regroups onto nothing.
+fn regrouping(r_kept: &[Vec<f64>], coef: &[Vec<f64>], independent: &[usize], dependent: &[usize], norms: &[f64], zero: impl Fn(usize) -> bool) -> DMatrix<f64> {
     let b = independent.len();
-    // beta = D1^-1 R^-1 C diag(|w_d|) (unscaled), one triangular solve for all of them.
     let mut r = DMatrix::zeros(b, b);
     for (j, rj) in r_kept.iter().enumerate() {
         for (i, v) in rj.iter().enumerate() {
@@ -117,7 +155,7 @@ pub fn priority_split(w: &DMatrix<f64>, tol: f64, zero_tol: f64, block: usize) -
             beta[(i, k)] *= norms[d] / norms[independent[i]];
         }
     }
-    PrioritySplit { independent, dependent, residual, beta }
+    beta
 }
 
 #[cfg(test)]
