@@ -113,7 +113,8 @@ pub(super) fn check_options(model: &Model, o: &ExciteOptions) -> Result<Vec<f64>
     }
     for (key, v, lo, hi) in [("margin", o.margin, 0.0, 0.5), ("noise", o.noise, 0.0, f64::INFINITY), ("max-seconds", o.max_seconds.unwrap_or(1.0), 0.0, 1e6)] {
         if !(v >= lo && v < hi) || (key != "margin" && v <= 0.0) {
-            return Err(Error::setting(key, format!("{v}: out of range")));
+            let range = if key == "margin" { format!("[{lo}, {hi})") } else { format!("(0, {hi})") };
+            return Err(Error::setting(key, format!("{v}: expected a number in {range}")));
         }
     }
     if !(1..=10_000_000).contains(&o.evaluations) {
