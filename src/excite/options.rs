@@ -101,6 +101,16 @@ pub fn coarse_rate(o: &ExciteOptions) -> f64 {
 
 /// The rest position (checked), after checking every setting.
 pub(super) fn check_options(model: &Model, o: &ExciteOptions) -> Result<Vec<f64>> {
+    check_settings(o)?;
+    let middles = model.joints().iter().map(check_limits).collect::<Result<Vec<f64>>>()?;
+    match &o.q0 {
+        None => Ok(middles),
+        Some(given) => check_q0(model, given),
+    }
+}
+
+/// The settings that do not depend on the model.
+fn check_settings(o: &ExciteOptions) -> Result<()> {
     if !(o.rate > 0.0 && o.rate <= 10_000.0) {
         return Err(Error::setting("rate", format!("{}: expected a sampling rate in (0, 10000] Hz", o.rate)));
     }
@@ -126,47 +136,50 @@ pub(super) fn check_options(model: &Model, o: &ExciteOptions) -> Result<Vec<f64>
     if !(1..=1000).contains(&o.random) || !(1..=o.random).contains(&o.starts) {
         return Err(Error::setting("starts", format!("{} starts from {} random series: expected 1 <= starts <= random <= 1000", o.starts, o.random)));
     }
-    let n = model.dof();
-    let mut q0 = Vec::with_capacity(n);
-    for joint in model.joints() {
-        let l = joint.limits;
-        let name = &joint.name;
-        for (what, v) in [("velocity", l.qd_max), ("acceleration", l.qdd_max), ("torque", l.tau_max)] {
-            if !(v > 0.0) {
-                return Err(Error::setting(
-                    format!("joint {name} limits"),
-                    format!("{what} limit {v}: no motion respects it (a limit must be positive)"),
-                ));
-            }
-        }
-        if !(l.q_max > l.q_min) {
-            return Err(Error::setting(format!("joint {name} limits"), format!("position range [{}, {}] is empty", l.q_min, l.q_max)));
-        }
-        let finite = [l.q_max - l.q_min, l.qd_max, l.qdd_max].iter().any(|v| v.is_finite());
-        if !finite {
+    Ok(())
+}
+
+/// A joint's limits that some motion respects and that bound its amplitude; the middle of its
+/// position range (0 without one), the default rest position.
+fn check_limits(joint: &crate::model::Joint) -> Result<f64> {
+    let l = joint.limits;
+    let name = &joint.name;
+    for (what, v) in [("velocity", l.qd_max), ("acceleration", l.qdd_max), ("torque", l.tau_max)] {
+        if !(v > 0.0) {
             return Err(Error::setting(
                 format!("joint {name} limits"),
-                "no position, velocity or acceleration limit: an exciting trajectory needs one to set its amplitude",
+                format!("{what} limit {v}: no motion respects it (a limit must be positive)"),
             ));
         }
-        let mid = if l.q_min.is_finite() && l.q_max.is_finite() { 0.5 * (l.q_min + l.q_max) } else { 0.0 };
-        q0.push(mid);
     }
-    if let Some(given) = &o.q0 {
-        if given.len() != n {
-            return Err(Error::setting("q0", format!("{} values for a {n}-joint model", given.len())));
-        }
-        for (j, (v, joint)) in given.iter().zip(model.joints()).enumerate() {
-            let l = joint.limits;
-            if !(v.is_finite() && *v > l.q_min && *v < l.q_max) {
-                return Err(Error::setting(
-                    "q0",
-                    format!("q0[{}] = {v} is outside joint {}'s position limits [{}, {}]", j + 1, joint.name, l.q_min, l.q_max),
-                ));
-            }
-        }
-        q0.clone_from(given);
+    if !(l.q_max > l.q_min) {
+        return Err(Error::setting(format!("joint {name} limits"), format!("position range [{}, {}] is empty", l.q_min, l.q_max)));
     }
-    Ok(q0)
+    let finite = [l.q_max - l.q_min, l.qd_max, l.qdd_max].iter().any(|v| v.is_finite());
+    if !finite {
+        return Err(Error::setting(
+            format!("joint {name} limits"),
+            "no position, velocity or acceleration limit: an exciting trajectory needs one to set its amplitude",
+        ));
+    }
+    Ok(if l.q_min.is_finite() && l.q_max.is_finite() { 0.5 * (l.q_min + l.q_max) } else { 0.0 })
+}
+
+/// A given rest position: one value per joint, strictly inside each position range.
+fn check_q0(model: &Model, given: &[f64]) -> Result<Vec<f64>> {
+    let n = model.dof();
+    if given.len() != n {
+        return Err(Error::setting("q0", format!("{} values for a {n}-joint model", given.len())));
+    }
+    for (j, (v, joint)) in given.iter().zip(model.joints()).enumerate() {
+        let l = joint.limits;
+        if !(v.is_finite() && *v > l.q_min && *v < l.q_max) {
+            return Err(Error::setting(
+                "q0",
+                format!("q0[{}] = {v} is outside joint {}'s position limits [{}, {}]", j + 1, joint.name, l.q_min, l.q_max),
+            ));
+        }
+    }
+    Ok(given.to_vec())
 }
 
