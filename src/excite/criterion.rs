@@ -195,21 +195,26 @@ impl Information {
                 -(ev.iter().map(|l| l.max(floor).ln()).sum::<f64>() + self.d.iter().map(|d| 2.0 * d.max(1e-150).ln()).sum::<f64>())
             }
             Criterion::Birdy => {
-                let (lo, hi) = self.unscaled_extremes();
-                let ev = &self.unscaled_eig().eigenvalues;
-                let l = ev[lo].max(floor * ev[hi].abs().max(f64::MIN_POSITIVE));
-                ev[hi] / l + BIRDY_WEIGHT / l.sqrt()
+                let (l, h, _, _) = self.birdy_extremes();
+                h / l + BIRDY_WEIGHT / l.sqrt()
             }
         }
+    }
+
+    /// `W'W`'s smallest eigenvalue floored at `EIGEN_FLOOR` times the largest (the
+    /// optimiser's trial points get a large finite value), the largest, and their indices.
+    fn birdy_extremes(&self) -> (f64, f64, usize, usize) {
+        let (lo, hi) = self.unscaled_extremes();
+        let ev = &self.unscaled_eig().eigenvalues;
+        (ev[lo].max(EIGEN_FLOOR * ev[hi].abs().max(f64::MIN_POSITIVE)), ev[hi], lo, hi)
     }
 
     /// [`gram_gradient`](Self::gram_gradient) of BIRDy's criterion.
     fn birdy_gradient(&self) -> DMatrix<f64> {
         // d(h / l) = dh / l - h dl / l^2, d(k l^-1/2) = -(k/2) l^-3/2 dl, and
         // dl = v' dC v for the eigenpair (l, v) of C.
-        let (lo, hi) = self.unscaled_extremes();
+        let (l, h, lo, hi) = self.birdy_extremes();
         let e = self.unscaled_eig();
-        let (l, h) = (e.eigenvalues[lo].max(EIGEN_FLOOR * e.eigenvalues[hi].abs().max(f64::MIN_POSITIVE)), e.eigenvalues[hi]);
         let (vh, vl) = (e.eigenvectors.column(hi), e.eigenvectors.column(lo));
         let wl = h / (l * l) + 0.5 * BIRDY_WEIGHT / (l * l.sqrt());
         vh * vh.transpose() / l - vl * vl.transpose() * wl

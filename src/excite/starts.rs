@@ -77,8 +77,9 @@ impl Setup<'_> {
         let caps = (o.outer_iterations, o.inner_iterations, o.evaluations);
         let results = crate::parallel::map_indexed(randoms.len(), o.threads, |k| {
             let (draw, x_random, f_random) = &randoms[k];
-            let (problem, figures_problem) = (self.problem(coarse), self.problem(samples));
-            let (x, f, mut start) = self.optimise(&problem, &figures_problem, check, x_random, stages, caps, deadline);
+            let problem = self.problem(coarse);
+            let finer = (coarse < samples).then(|| self.problem(samples));
+            let (x, f, mut start) = self.optimise(&problem, finer.as_ref().unwrap_or(&problem), check, x_random, stages, caps, deadline);
             start.from_random = draw + 1;
             start.start_cond = f_random.cond;
             (x, f, start)
@@ -144,9 +145,7 @@ impl Setup<'_> {
         };
         (x, f, start)
     }
-}
 
-impl Setup<'_> {
     /// Each candidate scaled onto the limits of the check grid, and the best of them by the
     /// criterion, with its figures at `full`'s rate.
     fn best_scaled(&self, full: &Problem, check: &Basis, candidates: Vec<Vec<f64>>) -> (Vec<f64>, Figures) {
