@@ -111,7 +111,6 @@ pub(super) fn make_feasible(problem: &Problem, o: &ExciteOptions, x: &mut [f64],
     }
 }
 
-
 /// The rest position must satisfy the nonlinear limits (torque, Cartesian), or no motion
 /// from it can.
 pub(super) fn rest_is_feasible(model: &Model, o: &ExciteOptions, q0: &[f64]) -> Result<()> {
@@ -150,7 +149,6 @@ pub(super) fn rest_is_feasible(model: &Model, o: &ExciteOptions, q0: &[f64]) -> 
     }
     Ok(())
 }
-
 
 /// Peak use of each of the model's own limits over the check grid, per joint:
 /// `[position, velocity, acceleration, torque]` as fractions of the limit (position: of the

@@ -92,8 +92,8 @@ fn solve_normal(g: &DMatrix<f64>, h: &DVector<f64>) -> DVector<f64> {
 
 /// Blocks of the held-back residual are this fraction of a period of the motion band `B`
 /// long: `1 / (2 B)`. Measured on the defaults corpus (NOTES.md, "Scoring within the motion
-/// band"): against the plain residual, blocks of `1/(4 B)` to `1/B` mended fewer cases or
-/// spoiled the 1e-6 m EMPS, `1/(8 B)` was the plain residual again.
+/// band"): blocks of `1/(8 B)` and `1/(4 B)` mended fewer cases (15 and 16 within 1.25x of the
+/// best hand setting, against 17), `1/B` and `2/B` spoiled the 1e-6 m EMPS (2.8x, 3.9x).
 const BLOCKS_PER_PERIOD: f64 = 2.0;
 
 /// Each experiment's block length [s]: [`BLOCKS_PER_PERIOD`] per period of its motion band;
@@ -115,8 +115,9 @@ fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> 
     let block = blocks(obs);
     let (mut e, mut y) = (0.0, 0.0);
     // The block being summed: (experiment, joint, estimate, block index), residual sum, rows.
-    let mut run: Option<((usize, usize, usize, i64), f64, usize)> = None;
-    let close = |run: Option<((usize, usize, usize, i64), f64, usize)>, e: &mut f64| {
+    type Run = ((usize, usize, usize, i64), f64, usize);
+    let mut run: Option<Run> = None;
+    let close = |run: Option<Run>, e: &mut f64| {
         if let Some((_, sum, rows)) = run {
             *e += sum * sum / rows as f64;
         }
