@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
     let traj = Fourier::exciting(&model, 0.628, 5, 3, 0.5).unwrap();
     let mk_ctc = || Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
     // A 20 s window; at most 15000 steps are timed per sample, so no solve runs inside.
-    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 20_000, update_every: 20_000, lowpass: 5.0, keep: 50, rest_mask: true, estimation: ilic_estimation(), torque_limit: Vec::new(), settle_samples: 0, trust: 0.5 }).unwrap();
+    let mk_ilic = || IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 20_000, update_every: 20_000, lowpass: 5.0, keep: 50, rest_mask: true, estimation: ilic_estimation(), torque_limit: Vec::new(), settle_samples: 0, trust: 0.5, swap_delay: 0 }).unwrap();
     let mut ctc = mk_ctc();
     let (mut qr, mut qdr, mut qddr, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut g = c.benchmark_group("ilic_tx40");

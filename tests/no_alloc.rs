@@ -79,7 +79,7 @@ fn ilic_steps_do_not_allocate_even_at_a_window_end() {
     // the other 20 steps later, as a lower-priority task would.
     let mk = || {
         let ctc = Ctc::new(&model, pm.clone(), chi.clone(), 125.0, 0.7, 1000.0, EdotMode::ErrorDifference, 1e-3).unwrap();
-        IlicController::new(ctc, &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 4_000, update_every: 4_000, lowpass: 5.0, keep: 50, rest_mask: true, estimation: idim::ilic::IlicSettings::default().estimation(), torque_limit: Vec::new(), settle_samples: 0, trust: 0.5 }).unwrap()
+        IlicController::new(ctc, &model, Box::new(traj.clone()), &IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 4_000, update_every: 4_000, lowpass: 5.0, keep: 50, rest_mask: true, estimation: idim::ilic::IlicSettings::default().estimation(), torque_limit: Vec::new(), settle_samples: 0, trust: 0.5, swap_delay: 0 }).unwrap()
     };
     let (mut now, mut late) = (mk(), mk());
     let (mut q, mut qd, mut qdd, mut tau) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);

@@ -70,6 +70,12 @@ impl Ctc {
     pub fn set_parameters(&mut self, chi: &[f64]) {
         self.chi.copy_from_slice(chi);
     }
+    /// Exchange `chi_hat` with `chi` (same length), allocating nothing: the update built
+    /// off the control thread takes the old values back with it.
+    pub fn swap_parameters(&mut self, chi: &mut Vec<f64>) {
+        assert_eq!(chi.len(), self.chi.len(), "Ctc::swap_parameters: {} values for {} parameters", chi.len(), self.chi.len());
+        std::mem::swap(&mut self.chi, chi);
+    }
     pub fn parameters(&self) -> &[f64] {
         &self.chi
     }

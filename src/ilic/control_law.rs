@@ -46,13 +46,13 @@ impl ControlLaw {
         self.ctc.parameters()
     }
 
-    /// Put `chi` into the controller (an update's essential parameters), and rebuild what
-    /// follows from it.
-    pub(crate) fn set_parameters(&mut self, model: &Model, pm: &ParameterModel, chi: &[f64]) {
-        self.ctc.set_parameters(chi);
-        self.chi_entries = at_entries(pm, chi);
-        if let Ok(m) = pm.to_model(model, chi) {
-            self.ctl_model = m;
+    /// Put the parameters of `u` into the controller and what follows from them, and the
+    /// current ones into `u` (exchanges: allocates and frees nothing).
+    pub(crate) fn swap_in(&mut self, u: &mut LawUpdate) {
+        self.ctc.swap_parameters(&mut u.chi);
+        std::mem::swap(&mut self.chi_entries, &mut u.chi_entries);
+        if let Some(m) = u.model.as_mut() {
+            std::mem::swap(&mut self.ctl_model, m);
         }
     }
 
@@ -91,6 +91,21 @@ impl ControlLaw {
                 }
             }
         }
+    }
+}
+
+/// An update's essential parameters and what the control law reads of them, built off the
+/// control thread (it allocates) and put in by [`ControlLaw::swap_in`] at a step boundary.
+pub struct LawUpdate {
+    chi: Vec<f64>,
+    chi_entries: Vec<f64>,
+    /// `chi` as a standard-parameter model (`None` when it has none: the law keeps its own).
+    model: Option<Model>,
+}
+
+impl LawUpdate {
+    pub(crate) fn build(model: &Model, pm: &ParameterModel, chi: &[f64]) -> LawUpdate {
+        LawUpdate { chi: chi.to_vec(), chi_entries: at_entries(pm, chi), model: pm.to_model(model, chi).ok() }
     }
 }
 

@@ -15,9 +15,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// The drive limits, the samples left out, and the previous window's factor.
+/// The drive limits and the samples left out (the control thread's half).
 #[derive(Debug, Clone)]
-pub struct Guard {
+pub struct LeaveOut {
     /// Torque limit per joint (infinite: none).
     limit: Vec<f64>,
     /// Samples left out after a clipped one, and the first sample used again.
@@ -25,13 +25,11 @@ pub struct Guard {
     masked_until: usize,
     /// Samples left out so far.
     pub masked: usize,
-    trust: f64,
-    previous: Option<DMatrix<f64>>,
 }
 
-impl Guard {
-    pub fn new(limit: Vec<f64>, hold: usize, trust: f64) -> Guard {
-        Guard { limit, hold, masked_until: 0, masked: 0, trust, previous: None }
+impl LeaveOut {
+    pub fn new(limit: Vec<f64>, hold: usize) -> LeaveOut {
+        LeaveOut { limit, hold, masked_until: 0, masked: 0 }
     }
 
     /// Whether sample `k` with the command `tau` is to be left out (clipped, or settling
@@ -44,6 +42,19 @@ impl Guard {
         let out = k < self.masked_until;
         self.masked += usize::from(out);
         out
+    }
+}
+
+/// The trust region and the previous window's factor (the update's half).
+#[derive(Debug, Clone)]
+pub struct TrustRegion {
+    trust: f64,
+    previous: Option<DMatrix<f64>>,
+}
+
+impl TrustRegion {
+    pub fn new(trust: f64) -> TrustRegion {
+        TrustRegion { trust, previous: None }
     }
 
     /// `||R [chi; -1]|| / ||R [0; -1]||` on the previous window (None before one).
@@ -77,7 +88,7 @@ mod tests {
 
     #[test]
     fn clipped_samples_and_their_settling_are_left_out() {
-        let mut g = Guard::new(vec![1.0, 2.0], 3, 0.5);
+        let mut g = LeaveOut::new(vec![1.0, 2.0], 3);
         let out: Vec<bool> = (0..8).map(|k| g.leave_out(k, if k == 2 { &[0.5, 2.5] } else { &[0.5, 1.5] })).collect();
         assert_eq!(out, [false, false, true, true, true, true, false, false]);
         assert_eq!(g.masked, 4);
@@ -87,7 +98,7 @@ mod tests {
     fn an_update_that_cannot_explain_the_previous_window_is_refused() {
         // Previous window: y = 2 x (one parameter), factor of [x | y] with x = (1, 1).
         let w = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 1.0, 2.0]);
-        let mut g = Guard::new(vec![f64::INFINITY], 0, 0.5);
+        let mut g = TrustRegion::new(0.5);
         assert!(g.refuse(&[2.0], &[1000.0]).is_none(), "nothing to compare with before a window");
         g.remember(w.qr().r());
         assert!(g.refuse(&[2.0], &[2.1]).is_none());

@@ -1,12 +1,16 @@
 //! The online identifier: samples pushed at the control rate into a preallocated window;
 //! a window solve reads the zero-phase low-passed rows at the kept samples and solves the LS
 //! (eq. 24) by QR with standard deviations.
+//!
+//! The two halves can live on two threads: [`Identifier`] records on the control thread and
+//! freezes each window into a [`FrozenWindow`] (its end at once, its blocks one a sample);
+//! a [`WindowSolver`] solves the frozen window wherever it is sent.
 
 use crate::linalg::{rank_revealing_qr, stacked_factor, Pivoting, RowBlock};
 use crate::error::{Error, Result};
 use crate::identification::{solve_reduced, Estimation};
 use crate::parameters::{Entry, ParameterModel, RowsView};
-use crate::signal::{butter_sos, StreamingFiltfilt};
+use crate::signal::{butter_sos, FrozenStream, StreamReader, StreamingFiltfilt};
 use nalgebra::{DMatrix, DVector};
 
 /// The LS solution of one window.
@@ -24,10 +28,8 @@ pub struct WindowSolution {
 
 pub struct Identifier {
     n: usize,
-    p: usize,
     structure: Vec<Entry>,
     window: usize,
-    estimation: Estimation,
     keep: usize,
     /// Y (n series) and every structurally non-zero entry of W, low-passed zero-phase: the
     /// forward pass runs here, sample by sample; the backward pass only at the kept samples
@@ -39,6 +41,39 @@ pub struct Identifier {
     raw: Vec<f64>,
     raw_cap: usize,
     ended: bool,
+    solver: WindowSolver,
+}
+
+/// The solving half: what a window solve needs besides the window (the filter's backward
+/// pass, the structure of `W`, the estimation options). `Send`: it may run on a worker thread.
+#[derive(Clone)]
+pub struct WindowSolver {
+    n: usize,
+    p: usize,
+    structure: Vec<Entry>,
+    keep: usize,
+    raw_cap: usize,
+    estimation: Estimation,
+    reader: StreamReader,
+}
+
+/// One window, frozen for its solve: the filter's end and the window's kept blocks, and the
+/// unfiltered entries at its kept samples (both rings by kept index, as in the identifier).
+#[derive(Clone)]
+pub struct FrozenWindow {
+    stream: FrozenStream,
+    raw: Vec<f64>,
+}
+
+impl FrozenWindow {
+    /// Every block of the window has been copied.
+    pub fn is_complete(&self) -> bool {
+        self.stream.is_complete()
+    }
+    /// The number of samples recorded when the window ended.
+    pub fn end(&self) -> usize {
+        self.stream.end()
+    }
 }
 
 impl Identifier {
@@ -55,18 +90,19 @@ impl Identifier {
         }
         let series = n + pm.structure.len();
         let raw_cap = window / keep + 8;
+        let filter = StreamingFiltfilt::new(&butter_sos(4, wn)?, series, keep, keep / 2, window)?;
+        let solver = WindowSolver { n, p, structure: pm.structure.clone(), keep, raw_cap, estimation, reader: filter.reader() };
         Ok(Identifier {
             n,
-            p,
             structure: pm.structure.clone(),
             window,
-            estimation,
             keep,
-            filter: StreamingFiltfilt::new(&butter_sos(4, wn)?, series, keep, keep / 2, window)?,
+            filter,
             x: vec![0.0; series],
             raw: vec![0.0; raw_cap * pm.structure.len()],
             raw_cap,
             ended: false,
+            solver,
         })
     }
 
@@ -75,7 +111,7 @@ impl Identifier {
     pub fn push(&mut self, y: &[f64], rows: &[f64]) {
         let n = self.n;
         self.x[..n].copy_from_slice(y);
-        let view = RowsView::new(rows, self.p);
+        let view = RowsView::new(rows, self.solver.p);
         for (x, &e) in self.x[n..].iter_mut().zip(&self.structure) {
             *x = view.get(e);
         }
@@ -108,30 +144,67 @@ impl Identifier {
         self.filter.len() >= self.window
     }
 
-    /// The window ends here: freeze it for [`solve`](Self::solve), which may then run a few
-    /// kept samples later (e.g. outside the real-time loop) while samples keep arriving.
-    /// Allocates nothing.
+    /// The window ends here (for [`solve`](Self::solve), which solves it at once).
     pub fn end_window(&mut self) {
         self.ended = true;
-        self.filter.snapshot();
     }
 
-    /// Solve on the window frozen by the last [`end_window`](Self::end_window).
+    /// The solving half (a clone: it may be sent to another thread).
+    pub fn solver(&self) -> WindowSolver {
+        self.solver.clone()
+    }
+
+    /// Room for one frozen window (allocates; [`freeze`](Self::freeze) reuses it).
+    pub fn frozen_window(&self) -> FrozenWindow {
+        FrozenWindow { stream: self.filter.frozen(self.window), raw: vec![0.0; self.raw.len()] }
+    }
+
+    /// Freeze the window ending now into `f`: the filter's end at once (about 20 numbers a
+    /// series); its blocks follow with [`copy_blocks`](Self::copy_blocks). Allocates nothing.
+    pub fn freeze(&self, f: &mut FrozenWindow) {
+        self.filter.freeze(&mut f.stream);
+    }
+
+    /// Copy up to `max` more blocks of the frozen window (and their unfiltered entries); true
+    /// when it is complete. One a sample keeps pace with the stream. Allocates nothing.
+    pub fn copy_blocks(&self, f: &mut FrozenWindow, max: usize) -> bool {
+        let from = f.stream.next_block();
+        let done = self.filter.copy_blocks(&mut f.stream, max);
+        let m = self.structure.len();
+        for r in from..f.stream.next_block() {
+            let slot = r % self.raw_cap;
+            f.raw[slot * m..(slot + 1) * m].copy_from_slice(&self.raw[slot * m..(slot + 1) * m]);
+        }
+        done
+    }
+
+    /// Solve the window as it is now, once [`end_window`](Self::end_window) has marked its end
+    /// (freezes a copy, then [`WindowSolver::solve`]; allocates).
+    pub fn solve(&self) -> Result<WindowSolution> {
+        if !self.ended {
+            return Err(Error::numerical("no window has ended yet (end_window comes before solve)"));
+        }
+        let mut f = self.frozen_window();
+        self.freeze(&mut f);
+        self.copy_blocks(&mut f, usize::MAX);
+        self.solver.solve(&f)
+    }
+}
+
+impl WindowSolver {
+    /// Solve a frozen window.
     ///
     /// Cost, bounded by the window size and independent of the run length: the backward pass
     /// at the `R = window / keep` kept samples (`R` products of a 4 x 4 matrix per series),
     /// then a QR of each joint's `R` rows on its non-zero columns and one of the stacked
     /// triangles, plus an excitation check on `R / 2` unfiltered rows. It allocates (about
     /// `3 n R p` numbers); `cargo bench --bench ilic` times it.
-    pub fn solve(&self) -> Result<WindowSolution> {
+    pub fn solve(&self, f: &FrozenWindow) -> Result<WindowSolution> {
         let (n, p) = (self.n, self.p);
         let (mut times, mut vals) = (Vec::new(), Vec::new());
-        if !self.ended {
-            return Err(Error::numerical("no window has ended yet (end_window comes before solve)"));
-        }
-        self.filter.read_snapshot(self.window, &mut times, &mut vals)?;
+        self.reader.read_frozen(&f.stream, &mut times, &mut vals)?;
         let rows = times.len();
-        let series = self.x.len();
+        let series = n + self.structure.len();
         let mut w = DMatrix::zeros(n * rows, p);
         let mut y = DVector::zeros(n * rows);
         // Unfiltered rows, every other kept sample: enough to decide what the window excites.
@@ -146,7 +219,7 @@ impl Identifier {
             let mut col = raw.column_mut(c);
             for (q, &r) in raw_rows.iter().enumerate() {
                 let slot = ((times[r] - self.keep / 2) / self.keep) % self.raw_cap;
-                col[j * raw_rows.len() + q] = self.raw[slot * self.structure.len() + si];
+                col[j * raw_rows.len() + q] = f.raw[slot * self.structure.len() + si];
             }
         }
         for j in 0..n {

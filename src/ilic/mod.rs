@@ -5,26 +5,34 @@
 
 mod consistent;
 mod control_law;
+mod control_loop;
 mod controller;
 mod essential;
 mod external;
 mod guard;
+mod handoff;
 mod hold;
 mod identifier;
 mod run;
 mod schedule;
 mod sweep;
+mod updater;
+mod worker;
 
 pub use consistent::ConsistentUpdate;
 pub use controller::{IlicController, IlicOptions, WindowRecord};
 pub use essential::{select_essential, Essential};
 pub use external::{plant_loop_from_toml, PlantLoop};
-pub use guard::Guard;
+pub use control_loop::IlicLoop;
+pub use guard::{LeaveOut, TrustRegion};
+pub use handoff::SwapCounts;
 pub use hold::HoldAverager;
-pub use identifier::{Identifier, WindowSolution};
+pub use identifier::{FrozenWindow, Identifier, WindowSolution, WindowSolver};
 pub use run::{controller_for, run_ilic, run_ilic_on, CtcGains, IlicRun, WindowReport};
 pub use schedule::WindowSchedule;
 pub use sweep::{run_sweep, summarise, Sweep, SweepKey, SweepResult, SweepRow};
+pub use updater::WindowUpdater;
+pub use worker::UpdateThread;
 
 use crate::consistency::ConsistencyMode;
 use crate::identification::{Estimation, SigmaEstimate, Weighting};
@@ -91,6 +99,10 @@ pub struct IlicSettings {
     pub trust: f64,
     /// `"lmi"`: every update physically consistent (see `ConsistentUpdate`). Default `"none"`.
     pub consistency: ConsistencyMode,
+    /// Time from a window's end to the step its update acts from [s]. Default 0 (the next
+    /// step); a controller that solves its windows on another thread needs a few milliseconds,
+    /// and a simulation given the same delay reproduces it exactly.
+    pub swap_delay: f64,
 }
 
 impl Default for IlicSettings {
@@ -110,6 +122,7 @@ impl Default for IlicSettings {
             rank_tol: 1e-6,
             trust: 0.5,
             consistency: ConsistencyMode::None,
+            swap_delay: 0.0,
         }
     }
 }
@@ -123,6 +136,9 @@ impl IlicSettings {
             if let Some(v) = v {
                 positive(key, v)?;
             }
+        }
+        if !(self.swap_delay >= 0.0 && self.swap_delay.is_finite()) {
+            return Err(Error::setting("ilic.swap_delay", format!("{}: must be zero or positive, and finite", self.swap_delay)));
         }
         if let Some(t) = self.t_obs {
             // The window's samples are kept (their filter state and kept rows): bounded.

@@ -153,7 +153,8 @@ pub(super) fn assemble(model: &Model, trajectory: Box<dyn crate::trajectory::Tra
     let estimation = set.estimation();
     // The CTC's closed loop settles in about 4 / (xi omega).
     let settle_samples = (4.0 / (g.xi * g.omega) / dt).ceil() as usize;
-    let options = IlicOptions { formulation, column, alpha: g.alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation, torque_limit, settle_samples, trust: set.trust };
+    let swap_delay = (set.swap_delay / dt).round() as usize;
+    let options = IlicOptions { formulation, column, alpha: g.alpha, sigma_max: set.sigma_max, dt, window, update_every, lowpass: set.lowpass, keep, rest_mask, estimation, torque_limit, settle_samples, trust: set.trust, swap_delay };
     IlicController::new(ctc, model, trajectory, &options)
 }
 

@@ -23,4 +23,4 @@ pub use filtfilt::{filtfilt, filtfilt_many, filtfilt_many_kept, lfilter, lfilter
 pub use lanes::Keep;
 pub use resample::{jitter, linear_at, spline_at, uniform_cubic_at, Jitter};
 pub use spectrum::{position_spectrum, PositionSpectrum, NOISE_SHARE};
-pub use streaming::StreamingFiltfilt;
+pub use streaming::{FrozenStream, StreamReader, StreamingFiltfilt};

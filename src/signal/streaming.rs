@@ -20,6 +20,7 @@ use crate::error::{Error, Result};
 
 /// The filter: its second-order sections (the forward pass, direct form II transposed) and
 /// the state space of their cascade (the backward pass), with the powers a block read needs.
+#[derive(Clone)]
 struct Cascade {
     sections: Vec<Biquad>,
     /// Forward steady state per unit input, per section `[z0, z1]`.
@@ -40,6 +41,7 @@ struct Cascade {
 /// The end of a stream: samples pushed, forward state `z[(2 section + i) * s + series]`, the
 /// last `pad + 1` inputs (ring `[slot * s + series]`), and the partial block sum after the last
 /// kept sample.
+#[derive(Clone)]
 struct StreamEnd {
     t: usize,
     z: Vec<f64>,
@@ -49,6 +51,7 @@ struct StreamEnd {
 
 /// Per kept sample (a ring of `cap` blocks): its forward output `u[series]` and the block sum
 /// `c[row * s + series]` of the samples after it.
+#[derive(Clone)]
 struct Blocks {
     cap: usize,
     u: Vec<f64>,
@@ -56,17 +59,56 @@ struct Blocks {
 }
 
 pub struct StreamingFiltfilt {
-    /// Number of series, block length `L`, first kept sample, end padding length.
-    s: usize,
-    keep: usize,
-    offset: usize,
-    pad: usize,
-    cascade: Cascade,
+    reader: StreamReader,
     /// The live end (its partial block sum lives in `blocks`).
     live: StreamEnd,
     blocks: Blocks,
     /// The end frozen by [`snapshot`](StreamingFiltfilt::snapshot).
     snap: StreamEnd,
+}
+
+/// What a read needs besides the samples: the filter and the stream's geometry (number of
+/// series, block length `L`, first kept sample, end padding length, blocks kept). A clone
+/// reads [`FrozenStream`]s on another thread while the stream goes on.
+#[derive(Clone)]
+pub struct StreamReader {
+    s: usize,
+    keep: usize,
+    offset: usize,
+    pad: usize,
+    cap: usize,
+    cascade: Cascade,
+}
+
+/// A stream's end and the kept blocks of the span before it, copied out of the live stream
+/// ([`StreamingFiltfilt::freeze`], then [`copy_blocks`](StreamingFiltfilt::copy_blocks) a few
+/// at a time while pushing goes on), to be read by a [`StreamReader`] anywhere.
+#[derive(Clone)]
+pub struct FrozenStream {
+    end: StreamEnd,
+    blocks: Blocks,
+    span: usize,
+    /// Kept indices `first ..= last` of the span, the next one to copy, and whether one was
+    /// overwritten by the live stream before it was copied.
+    first: usize,
+    last: usize,
+    next: usize,
+    lost: bool,
+}
+
+impl FrozenStream {
+    /// Every block of the span has been copied (or lost).
+    pub fn is_complete(&self) -> bool {
+        self.lost || self.next > self.last
+    }
+    /// The samples of the stream when it was frozen.
+    pub fn end(&self) -> usize {
+        self.end.t
+    }
+    /// The kept index copied next (the blocks before it, from the span's first, are in).
+    pub fn next_block(&self) -> usize {
+        self.next
+    }
 }
 
 /// A view of a stream's end for a read.
@@ -279,14 +321,10 @@ impl StreamingFiltfilt {
         let cap = span.div_ceil(keep) + SPARE_BLOCKS;
         let end = || StreamEnd { t: 0, z: vec![0.0; m * series], tail: vec![0.0; (pad + 1) * series], c: vec![0.0; m * series] };
         Ok(StreamingFiltfilt {
-            s: series,
-            keep,
-            offset,
-            pad,
-            cascade,
             live: StreamEnd { c: Vec::new(), ..end() },
             blocks: Blocks { cap, u: vec![0.0; cap * series], c: vec![0.0; cap * m * series] },
             snap: end(),
+            reader: StreamReader { s: series, keep, offset, pad, cap, cascade },
         })
     }
 
@@ -299,7 +337,7 @@ impl StreamingFiltfilt {
     }
     /// Whether sample `t` is a kept one.
     pub fn is_kept(&self, t: usize) -> bool {
-        t >= self.offset && (t - self.offset) % self.keep == 0
+        t >= self.reader.offset && (t - self.reader.offset) % self.reader.keep == 0
     }
 
     /// Feed one sample of every series. Allocates nothing.
@@ -314,33 +352,33 @@ impl StreamingFiltfilt {
     /// IDIM-ILIC step: NOTES.md, issue 15.) Each series gets the same operations as before.
     #[inline(always)]
     fn push_any_width(&mut self, x: &[f64]) {
-        let (s, m) = (self.s, self.cascade.m);
+        let (s, m) = (self.reader.s, self.reader.cascade.m);
         debug_assert_eq!(x.len(), s);
         let t = self.live.t;
         if t == 0 {
-            self.cascade.steady_forward_state(s, x, &mut self.live.z);
+            self.reader.cascade.steady_forward_state(s, x, &mut self.live.z);
         }
         // The block sum this sample adds to, and the power of `A` it takes (`c_block +=
         // A^(i-1) B u`); a kept sample closes the previous block and opens its own.
         let (mut target, mut opens) = (None, None);
-        if t >= self.offset {
-            let (rel, r, cap) = ((t - self.offset) % self.keep, (t - self.offset) / self.keep, self.blocks.cap);
+        if t >= self.reader.offset {
+            let (rel, r, cap) = ((t - self.reader.offset) % self.reader.keep, (t - self.reader.offset) / self.reader.keep, self.blocks.cap);
             if rel == 0 {
-                target = (r > 0).then(|| ((r - 1) % cap, self.keep));
+                target = (r > 0).then(|| ((r - 1) % cap, self.reader.keep));
                 opens = Some(r % cap);
             } else {
                 target = Some((r % cap, rel));
             }
         }
-        let slot = t % (self.pad + 1);
+        let slot = t % (self.reader.pad + 1);
         let mut pass = Pass {
             s,
-            sections: &self.cascade.sections,
+            sections: &self.reader.cascade.sections,
             z: &mut self.live.z,
             x,
             u: opens.map(|bi| &mut self.blocks.u[bi * s..(bi + 1) * s]),
             tail: &mut self.live.tail[slot * s..(slot + 1) * s],
-            sum: target.map(|(block, i)| (&self.cascade.p[(i - 1) * m..i * m], &mut self.blocks.c[block * m * s..(block + 1) * m * s])),
+            sum: target.map(|(block, i)| (&self.reader.cascade.p[(i - 1) * m..i * m], &mut self.blocks.c[block * m * s..(block + 1) * m * s])),
         };
         let whole = s - s % CHUNK;
         for k0 in (0..whole).step_by(CHUNK) {
@@ -355,35 +393,81 @@ impl StreamingFiltfilt {
         self.live.t += 1;
     }
 
-    /// The block holding the partial sum at stream end `n`.
-    fn last_block(&self, n: usize) -> usize {
-        if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.blocks.cap } else { 0 }
-    }
-
     /// Freeze the end of the stream as it is now, to be read later with
     /// [`read_snapshot`](Self::read_snapshot) while pushing goes on. Allocates nothing.
     pub fn snapshot(&mut self) {
-        let (s, m) = (self.s, self.cascade.m);
+        let (s, m) = (self.reader.s, self.reader.cascade.m);
         self.snap.t = self.live.t;
         self.snap.z.copy_from_slice(&self.live.z);
         self.snap.tail.copy_from_slice(&self.live.tail);
-        if self.live.t > self.offset {
-            let bi = self.last_block(self.live.t);
+        if self.live.t > self.reader.offset {
+            let bi = self.reader.last_block(self.live.t);
             self.snap.c.copy_from_slice(&self.blocks.c[bi * m * s..(bi + 1) * m * s]);
         }
+    }
+
+    /// The reader of this stream (for [`FrozenStream`]s read on another thread).
+    pub fn reader(&self) -> StreamReader {
+        self.reader.clone()
+    }
+
+    /// Room for a frozen span of `span` samples (allocates; [`freeze`](Self::freeze) then
+    /// reuses it).
+    pub fn frozen(&self, span: usize) -> FrozenStream {
+        FrozenStream { end: self.snap.clone(), blocks: self.blocks.clone(), span, first: 1, last: 0, next: 1, lost: false }
+    }
+
+    /// Freeze the stream's end as it is now into `f` (its state: about `(2 m + pad + 1)
+    /// series` numbers); the span's blocks follow with [`copy_blocks`](Self::copy_blocks).
+    /// Allocates nothing.
+    pub fn freeze(&self, f: &mut FrozenStream) {
+        let (s, m) = (self.reader.s, self.reader.cascade.m);
+        let n = self.live.t;
+        f.end.t = n;
+        f.end.z.copy_from_slice(&self.live.z);
+        f.end.tail.copy_from_slice(&self.live.tail);
+        if n > self.reader.offset {
+            let bi = self.reader.last_block(n);
+            f.end.c.copy_from_slice(&self.blocks.c[bi * m * s..(bi + 1) * m * s]);
+        }
+        (f.first, f.last) = self.reader.kept_range(n, f.span);
+        f.next = f.first;
+        f.lost = false;
+    }
+
+    /// Copy up to `max` more of the frozen span's blocks into `f` (each `(m + 1) series`
+    /// numbers); true when every block is in. A block the live stream has overwritten since
+    /// the freeze marks the copy lost. Allocates nothing.
+    pub fn copy_blocks(&self, f: &mut FrozenStream, max: usize) -> bool {
+        let (s, m, cap) = (self.reader.s, self.reader.cascade.m, self.blocks.cap);
+        // The newest block opened (its slot reused `cap` blocks later).
+        let newest = if self.live.t > self.reader.offset { (self.live.t - 1 - self.reader.offset) / self.reader.keep } else { 0 };
+        let stop = f.next.saturating_add(max).min(f.last + 1);
+        while !f.lost && f.next < stop {
+            let r = f.next;
+            if newest >= r + cap {
+                f.lost = true;
+                break;
+            }
+            let bi = r % cap;
+            f.blocks.u[bi * s..(bi + 1) * s].copy_from_slice(&self.blocks.u[bi * s..(bi + 1) * s]);
+            f.blocks.c[bi * m * s..(bi + 1) * m * s].copy_from_slice(&self.blocks.c[bi * m * s..(bi + 1) * m * s]);
+            f.next += 1;
+        }
+        f.is_complete()
     }
 
     /// [`read`](Self::read) as of the last snapshot; an error once the samples pushed since
     /// have overwritten blocks of its span (more than a few blocks later).
     pub fn read_snapshot(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
         let n = self.snap.t;
-        let span_blocks = span.div_ceil(self.keep) + 1;
-        let since = (self.live.t - n).div_ceil(self.keep);
+        let span_blocks = span.div_ceil(self.reader.keep) + 1;
+        let since = (self.live.t - n).div_ceil(self.reader.keep);
         if span_blocks + since >= self.blocks.cap {
             return Err(Error::numerical(format!("the window was read {} samples after it ended: too late", self.live.t - n)));
         }
-        let end = EndView { n, z: &self.snap.z, tail: &self.snap.tail, last_block: self.last_block(n), c_last: &self.snap.c };
-        self.read_from(&end, span, times, out)
+        let end = EndView { n, z: &self.snap.z, tail: &self.snap.tail, last_block: self.reader.last_block(n), c_last: &self.snap.c };
+        self.reader.read_from(&self.blocks, &end, span, times, out)
     }
 
     /// The zero-phase filtered values at the kept samples of the last `span` samples, as if
@@ -391,10 +475,39 @@ impl StreamingFiltfilt {
     /// `values[row * series + k]` into `out` (both cleared first).
     pub fn read(&self, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
         let n = self.live.t;
-        let bi = self.last_block(n);
-        let (s, m) = (self.s, self.cascade.m);
+        let bi = self.reader.last_block(n);
+        let (s, m) = (self.reader.s, self.reader.cascade.m);
         let end = EndView { n, z: &self.live.z, tail: &self.live.tail, last_block: bi, c_last: &self.blocks.c[bi * m * s..(bi + 1) * m * s] };
-        self.read_from(&end, span, times, out)
+        self.reader.read_from(&self.blocks, &end, span, times, out)
+    }
+}
+
+impl StreamReader {
+    /// The kept indices `first ..= last` of the `span` samples before stream end `n`.
+    fn kept_range(&self, n: usize, span: usize) -> (usize, usize) {
+        let first = n.saturating_sub(span);
+        let last = if n > self.offset { (n - 1 - self.offset) / self.keep } else { 0 };
+        let k_first = if first <= self.offset { 0 } else { (first - self.offset).div_ceil(self.keep) };
+        (k_first, last)
+    }
+
+    /// [`read`](StreamingFiltfilt::read) of the span frozen in `frozen`, as of its end: an error
+    /// when a block was overwritten before it was copied, or the copy is not complete.
+    pub fn read_frozen(&self, frozen: &FrozenStream, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
+        if frozen.lost {
+            return Err(Error::numerical("the window's samples were overwritten before they were copied for the solve (the copy fell behind the stream)"));
+        }
+        if !frozen.is_complete() {
+            return Err(Error::numerical("the window's copy is not complete"));
+        }
+        let n = frozen.end.t;
+        let end = EndView { n, z: &frozen.end.z, tail: &frozen.end.tail, last_block: self.last_block(n), c_last: &frozen.end.c };
+        self.read_from(&frozen.blocks, &end, frozen.span, times, out)
+    }
+
+    /// The block holding the partial sum at stream end `n`.
+    fn last_block(&self, n: usize) -> usize {
+        if n > self.offset { ((n - 1 - self.offset) / self.keep) % self.cap } else { 0 }
     }
 
     /// The backward state at the stream's last sample: the end padding (odd reflection of the
@@ -436,38 +549,36 @@ impl StreamingFiltfilt {
 
     /// The read at a stream end: the backward state carried from block to block, from the last
     /// kept sample back to the first one inside the span.
-    fn read_from(&self, end: &EndView, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
+    fn read_from(&self, blocks: &Blocks, end: &EndView, span: usize, times: &mut Vec<usize>, out: &mut Vec<f64>) -> Result<()> {
         let (s, m, n) = (self.s, self.cascade.m, end.n);
         times.clear();
         out.clear();
         if n <= self.pad || n <= self.offset {
             return Err(Error::numerical("too few samples to filter"));
         }
-        if span.div_ceil(self.keep) + 1 >= self.blocks.cap {
+        if span.div_ceil(self.keep) + 1 >= blocks.cap {
             return Err(Error::numerical("the span read is longer than the filter keeps"));
         }
         let mut g = self.backward_state_at_end(end);
         let mut next = vec![0.0; m * s];
-        let first = n.saturating_sub(span);
-        let r_last = (n - 1 - self.offset) / self.keep;
-        let k_first = if first <= self.offset { 0 } else { (first - self.offset).div_ceil(self.keep) };
+        let (k_first, r_last) = self.kept_range(n, span);
         if k_first > r_last {
             return Ok(());
         }
         out.resize((r_last - k_first + 1) * s, 0.0);
         let mut steps = n - 1 - (self.offset + r_last * self.keep);
         for r in (k_first..=r_last).rev() {
-            let bi = r % self.blocks.cap;
+            let bi = r % blocks.cap;
             let ap = &self.cascade.a_pow[steps * m * m..(steps + 1) * m * m];
             if r == r_last {
                 debug_assert_eq!(bi, end.last_block);
                 next.copy_from_slice(end.c_last);
             } else {
-                next.copy_from_slice(&self.blocks.c[bi * m * s..(bi + 1) * m * s]);
+                next.copy_from_slice(&blocks.c[bi * m * s..(bi + 1) * m * s]);
             }
             add_product(ap, &g, &mut next, m, s);
             std::mem::swap(&mut g, &mut next);
-            self.output(&g, &self.blocks.u[bi * s..(bi + 1) * s], &mut out[(r - k_first) * s..(r - k_first + 1) * s]);
+            self.output(&g, &blocks.u[bi * s..(bi + 1) * s], &mut out[(r - k_first) * s..(r - k_first + 1) * s]);
             steps = self.keep;
         }
         times.extend((k_first..=r_last).map(|r| self.offset + r * self.keep));
@@ -511,6 +622,31 @@ mod tests {
             }
             let (mut times, mut out) = (Vec::new(), Vec::new());
             f.read(2000, &mut times, &mut out).unwrap();
+            // A frozen copy, one block a sample while the stream goes on, reads the same
+            // values on another reader; copied too slowly, it is lost, and says so.
+            let (mut frozen, mut slow) = (f.frozen(2000), f.frozen(2000));
+            f.freeze(&mut frozen);
+            f.freeze(&mut slow);
+            let reader = f.reader();
+            let mut i = 0;
+            while !f.copy_blocks(&mut frozen, 1) {
+                f.copy_blocks(&mut slow, usize::from(i % (4 * keep) == 0));
+                f.push(&[x[0][i], x[1][i], x[2][i]]);
+                i += 1;
+            }
+            let (mut t3, mut o3) = (Vec::new(), Vec::new());
+            reader.read_frozen(&frozen, &mut t3, &mut o3).unwrap();
+            assert_eq!((&t3, &o3), (&times, &out));
+            while !f.copy_blocks(&mut slow, usize::from(i % (4 * keep) == 0)) {
+                f.push(&[x[0][i % n], x[1][i % n], x[2][i % n]]);
+                i += 1;
+            }
+            let lost = reader.read_frozen(&slow, &mut t3, &mut o3).unwrap_err().to_string();
+            assert!(lost.contains("overwritten"), "{lost}");
+            let mut f = StreamingFiltfilt::new(&butter_sos(4, 2.0 * 5.0 * 1e-3).unwrap(), 3, keep, offset, 2000).unwrap();
+            for i in 0..n {
+                f.push(&[x[0][i], x[1][i], x[2][i]]);
+            }
             // A snapshot read a few blocks later gives the same values; much later, an error.
             f.snapshot();
             for i in 0..2 * keep {
