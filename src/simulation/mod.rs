@@ -2,11 +2,13 @@
 //! controller, drive (gain, saturation), sensors (encoder quantization, noise) and the plant.
 
 mod plant;
+mod robot;
 mod run;
 pub mod scenario;
 mod sensors;
 
 pub use plant::{Plant, PlantFriction};
+pub use robot::SimulatedRobot;
 pub use run::{simulate, SimLog, Simulation};
 pub use scenario::{initial_parameters, Event, Scenario};
 pub use sensors::{SensorModel, Sensors};

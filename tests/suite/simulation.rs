@@ -128,7 +128,7 @@ fn the_log_is_readable_by_identify_and_payload_events_change_the_plant() {
     let plant = s.plant.load().unwrap();
     let mut sim = Simulation::new(&s, &plant, s.controller.build(&plant, 1.0 / s.rate).unwrap()).unwrap();
     sim.run(|_, _| {}).unwrap();
-    assert!((sim.plant_model.joint(0).params.0[9] - 105.0).abs() < 1e-12);
+    assert!((sim.robot.plant_model.joint(0).params.0[9] - 105.0).abs() < 1e-12);
     let dir = std::env::temp_dir().join(format!("idim-sim-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("log.csv");
