@@ -29,13 +29,22 @@ pub struct IlicLoop {
     /// check of the inertia matrix.
     positions: Vec<f64>,
     pub(crate) exchange: LoopEnd,
+    /// Blocks of a frozen window copied per step: the copy ends within half the swap delay.
+    copy_rate: usize,
 }
 
 impl IlicLoop {
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn new(law: ControlLaw, hold: HoldAverager, ident: Identifier, schedule: WindowSchedule, leave_out: LeaveOut, formulation: Formulation, rest_mask: bool, exchange: LoopEnd, n: usize) -> IlicLoop {
+    pub(crate) fn new(law: ControlLaw, hold: HoldAverager, ident: Identifier, schedule: WindowSchedule, leave_out: LeaveOut, formulation: Formulation, rest_mask: bool, exchange: (LoopEnd, usize), n: usize) -> IlicLoop {
         let positions = vec![0.0; schedule.window * n];
-        IlicLoop { law, hold, ident, schedule, leave_out, formulation, rest_mask, y: vec![0.0; n], reference: std::array::from_fn(|_| vec![0.0; n]), positions, exchange }
+        let (exchange, swap_delay) = exchange;
+        let copy_rate = BLOCKS_PER_STEP.max(ident.blocks_per_window().div_ceil((swap_delay / 2).max(1)));
+        IlicLoop { law, hold, ident, schedule, leave_out, formulation, rest_mask, y: vec![0.0; n], reference: std::array::from_fn(|_| vec![0.0; n]), positions, exchange, copy_rate }
+    }
+
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.y.len()
     }
 
     /// Current `chi_hat` (the parameters in force).
@@ -43,7 +52,14 @@ impl IlicLoop {
         self.law.parameters()
     }
 
-    /// Windows skipped, updates put in late, updates put in.
+    /// Whether the update due at the next step has not come back yet, its window copied and
+    /// handed over: a loop that runs faster than real time (a simulation) waits for it here to
+    /// keep the real-time timing.
+    pub fn update_overdue(&self) -> bool {
+        self.exchange.overdue(self.schedule.sample())
+    }
+
+    /// Windows frozen and skipped, updates put in late, updates put in.
     pub fn counts(&self) -> SwapCounts {
         self.exchange.counts
     }
@@ -100,7 +116,7 @@ impl IlicLoop {
         let slot = k % self.schedule.window;
         self.positions[slot * n..(slot + 1) * n].copy_from_slice(qr);
         let ident = &self.ident;
-        self.exchange.copy(BLOCKS_PER_STEP, |w, max| ident.copy_blocks(w, max));
+        self.exchange.copy(self.copy_rate, |w, max| ident.copy_blocks(w, max));
         if !self.schedule.advance() {
             return false;
         }

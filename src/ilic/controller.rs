@@ -97,7 +97,7 @@ impl IlicController {
         let parts = UpdaterParts { solver: ident.solver(), trust: TrustRegion::new(o.trust), consistent, model: model.clone(), pm: pm.clone(), sigma_max: o.sigma_max, dt: o.dt, window: o.window, chi: ctc.parameters().to_vec() };
         let hold = HoldAverager::new(model, &pm, trajectory, o.formulation, coulomb, o.dt);
         let schedule = WindowSchedule::new(o.window, o.update_every);
-        let control = IlicLoop::new(ControlLaw::new(ctc, model)?, hold, ident, schedule, LeaveOut::new(limit, o.settle_samples), o.formulation, o.rest_mask, loop_end, n);
+        let control = IlicLoop::new(ControlLaw::new(ctc, model)?, hold, ident, schedule, LeaveOut::new(limit, o.settle_samples), o.formulation, o.rest_mask, (loop_end, o.swap_delay), n);
         Ok(IlicController { control, updater: WindowUpdater::new(parts, update_end), names: pm.names })
     }
 

@@ -17,7 +17,8 @@ pub(crate) const JOBS: usize = 2;
 /// Reference positions per window at which an update checks the inertia matrix.
 pub(crate) const CHECKS: usize = 16;
 
-/// Blocks of a frozen window copied per control step (one keeps pace with the stream).
+/// Blocks of a frozen window copied per control step, at least (one keeps pace with the
+/// stream; more when the swap delay is short).
 pub(crate) const BLOCKS_PER_STEP: usize = 2;
 
 /// One window on its way to the update: frozen, with the reference positions of its checks.
@@ -45,12 +46,17 @@ pub(crate) struct LoopEnd {
     returning: Option<LawUpdate>,
     /// Samples between a window's end and the step its parameters act from.
     swap_delay: usize,
+    /// The ends of the windows frozen, by their sequence number (`counts.frozen`) modulo
+    /// [`JOBS`]: they come back in that order.
+    ends: [usize; JOBS],
     pub(crate) counts: SwapCounts,
 }
 
 /// What the exchange has seen.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SwapCounts {
+    /// Windows frozen and handed over for their solve.
+    pub frozen: usize,
     /// Windows that ended while every job was still in flight: not solved.
     pub skipped: usize,
     /// Updates put in later than their window's end plus the swap delay (the solve took
@@ -74,7 +80,7 @@ pub(crate) fn exchange(jobs: Vec<Job>, swap_delay: usize) -> (LoopEnd, UpdateEnd
     let (rp, rc) = RingBuffer::new(2 * JOBS);
     let mut free = Vec::with_capacity(JOBS);
     free.extend(jobs);
-    let lp = LoopEnd { free, filling: None, jobs: jp, outcomes: oc, recycle: rp, returning: None, swap_delay, counts: SwapCounts::default() };
+    let lp = LoopEnd { free, filling: None, jobs: jp, outcomes: oc, recycle: rp, returning: None, swap_delay, ends: [0; JOBS], counts: SwapCounts::default() };
     (lp, UpdateEnd { jobs: jc, outcomes: op, recycle: rc })
 }
 
@@ -88,6 +94,8 @@ impl LoopEnd {
         match self.free.pop() {
             Some(mut job) => {
                 fill(&mut job);
+                self.ends[self.counts.frozen % JOBS] = job.window.end();
+                self.counts.frozen += 1;
                 self.filling = Some(job);
             }
             None => self.counts.skipped += 1,
@@ -133,6 +141,12 @@ impl LoopEnd {
         if let Err(rtrb::PushError::Full(u)) = self.recycle.push(u) {
             self.returning = Some(u);
         }
+    }
+
+    /// Whether an update is due at sample `k` and has not come back yet (its solve is late).
+    pub(crate) fn overdue(&self, k: usize) -> bool {
+        let handed_over = self.counts.frozen - usize::from(self.filling.is_some());
+        handed_over > self.counts.swapped && self.ends[self.counts.swapped % JOBS] + self.swap_delay <= k && self.outcomes.is_empty()
     }
 
     /// Whether a copy is under way.

@@ -149,6 +149,11 @@ impl Identifier {
         self.ended = true;
     }
 
+    /// Kept blocks in a window (what a frozen window copies).
+    pub fn blocks_per_window(&self) -> usize {
+        self.window.div_ceil(self.keep) + 1
+    }
+
     /// The solving half (a clone: it may be sent to another thread).
     pub fn solver(&self) -> WindowSolver {
         self.solver.clone()

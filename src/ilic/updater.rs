@@ -66,6 +66,11 @@ impl WindowUpdater {
         self.last_std_pct.as_deref()
     }
 
+    /// The parameterisation of `chi_hat`.
+    pub fn parameter_model(&self) -> &ParameterModel {
+        &self.pm
+    }
+
     /// The parameters decided by the last update (in force once its swap is due).
     pub fn parameters(&self) -> &[f64] {
         &self.chi
