@@ -144,3 +144,6 @@ pub(crate) fn release<T>(p: *mut T) {
         let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(p) })));
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -16,7 +16,7 @@ INC := -I$(ROOT)/include
 
 all: ilic_loop ilic_loop_cpp
 
-.PHONY: all lib sanitize clean
+.PHONY: all lib sanitize clean ilic_loop_tsan
 lib:
 	cargo build --release -p idim-capi --manifest-path $(ROOT)/Cargo.toml
 
@@ -35,8 +35,13 @@ sanitize: ilic_loop_asan ilic_loop_tsan
 ilic_loop_asan: ilic_loop.c alloc_count.c $(LIB)
 	$(CC) -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -DIDIM_NO_ALLOC_COUNT $(WARN) $(INC) -o $@ ilic_loop.c alloc_count.c $(LIB) $(LIBS)
 
-ilic_loop_tsan: ilic_loop.c alloc_count.c $(LIB)
-	$(CC) -O1 -g -fsanitize=thread -DIDIM_NO_ALLOC_COUNT $(WARN) $(INC) -o $@ ilic_loop.c alloc_count.c $(LIB) $(LIBS)
+# ThreadSanitizer must see the library's atomics: TSAN_LIB is libidim.a built with
+# `-Zsanitizer=thread -Zbuild-std` (nightly) and TSAN_RT Rust's runtime for it (check.sh sets
+# both). The C program itself is one thread and is not instrumented.
+TSAN_LIB ?= $(LIB)
+TSAN_RT ?=
+ilic_loop_tsan: ilic_loop.c alloc_count.c $(TSAN_LIB)
+	$(CC) -O1 -g -DIDIM_NO_ALLOC_COUNT $(WARN) $(INC) -o $@ ilic_loop.c alloc_count.c $(TSAN_LIB) -Wl,--whole-archive $(TSAN_RT) -Wl,--no-whole-archive $(LIBS) -lstdc++
 
 clean:
 	rm -f ilic_loop ilic_loop_cpp ilic_loop_asan ilic_loop_tsan alloc_count_cpp.o

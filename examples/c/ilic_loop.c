@@ -109,6 +109,7 @@ int main(int argc, char **argv) {
     double *qr = calloc(n, sizeof *qr), *qdr = calloc(n, sizeof *qdr), *qddr = calloc(n, sizeof *qddr);
     double *chi = calloc(p, sizeof *chi), *truth = calloc(p, sizeof *truth);
     double *lat = malloc(steps * sizeof *lat), *lat_ctc = malloc(steps * sizeof *lat_ctc);
+    double timer_max = 0; /* the longest empty timed interval: this machine's own jitter */
     if (!q || !tau || !tau_ctc || !qr || !qdr || !qddr || !chi || !truth || !lat || !lat_ctc) {
         fprintf(stderr, "ilic_loop: out of memory\n");
         return 1;
@@ -127,6 +128,8 @@ int main(int argc, char **argv) {
             sched_yield();
         }
         CHECK(idim_scenario_reference(scenario, t, qr, qdr, qddr));
+        double e0 = now_us(), e1 = now_us();
+        if (e1 - e0 > timer_max) timer_max = e1 - e0;
         double t0 = now_us();
         enum IdimStatus s_ctc = idim_ctc_step(ctc, q, qr, qdr, qddr, tau_ctc);
         double t1 = now_us();
@@ -175,13 +178,13 @@ int main(int argc, char **argv) {
     qsort(lat_ctc, steps, sizeof *lat_ctc, by_value);
     printf("{\"language\": \"c\", \"rate\": %g, \"seconds\": %g, \"paced\": %s, \"steps\": %zu, "
            "\"p50_us\": %.3f, \"p99_us\": %.3f, \"p999_us\": %.3f, \"max_us\": %.3f, "
-           "\"ctc_p50_us\": %.3f, \"ctc_p999_us\": %.3f, \"ctc_max_us\": %.3f, "
+           "\"ctc_p50_us\": %.3f, \"ctc_p999_us\": %.3f, \"ctc_max_us\": %.3f, \"empty_max_us\": %.3f, "
            "\"updates\": %zu, \"windows_skipped\": %zu, \"updates_late\": %zu, "
            "\"allocations_on_control_thread\": %s, \"frees_on_control_thread\": %s, "
            "\"parameter_error_rel\": %.6e, \"wall_s\": %.3f}\n",
            o.rate, o.seconds, o.pace ? "true" : "false", steps, quantile(lat, steps, 0.5),
            quantile(lat, steps, 0.99), quantile(lat, steps, 0.999), lat[steps - 1],
-           quantile(lat_ctc, steps, 0.5), quantile(lat_ctc, steps, 0.999), lat_ctc[steps - 1],
+           quantile(lat_ctc, steps, 0.5), quantile(lat_ctc, steps, 0.999), lat_ctc[steps - 1], timer_max,
            counts.swapped, counts.skipped, counts.late,
            allocs, frees,
            sqrt(err / norm), wall);
