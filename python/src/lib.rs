@@ -328,10 +328,68 @@ fn _simulate<'py>(py: Python<'py>, scenario: &str) -> PyResult<Bound<'py, PyDict
 /// `except Exception` does not catch.
 #[pyclass(module = "idim._idim")]
 struct IlicController {
-    inner: idim::ilic::IlicController,
+    /// In a mutex for pyo3 (a class must be `Sync`; the rings between the halves are only
+    /// `Send`): every call holds the GIL, so it is never contended.
+    inner: std::sync::Mutex<Halves>,
     tau: Vec<f64>,
     /// The previous step's time: time must not run backwards.
     last_t: Option<f64>,
+}
+
+/// Both halves on the caller's thread, or the control half here and the update on idim's
+/// worker thread (`start_worker`): the window solves then never hold up `step`.
+enum Halves {
+    Inline(idim::ilic::IlicController),
+    Worker { control: idim::ilic::IlicLoop, worker: idim::ilic::UpdateThread, names: Vec<String>, ready: std::collections::VecDeque<idim::ilic::WindowRecord> },
+    /// Only while `start_worker` moves the controller.
+    Moving,
+}
+
+impl Halves {
+    fn step(&mut self, t: f64, q: &[f64], tau: &mut [f64]) {
+        match self {
+            Halves::Inline(c) => {
+                c.step(t, q, tau);
+            }
+            Halves::Worker { control, .. } => {
+                control.step(t, q, tau);
+            }
+            Halves::Moving => unreachable!("the controller is only moving inside start_worker"),
+        }
+    }
+    fn update_pending(&mut self) -> bool {
+        match self {
+            Halves::Inline(c) => c.update_pending(),
+            Halves::Worker { worker, ready, .. } => {
+                ready.extend(worker.take_records());
+                !ready.is_empty()
+            }
+            Halves::Moving => false,
+        }
+    }
+    fn update(&mut self) -> Option<idim::ilic::WindowRecord> {
+        match self {
+            Halves::Inline(c) => c.update(),
+            Halves::Worker { worker, ready, .. } => {
+                ready.extend(worker.take_records());
+                ready.pop_front()
+            }
+            Halves::Moving => None,
+        }
+    }
+    fn estimates(&self) -> (&[String], &[f64]) {
+        match self {
+            Halves::Inline(c) => c.estimates(),
+            Halves::Worker { control, names, .. } => (names, control.parameters()),
+            Halves::Moving => (&[], &[]),
+        }
+    }
+}
+
+impl IlicController {
+    fn halves(&self) -> PyResult<std::sync::MutexGuard<'_, Halves>> {
+        self.inner.lock().map_err(|_| PyRuntimeError::new_err("the controller was left broken by an earlier panic"))
+    }
 }
 
 #[pymethods]
@@ -347,7 +405,7 @@ impl IlicController {
         let reference = spec.build(&model).map_err(err)?;
         let n = model.dof();
         let inner = idim::ilic::IlicController::for_plant(&model, reference, &plant_loop).map_err(err)?;
-        Ok(IlicController { inner, tau: vec![0.0; n], last_t: None })
+        Ok(IlicController { inner: std::sync::Mutex::new(Halves::Inline(inner)), tau: vec![0.0; n], last_t: None })
     }
     /// From a scenario file (`[controller] kind = "ctc"`, `[ilic]`, the trajectory); the
     /// scenario's plant gives the model structure.
@@ -357,7 +415,7 @@ impl IlicController {
         let plant = s.plant.load().map_err(err)?;
         let n = plant.dof();
         let inner = idim::ilic::controller_for(&s, &plant, None).map_err(err)?;
-        Ok(IlicController { inner, tau: vec![0.0; n], last_t: None })
+        Ok(IlicController { inner: std::sync::Mutex::new(Halves::Inline(inner)), tau: vec![0.0; n], last_t: None })
     }
     /// The command for the measured positions `q` at time `t` (the reference is evaluated at
     /// `t`). When a window has just ended, `update_pending()` is True and `update()` is due.
@@ -370,19 +428,21 @@ impl IlicController {
             return Err(PyValueError::new_err(format!("t = {t}: before the previous step's t = {last} (time must not run backwards)")));
         }
         self.last_t = Some(t);
-        self.inner.step(t, q, &mut self.tau);
+        let halves = self.inner.get_mut().map_err(|_| PyRuntimeError::new_err("the controller was left broken by an earlier panic"))?;
+        halves.step(t, q, &mut self.tau);
         Ok(Array1::from(self.tau.clone()).into_pyarray(py))
     }
     /// Whether a window has ended and `update()` should run.
-    fn update_pending(&self) -> bool {
-        self.inner.update_pending()
+    fn update_pending(&mut self) -> PyResult<bool> {
+        Ok(self.halves()?.update_pending())
     }
     /// Solve the window that ended: a dict (`k`, `chi`, `estimate`, `std_pct`, `updated`,
     /// `updated_names`, `torque_error_rel`, `error`, `refused`), or None when no window is
     /// pending.
     fn update<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(w) = self.inner.update() else { return Ok(None) };
-        let names = self.inner.estimates().0;
+        let mut halves = self.halves()?;
+        let Some(w) = halves.update() else { return Ok(None) };
+        let names = halves.estimates().0;
         let updated_names: Vec<&str> = names.iter().zip(&w.updated).filter(|(_, u)| **u).map(|(n, _)| n.as_str()).collect();
         let d = PyDict::new(py);
         d.set_item("updated_names", updated_names)?;
@@ -397,9 +457,44 @@ impl IlicController {
         Ok(Some(d))
     }
     /// `(names, chi_hat)`: the controller's current parameters.
-    fn estimates(&self) -> (Vec<String>, Vec<f64>) {
-        let (n, v) = self.inner.estimates();
-        (n.to_vec(), v.to_vec())
+    fn estimates(&self) -> PyResult<(Vec<String>, Vec<f64>)> {
+        let halves = self.halves()?;
+        let (n, v) = halves.estimates();
+        Ok((n.to_vec(), v.to_vec()))
+    }
+    /// Solve the windows on idim's worker thread from now on: `step` only records and hands
+    /// each window over; `update()` returns the records the worker has finished (None while
+    /// it solves), and the new parameters act from the step `[ilic] swap_delay` after their
+    /// window's end (or when their solve comes back, if later).
+    fn start_worker(&mut self) -> PyResult<()> {
+        let mut halves = self.halves()?;
+        match std::mem::replace(&mut *halves, Halves::Moving) {
+            Halves::Inline(c) => {
+                let names = c.estimates().0.to_vec();
+                let (control, updater) = c.into_halves();
+                let worker = idim::ilic::UpdateThread::spawn(updater).map_err(err)?;
+                *halves = Halves::Worker { control, worker, names, ready: Default::default() };
+                Ok(())
+            }
+            other => {
+                *halves = other;
+                Err(PyRuntimeError::new_err("start_worker: the worker already runs"))
+            }
+        }
+    }
+    /// Windows skipped (every job in flight), updates put in late, updates put in: a dict.
+    fn counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let k = match &*self.halves()? {
+            Halves::Inline(c) => c.counts(),
+            Halves::Worker { control, .. } => control.counts(),
+            Halves::Moving => Default::default(),
+        };
+        d.set_item("frozen", k.frozen)?;
+        d.set_item("skipped", k.skipped)?;
+        d.set_item("late", k.late)?;
+        d.set_item("swapped", k.swapped)?;
+        Ok(d)
     }
 }
 

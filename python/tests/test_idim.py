@@ -128,6 +128,32 @@ def test_ilic_controller_steps_and_updates():
         ctrl.step(0.001, np.zeros(3))
 
 
+def test_the_ilic_controller_with_its_worker_thread_gives_the_inline_records():
+    path = str(ROOT / "examples" / "planar2" / "ilic.toml")
+    inline, threaded = idim.IlicController.from_scenario(path), idim.IlicController.from_scenario(path)
+    threaded.start_worker()
+    with pytest.raises(RuntimeError, match="already runs"):
+        threaded.start_worker()
+    q = np.array([0.1, -0.2])
+    inline_record = threaded_record = None
+    k = 0
+    while threaded_record is None:
+        k += 1
+        assert k < 400_000, "the worker returned no record"
+        t = k * 1e-3
+        tau_inline, tau_threaded = inline.step(t, q), threaded.step(t, q)
+        if inline_record is None:
+            # The same commands until the first update (inline: at once; threaded: when its
+            # solve comes back, swap_delay being 0 here).
+            np.testing.assert_array_equal(tau_inline, tau_threaded)
+            if inline.update_pending():
+                inline_record = inline.update()
+        if threaded.update_pending():
+            threaded_record = threaded.update()
+    assert threaded.counts()["frozen"] == 1
+    assert (inline_record["k"], inline_record["chi"], inline_record["estimate"]) == (threaded_record["k"], threaded_record["chi"], threaded_record["estimate"])
+
+
 def test_bad_arrays_raise_value_error_with_the_shape_expected():
     m = idim.Model.load("tx40")
     z = np.zeros(6)

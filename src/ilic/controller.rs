@@ -111,6 +111,11 @@ impl IlicController {
         self.control.exchange.filling() || self.updater.has_job()
     }
 
+    /// Windows frozen and skipped, updates put in late, updates put in.
+    pub fn counts(&self) -> super::SwapCounts {
+        self.control.counts()
+    }
+
     /// `%sigma` of the last window (`None` before the first one, or per parameter when it
     /// could not be given).
     pub fn std_pct(&self) -> Option<&[Option<f64>]> {
