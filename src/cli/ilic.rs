@@ -35,6 +35,9 @@ pub struct IlicArgs {
     /// Convergence tolerance of a sweep (relative, on every essential parameter).
     #[arg(long, default_value_t = 1e-2)]
     pub tolerance: f64,
+    /// Tables as wide as they are (default: folded into blocks of windows within 100 columns).
+    #[arg(long)]
+    pub wide: bool,
 }
 
 fn run_json(r: &IlicRun) -> serde_json::Value {
@@ -55,29 +58,51 @@ fn run_json(r: &IlicRun) -> serde_json::Value {
     json!({"formulation": format!("{:?}", r.formulation).to_lowercase(), "names": r.names, "chi0": r.chi0, "windows": windows})
 }
 
-fn table(r: &IlicRun) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "### IDIM-ILIC, {:?} formulation\n", r.formulation);
-    let mut head = "| k | t_end [s] |".to_string();
-    for n in &r.names {
-        let _ = write!(head, " {n} | %σ |");
+/// A parameter's value: four decimals, or four significant digits below 1e-3.
+fn value(v: f64) -> String {
+    if v == 0.0 || v.abs() >= 1e-3 { format!("{v:.4}") } else { format!("{v:.3e}") }
+}
+
+/// `%sigma` in three significant digits or fewer ("-" where it cannot be given).
+fn pct(v: Option<f64>) -> String {
+    match v {
+        None => "-".into(),
+        Some(v) if v >= 100.0 => format!("{v:.0}"),
+        Some(v) if v >= 10.0 => format!("{v:.1}"),
+        Some(v) => format!("{v:.2}"),
     }
-    head.push_str(" updated | ‖e‖/‖q−q̄‖ | torque error | IDIM-LS |");
-    let _ = writeln!(s, "{head}");
-    let _ = writeln!(s, "|{}", "---|".repeat(2 + 2 * r.names.len() + 4));
-    let init: Vec<String> = r.chi0.iter().map(|v| format!(" {v:.4} | - |")).collect();
-    let _ = writeln!(s, "| 0 | 0 |{} | | | |", init.concat());
-    for w in &r.windows {
-        let mut row = format!("| {} | {:.1} |", w.k, w.t_end);
-        for i in 0..r.names.len() {
-            let pct = w.std_pct[i].map_or("-".into(), |v| format!("{v:.3}"));
-            let _ = write!(row, " {:.4} | {pct} |", w.chi[i]);
+}
+
+/// The run as tables with the parameters as rows and the windows as columns (paper Table I
+/// turned on its side), folded into blocks of windows that fit `width` characters: the
+/// controller's parameters per window, then IDIM-LS on the same windows.
+fn table(r: &IlicRun, width: usize) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "### IDIM-ILIC, {:?} formulation
+", r.formulation);
+    let _ = writeln!(s, "chi_hat after each window's update: value (%σ of its estimate), * where it updated it.
+");
+    let columns = |first: Option<&str>| first.into_iter().map(String::from).chain(r.windows.iter().map(|w| format!("k={} {:.1} s", w.k, w.t_end))).collect::<Vec<_>>();
+    let mut t = idim::report::folded::Folded::new("parameter", columns(Some("start")));
+    for (i, name) in r.names.iter().enumerate() {
+        let cells = std::iter::once(value(r.chi0[i]))
+            .chain(r.windows.iter().map(|w| format!("{} ({}){}", value(w.chi[i]), pct(w.std_pct[i]), if w.updated[i] { "*" } else { "" })))
+            .collect();
+        t.row(name.as_str(), cells);
+    }
+    let track = |w: &idim::ilic::WindowReport| if w.tracking_error_rel.is_finite() { format!("{:.2e}", w.tracking_error_rel) } else { "no motion".into() };
+    t.row("‖e‖/‖q−q̄‖", std::iter::once(String::new()).chain(r.windows.iter().map(track)).collect());
+    t.row("torque error", std::iter::once(String::new()).chain(r.windows.iter().map(|w| w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.2} %", 100.0 * e)))).collect());
+    s.push_str(&t.render(width));
+    if r.windows.iter().any(|w| w.idim_ls.is_some()) {
+        let _ = writeln!(s, "
+IDIM-LS on the same windows, from the measured positions: value (%σ).
+");
+        let mut ls = idim::report::folded::Folded::new("parameter", columns(None));
+        for (i, name) in r.names.iter().enumerate() {
+            ls.row(name.as_str(), r.windows.iter().map(|w| w.idim_ls.as_ref().map_or("not solved".into(), |v| format!("{} ({})", value(v[i].0), pct(v[i].1)))).collect());
         }
-        let upd: String = w.updated.iter().map(|u| if *u { 'y' } else { 'n' }).collect();
-        let ls = w.idim_ls.as_ref().map_or("-".into(), |v| v.iter().map(|(x, _)| format!("{x:.3}")).collect::<Vec<_>>().join(" "));
-        let terr = w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.2}%", 100.0 * e));
-        let track = if w.tracking_error_rel.is_finite() { format!("{:.2e}", w.tracking_error_rel) } else { "undefined (no motion)".into() };
-        let _ = writeln!(s, "{row} {upd} | {track} | {terr} | {ls} |");
+        s.push_str(&ls.render(width));
     }
     if !r.refused.is_empty() {
         let _ = writeln!(s, "\nUpdates refused (parameters kept): {}", r.refused.join("; "));
@@ -116,10 +141,11 @@ pub fn run(args: IlicArgs) -> Result<()> {
     let main = run_ilic(&scenario, formulation).map_err(named)?;
     // The default study also shows the paper's literal formulation beside the improved one.
     let other = if default && formulation.is_none() { Some(run_ilic(&scenario, Some(Formulation::Paper))?) } else { None };
-    let mut text = table(&main);
+    let width = if args.wide { usize::MAX } else { 100 };
+    let mut text = table(&main, width);
     if let Some(o) = &other {
         text.push('\n');
-        text.push_str(&table(o));
+        text.push_str(&table(o, width));
     }
     println!("{text}");
     println!("({} windows, {:.2} s)", main.windows.len(), main.elapsed_s + other.as_ref().map_or(0.0, |o| o.elapsed_s));

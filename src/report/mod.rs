@@ -2,6 +2,7 @@
 //! extension, drawn with plotters), and self-contained HTML pages (inline SVG, no network,
 //! no external script) an engineer reads instead of the terminal.
 
+pub mod folded;
 pub mod html;
 
 use crate::error::{Error, Result};

@@ -76,6 +76,32 @@ fn ilic_cli_default_writes_the_report() {
 }
 
 #[test]
+fn the_tx40_ilic_tables_fit_100_columns_with_every_parameter_as_a_row() {
+    let dir = std::env::temp_dir().join(format!("idim-ilic-tx40-{}", std::process::id()));
+    let scenario = example("tx40/ilic.toml").display().to_string();
+    let (code, out, err) = idim_cli(&["ilic", &scenario, "--report", &dir.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let widest = out.lines().map(|l| l.chars().count()).max().unwrap();
+    assert!(widest <= 100, "a line of {widest} characters:\n{out}");
+    let model = idim::model::load_model(example("tx40/model.toml")).unwrap();
+    let pm = idim::parameters::ParameterModel::new(&model, idim::parameters::FrictionModel::Symmetric, false).unwrap();
+    // Two tables (the controller's parameters, IDIM-LS), each folded into blocks of windows,
+    // every block with every parameter as a row; every window appears in each table.
+    let blocks = out.matches("| parameter ").count();
+    assert!(blocks >= 4 && blocks % 2 == 0, "{blocks} blocks");
+    for name in &pm.names {
+        assert_eq!(out.matches(&format!("| {name} ")).count(), blocks, "{name}");
+    }
+    for k in 1..=6 {
+        assert_eq!(out.matches(&format!(" k={k} ")).count(), 2, "window {k}");
+    }
+    let (code, wide, err) = idim_cli(&["ilic", &scenario, "--report", &dir.display().to_string(), "--wide"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(wide.matches("| parameter ").count(), 2, "--wide: one block a table");
+    assert!(wide.lines().any(|l| l.chars().count() > 100));
+}
+
+#[test]
 fn ilic_cli_sweep_writes_its_table_and_refuses_bad_requests() {
     let dir = std::env::temp_dir().join(format!("idim-sweep-{}", std::process::id()));
     let d = dir.display().to_string();
