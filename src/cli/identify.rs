@@ -1,6 +1,7 @@
 //! `idim identify`: IDIM-LS on a log, with a parameter table, cross-validation, JSON, a
 //! plot and the identified model.
 
+use super::say;
 use idim::base::format_sig;
 use idim::error::Result;
 use idim::identification::model_out::{check_target, identified_model, write_model};
@@ -74,7 +75,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
     let id = &run.identification;
-    println!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, run.parameters.len(), id.solution.rank);
+    say!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, run.parameters.len(), id.solution.rank);
     print_processing(id);
     print_parameters(id);
     print_fit(&run, &cfg);
@@ -86,17 +87,17 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
 fn print_processing(id: &idim::identification::Identification) {
     for x in &id.observation.experiments {
         if let Some(j) = &x.jitter {
-            println!("{} resampled: its time stamps had a median step of {:.6e} s (mean {:.6e} s, std {:.3e} s, smallest {:.6e} s, worst gap {:.6e} s at row {})", x.name, j.median_step, j.mean_step, j.std_step, j.min_step, j.max_step, j.max_row);
+            say!("{} resampled: its time stamps had a median step of {:.6e} s (mean {:.6e} s, std {:.3e} s, smallest {:.6e} s, worst gap {:.6e} s at row {})", x.name, j.median_step, j.mean_step, j.std_step, j.min_step, j.max_step, j.max_row);
             if j.gaps > 0 {
-                println!("  {} gaps longer than 1.5 median steps ({} samples missing) bridged: positions by the natural cubic spline, torques linearly", j.gaps, j.missing_samples);
+                say!("  {} gaps longer than 1.5 median steps ({} samples missing) bridged: positions by the natural cubic spline, torques linearly", j.gaps, j.missing_samples);
             }
         }
         let derived: Vec<String> = x.settled.choices.iter().filter(|c| c.derived).map(|c| format!("{} = {} ({})", c.key, c.value, c.reason)).collect();
         if !derived.is_empty() {
-            println!("settings derived from {}:", x.name);
+            say!("settings derived from {}:", x.name);
             print_spectra(&x.settled);
             for d in derived {
-                println!("  {d}");
+                say!("  {d}");
             }
         }
     }
@@ -104,10 +105,10 @@ fn print_processing(id: &idim::identification::Identification) {
         print_selection(sel);
     }
     if let Some(d) = &id.delay {
-        println!("torque delay {:.6} s ({})", d.delay_s, if d.auto { format!("estimated: the least residual over {} delays", d.scan.len()) } else { "set in the config".into() });
+        say!("torque delay {:.6} s ({})", d.delay_s, if d.auto { format!("estimated: the least residual over {} delays", d.scan.len()) } else { "set in the config".into() });
     }
     for w in &id.warnings {
-        println!("warning: {w}");
+        say!("warning: {w}");
     }
 }
 
@@ -115,23 +116,23 @@ fn print_processing(id: &idim::identification::Identification) {
 fn print_parameters(id: &idim::identification::Identification) {
     let s = &id.solution;
     let w = id.names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
-    println!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "σ", "%σ");
+    say!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "σ", "%σ");
     for i in 0..id.names.len() {
         if s.excited[i] {
             let pct = s.std_pct(i).map_or("-".to_string(), |v| format!("{v:.4}"));
-            println!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], format_sig(s.values[i], 8), format_sig(s.std[i], 4), pct);
+            say!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], format_sig(s.values[i], 8), format_sig(s.std[i], 4), pct);
         } else {
-            println!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], "not excited", "-", "-");
+            say!("  {:<w$} {:>14} {:>12} {:>9}", id.names[i], "not excited", "-", "-");
         }
     }
     let not_excited: Vec<&str> = (0..id.names.len()).filter(|&i| !s.excited[i]).map(|i| id.names[i].as_str()).collect();
     if !not_excited.is_empty() {
-        println!("  not excited by this trajectory (not estimated): {}", not_excited.join(", "));
+        say!("  not excited by this trajectory (not estimated): {}", not_excited.join(", "));
     }
     for line in confounded_lines(&id.names, s) {
-        println!("  {line}");
+        say!("  {line}");
     }
-    println!("condition number {:.4}", s.condition_number);
+    say!("condition number {:.4}", s.condition_number);
     if let Some(c) = &id.consistent {
         print_consistent(&id.names, c, &id.std());
     }
@@ -140,23 +141,23 @@ fn print_parameters(id: &idim::identification::Identification) {
 /// The torque fit, per joint and experiment, and the cross-validation.
 fn print_fit(run: &idim::identification::IdentifyRun, cfg: &IdentifyConfig) {
     let fit = &run.identification.fit;
-    println!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", fit.relative_error_pct, fit.error_norm, fit.residual_std);
+    say!("relative error {:.4} %  (error norm {:.4}, residual std {:.4})", fit.relative_error_pct, fit.error_norm, fit.residual_std);
     if run.model.dof() > 1 {
         for j in &fit.per_joint {
-            println!("  joint {}: relative error {}, rms {:.4}", j.joint, pct(j.relative_error_pct), j.rms);
+            say!("  joint {}: relative error {}, rms {:.4}", j.joint, pct(j.relative_error_pct), j.rms);
         }
     }
     if fit.per_experiment.len() > 1 {
         for e in &fit.per_experiment {
-            println!("  experiment {}: relative error {} ({} rows)", e.name, pct(e.relative_error_pct), e.rows);
+            say!("  experiment {}: relative error {} ({} rows)", e.name, pct(e.relative_error_pct), e.rows);
         }
     }
     if let Some(f) = &run.validation {
         let v = cfg.validate.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
-        println!("cross-validation on {v}: relative error {:.4} %, condition number {:.4}, error norm {:.4}", f.relative_error_pct, f.condition_number, f.error_norm);
+        say!("cross-validation on {v}: relative error {:.4} %, condition number {:.4}, error norm {:.4}", f.relative_error_pct, f.condition_number, f.error_norm);
         if f.per_experiment.len() > 1 {
             for e in &f.per_experiment {
-                println!("  experiment {}: relative error {}", e.name, pct(e.relative_error_pct));
+                say!("  experiment {}: relative error {}", e.name, pct(e.relative_error_pct));
             }
         }
     }
@@ -167,9 +168,9 @@ fn write_outputs(args: &IdentifyArgs, run: &idim::identification::IdentifyRun) -
     if let Some(p) = &args.write_model {
         let m = identified_model(run)?;
         write_model(p, &m)?;
-        println!("identified model written to {}", p.display());
+        say!("identified model written to {}", p.display());
         for note in m.notes.iter().filter(|n| n.starts_with("NOT PHYSICALLY")) {
-            println!("  {note}");
+            say!("  {note}");
         }
     }
     if let Some(dir) = &args.report {
@@ -177,11 +178,11 @@ fn write_outputs(args: &IdentifyArgs, run: &idim::identification::IdentifyRun) -
         let page = idim::report::html::identification_page(run, &format!("IDIM-LS: {}", args.config.display()))?;
         let path = dir.join("index.html");
         std::fs::write(&path, page).map_err(|e| idim::Error::io(&path, e))?;
-        println!("report written to {}", path.display());
+        say!("report written to {}", path.display());
     }
     if let Some(p) = &args.plot {
         idim::report::plot_identification(p, &run.identification, run.model.dof())?;
-        println!("plot written to {}", p.display());
+        say!("plot written to {}", p.display());
     }
     Ok(())
 }
@@ -191,49 +192,50 @@ fn print_spectra(st: &idim::identification::settle::Settled) {
     let noise: Vec<String> = st.spectra.iter().map(|s| format_sig(s.noise_rms, 3)).collect();
     let bands: Vec<String> = st.spectra.iter().map(|s| format_sig(s.band_hz, 4)).collect();
     let limited: Vec<String> = st.spectra.iter().map(|s| if s.noise_limited_hz.is_finite() { format_sig(s.noise_limited_hz, 4) } else { "inf".into() }).collect();
-    println!("  per joint: noise floor (white-equivalent rms) {}; motion band [Hz] {}; noise-limited band [Hz] {}", noise.join(", "), bands.join(", "), limited.join(", "));
-    println!("  motion band {} Hz (the widest joint), noise-limited band {} Hz (the most limited)", format_sig(st.excitation_hz, 4), format_sig(st.noise_limited_hz, 4));
+    say!("  per joint: noise floor (white-equivalent rms) {}; motion band [Hz] {}; noise-limited band [Hz] {}", noise.join(", "), bands.join(", "), limited.join(", "));
+    say!("  motion band {} Hz (the widest joint), noise-limited band {} Hz (the most limited)", format_sig(st.excitation_hz, 4), format_sig(st.noise_limited_hz, 4));
 }
 
 /// The candidates the selection scored, and which it kept.
 fn print_selection(sel: &idim::identification::select::Selection) {
-    println!("settings chosen by validation ({}):", sel.held_out);
-    println!("    {:<28} {:>14} {:>9} {:>9} {:>13}", "candidate", "cut-off [Hz]", "decimate", "score", "own error %");
+    say!("settings chosen by validation ({}):", sel.held_out);
+    say!("    {:<28} {:>14} {:>9} {:>9} {:>13}", "candidate", "cut-off [Hz]", "decimate", "score", "own error %");
     for (i, c) in sel.candidates.iter().enumerate() {
         let mark = if i == sel.chosen { "*" } else { " " };
         let label = c.label();
         let own = c.held_out_pct.get(i).map_or("-".into(), |v| format!("{v:.4}"));
-        println!("  {mark} {label:<28} {:>14} {:>9} {:>9.4} {:>13}", format_sig(c.lowpass_cutoff_hz[0], 5), c.decimate[0], c.score, own);
+        say!("  {mark} {label:<28} {:>14} {:>9} {:>9.4} {:>13}", format_sig(c.lowpass_cutoff_hz[0], 5), c.decimate[0], c.score, own);
     }
-    println!("  kept: {}", sel.reason);
+    say!("  kept: {}", sel.reason);
     for r in &sel.refused {
-        println!("  not observed: {r}");
+        say!("  not observed: {r}");
     }
 }
 
 /// The consistent estimate: values beside the LS ones, bodies, what the prior decided.
 fn print_consistent(names: &[String], c: &idim::consistency::ConsistentSolution, std: &[f64]) {
-    println!("physically consistent estimate (every body's pseudo-inertia positive definite, rotor inertias and friction positive):");
-    println!("  relative error {:.4} % (least squares {:.4} %, best consistent fit {:.4} %)", c.relative_error_pct, c.unconstrained_error_pct, c.best_consistent_error_pct);
-    println!("  prior weight {:.3e}: {}", c.prior_weight, c.weight_reason);
+    say!("physically consistent estimate (every body's pseudo-inertia positive definite, rotor inertias and friction positive):");
+    say!("  relative error {:.4} % (least squares {:.4} %, best consistent fit {:.4} %)", c.relative_error_pct, c.unconstrained_error_pct, c.best_consistent_error_pct);
+    say!("  prior weight {:.3e}: {}", c.prior_weight, c.weight_reason);
     let w = names.iter().map(|n| n.len()).max().unwrap_or(4).max(9);
-    println!("  {:<w$} {:>14} {:>12} {:>9}   (sigma: the local covariance of the consistent problem)", "parameter", "value", "sigma", "%sigma");
+    say!("  (sigma: the local covariance of the consistent problem)");
+    say!("  {:<w$} {:>14} {:>12} {:>9}", "parameter", "value", "sigma", "%sigma");
     for ((n, v), sd) in names.iter().zip(&c.values).zip(std) {
         let pct = if *v != 0.0 { format!("{:.4}", 100.0 * sd / v.abs()) } else { "-".into() };
-        println!("  {n:<w$} {:>14} {:>12} {:>9}", format_sig(*v, 8), format_sig(*sd, 4), pct);
+        say!("  {n:<w$} {:>14} {:>12} {:>9}", format_sig(*v, 8), format_sig(*sd, 4), pct);
     }
-    println!("  {:<8} {:<16} {:>10} {:>30} {:>11} {:>10}", "body", "link", "mass [kg]", "centre of mass [m]", "margin", "divergence");
+    say!("  {:<8} {:<16} {:>10} {:>30} {:>11} {:>10}", "body", "link", "mass [kg]", "centre of mass [m]", "margin", "divergence");
     for b in &c.bodies {
         let com = format!("({:.4}, {:.4}, {:.4})", b.com[0], b.com[1], b.com[2]);
-        println!("  {:<8} {:<16} {:>10.4} {:>30} {:>11.3e} {:>10.4}", b.joint, idim::io::printable(&b.name), b.mass, com, b.margin, b.divergence);
+        say!("  {:<8} {:<16} {:>10.4} {:>30} {:>11.3e} {:>10.4}", b.joint, idim::io::printable(&b.name), b.mass, com, b.margin, b.divergence);
     }
     if !c.undetermined.is_empty() {
-        println!("  set by the prior, not the data ({}): {}", c.undetermined.len(), c.undetermined.join(", "));
+        say!("  set by the prior, not the data ({}): {}", c.undetermined.len(), c.undetermined.join(", "));
     }
     for b in &c.active_bounds {
-        println!("  bound reached: {b}");
+        say!("  bound reached: {b}");
     }
     for n in &c.notes {
-        println!("  note: {n}");
+        say!("  note: {n}");
     }
 }

@@ -84,6 +84,49 @@ pub(crate) fn check_output(path: Option<&Path>, key: &str, exts: &[&str]) -> Res
     Ok(())
 }
 
+/// The console's width: prose wraps at it, tables fold to it.
+pub(crate) const WIDTH: usize = 100;
+
+/// `line` wrapped at spaces to [`WIDTH`] characters, its continuation lines indented two
+/// more than its own indentation (lines that fit, and table rows, unchanged).
+pub(crate) fn wrap(line: &str) -> String {
+    if line.chars().count() <= WIDTH || line.trim_start().starts_with('|') {
+        return line.to_string();
+    }
+    let indent = line.len() - line.trim_start().len();
+    let hang = " ".repeat(indent + 2);
+    let (mut out, mut current) = (String::new(), line[..indent].to_string());
+    let mut fresh = true;
+    for word in line.split(' ').filter(|w| !w.is_empty()) {
+        let extra = word.chars().count() + usize::from(!fresh);
+        if !fresh && current.chars().count() + extra > WIDTH {
+            out.push_str(&current);
+            out.push('\n');
+            current = hang.clone();
+            fresh = true;
+        }
+        if !fresh {
+            current.push(' ');
+        }
+        current.push_str(word);
+        fresh = false;
+    }
+    out.push_str(&current);
+    out
+}
+
+/// `println!` with each line wrapped to the console's width ([`wrap`]).
+macro_rules! say {
+    () => { println!() };
+    ($($t:tt)*) => {{
+        let text = format!($($t)*);
+        for line in text.split('\n') {
+            println!("{}", $crate::cli::wrap(line));
+        }
+    }};
+}
+pub(crate) use say;
+
 pub(crate) fn write_json(path: Option<&PathBuf>, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).expect("JSON values serialize");
     match path {

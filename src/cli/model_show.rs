@@ -1,6 +1,7 @@
 //! `idim model show`: the model, its standard parameters, the physical consistency of each
 //! body, and its base parameters.
 
+use super::say;
 use idim::base::{format_sig, BaseOptions, BaseParameters};
 use idim::error::Result;
 use idim::model::{JointType, Model, N_STD, STD_NAMES};
@@ -56,21 +57,21 @@ pub fn run(args: ShowArgs) -> Result<()> {
         );
     }
     print_joints(&model, &margins);
-    println!();
-    println!("Standard parameters (non-zero), SI units at the origin of frame j:");
+    say!();
+    say!("Standard parameters (non-zero), SI units at the origin of frame j:");
     for (j, joint) in model.joints().iter().enumerate() {
         let items: Vec<String> = (0..N_STD).filter(|&k| joint.params.0[k] != 0.0).map(|k| format!("{}={}", STD_NAMES[k], format_sig(joint.params.0[k], 6))).collect();
-        println!("  j{}: {}", j + 1, if items.is_empty() { "(none)".into() } else { items.join("  ") });
+        say!("  j{}: {}", j + 1, if items.is_empty() { "(none)".into() } else { items.join("  ") });
     }
     for (k, name) in (N_STD * model.dof()..model.n_std()).map(|c| (c, model.standard_name(c))) {
-        println!("  {name} = {}", format_sig(chi[k], 6));
+        say!("  {name} = {}", format_sig(chi[k], 6));
     }
-    println!();
-    println!("Base parameters: rank b = {} of {} standard parameters ({} not identifiable at all)", base.rank(), model.n_std(), base.unidentifiable.len());
+    say!();
+    say!("Base parameters: rank b = {} of {} standard parameters ({} not identifiable at all)", base.rank(), model.n_std(), base.unidentifiable.len());
     let w = base.names.iter().map(|n| n.len()).max().unwrap_or(4).max(4);
-    println!("  {:<w$} {:>14}  regrouping", "name", "value");
+    say!("  {:<w$} {:>14}  regrouping", "name", "value");
     for i in 0..base.rank() {
-        println!("  {:<w$} {:>14}  {}", base.names[i], format_sig(values[i], 8), base.expressions[i]);
+        say!("  {:<w$} {:>14}  {}", base.names[i], format_sig(values[i], 8), base.expressions[i]);
     }
     Ok(())
 }
@@ -79,9 +80,10 @@ pub fn run(args: ShowArgs) -> Result<()> {
 /// body is physically consistent.
 fn print_joints(model: &Model, margins: &[f64]) {
     let g = model.gravity;
-    println!("Model `{}`: {} joints, gravity ({}, {}, {}) in frame 0", model.name, model.dof(), g.x, g.y, g.z);
-    println!();
-    println!("{:>3}  {:<12} {:<10} {:>6} {:>10} {:>10} {:>10} {:>10}  {:<26} body", "j", "name", "type", "a(j)", "alpha", "d", "theta", "r", "URDF link");
+    say!("Model `{}`: {} joints, gravity ({}, {}, {}) in frame 0", model.name, model.dof(), g.x, g.y, g.z);
+    say!();
+    say!("{:>3}  {:<12} {:<9} {:>4} {:>9} {:>9} {:>9} {:>9}  {:>10} body", "j", "name", "type", "a(j)", "alpha", "d", "theta", "r", "min eig");
+    let mut links = Vec::new();
     for (j, joint) in model.joints().iter().enumerate() {
         let kind = match joint.kind {
             JointType::Revolute => "revolute",
@@ -91,10 +93,12 @@ fn print_joints(model: &Model, margins: &[f64]) {
             Some(m) => [m.alpha, m.d, m.theta, m.r].iter().map(|v| format!("{v:.5}")).collect(),
             None => vec!["-".into(); 4],
         };
-        let link = joint.urdf.as_ref().map_or("-".to_string(), |u| if u.merged_links.is_empty() { u.link.clone() } else { format!("{} (+{})", u.link, u.merged_links.join(", ")) });
-        let body = if margins[j] >= 0.0 { format!("consistent (min eig {})", format_sig(margins[j], 3)) } else { format!("NOT consistent (min eig {})", format_sig(margins[j], 3)) };
-        println!(
-            "{:>3}  {:<12} {:<10} {:>6} {:>10} {:>10} {:>10} {:>10}  {:<26} {body}",
+        if let Some(u) = joint.urdf.as_ref() {
+            links.push(format!("j{} {}{}", j + 1, u.link, if u.merged_links.is_empty() { String::new() } else { format!(" (+{})", u.merged_links.join(", ")) }));
+        }
+        let body = if margins[j] >= 0.0 { "consistent" } else { "NOT consistent" };
+        say!(
+            "{:>3}  {:<12} {:<9} {:>4} {:>9} {:>9} {:>9} {:>9}  {:>10} {body}",
             j + 1,
             joint.name,
             kind,
@@ -103,8 +107,11 @@ fn print_joints(model: &Model, margins: &[f64]) {
             mdh[1],
             mdh[2],
             mdh[3],
-            link
+            format_sig(margins[j], 3)
         );
     }
-    println!("  body: the smallest eigenvalue of the pseudo-inertia [[tr(J)/2 I - J, MS], [MS', M]]; >= 0 when some mass distribution has these inertial parameters");
+    if !links.is_empty() {
+        say!("  URDF links: {}", links.join(", "));
+    }
+    say!("  min eig: the smallest eigenvalue of the body's pseudo-inertia [[tr(J)/2 I - J, MS], [MS', M]]; >= 0 when some mass distribution has these inertial parameters");
 }

@@ -105,3 +105,31 @@ fn bad_trajectories_give_clear_errors() {
         }
     }
 }
+
+/// The console output of the TX40 examples fits 100 columns: tables narrow enough, prose
+/// wrapped with a hanging indent, and nothing of it lost.
+#[test]
+fn the_tx40_examples_console_output_fits_100_columns() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let report = std::env::temp_dir().join(format!("idim-width-{}", std::process::id())).display().to_string();
+    let runs: [Vec<String>; 4] = [
+        vec!["model".into(), "show".into(), format!("{root}/examples/tx40/model.toml")],
+        vec!["model".into(), "show".into(), format!("{root}/examples/tx40/tx40.urdf")],
+        vec!["identify".into(), format!("{root}/examples/tx40/identify-real.toml"), "--report".into(), report.clone()],
+        vec!["identify".into(), format!("{root}/examples/tx40/identify-real-consistent.toml"), "--report".into(), report],
+    ];
+    for args in &runs {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, out, err) = idim_cli(&a);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        let widest = out.lines().map(|l| l.chars().count()).max().unwrap();
+        assert!(widest <= 100, "{args:?}: a line of {widest} characters:\n{out}");
+        if args[0] == "model" {
+            assert!(out.contains("min eig") && out.matches(" consistent\n").count() == 6, "{out}");
+        } else {
+            // The wrapped warning keeps every parameter it names.
+            let warning = out.split("warning: ").nth(1).unwrap_or_default();
+            assert!(warning.contains("XY2") && warning.contains("XY6"), "{out}");
+        }
+    }
+}
