@@ -1,7 +1,7 @@
 //! Self-contained HTML pages: the identification report (`idim identify --report DIR`) and
 //! the IDIM-ILIC report (`idim ilic --report DIR`). Charts are inline SVG; a few lines of
-//! script make tables sortable and mark the page as rendered (`data-ready`), which the
-//! browser test checks.
+//! script make tables sortable and mark the page as rendered (`data-ready`) and whether it
+//! scrolls sideways (`data-overflow`), which the browser test checks.
 
 use super::{panels_svg, Panel};
 use crate::base::format_sig;
@@ -18,7 +18,7 @@ pub fn escape(s: &str) -> String {
 
 const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100px;color:#222}h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ccc}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}th{background:#f3f3f3;cursor:pointer}td.l,th.l{text-align:left}.warn{background:#fff4e0;border-left:4px solid #e69500;padding:.4em .8em;margin:.3em 0}.ok{color:#2a7a2a}.bad{color:#b00020}code{background:#f3f3f3;padding:0 .2em}";
 
-const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(h,i){h.addEventListener('click',function(){var t=h.closest('table'),rows=Array.from(t.querySelectorAll('tr')).slice(1),asc=h.dataset.asc!=='1';h.dataset.asc=asc?'1':'0';rows.sort(function(a,b){var x=a.children[i].textContent,y=b.children[i].textContent,nx=parseFloat(x),ny=parseFloat(y);var c=(isNaN(nx)||isNaN(ny))?x.localeCompare(y):nx-ny;return asc?c:-c;});rows.forEach(function(r){t.appendChild(r);});});});document.body.dataset.ready='1';";
+const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(h,i){h.addEventListener('click',function(){var t=h.closest('table'),rows=Array.from(t.querySelectorAll('tr')).slice(1),asc=h.dataset.asc!=='1';h.dataset.asc=asc?'1':'0';rows.sort(function(a,b){var x=a.children[i].textContent,y=b.children[i].textContent,nx=parseFloat(x),ny=parseFloat(y);var c=(isNaN(nx)||isNaN(ny))?x.localeCompare(y):nx-ny;return asc?c:-c;});rows.forEach(function(r){t.appendChild(r);});});});document.body.dataset.overflow=document.documentElement.scrollWidth>window.innerWidth?'1':'0';document.body.dataset.ready='1';";
 
 fn page(title: &str, body: &str) -> String {
     format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body data-ready=\"0\">\n{body}\n<script>{SCRIPT}</script></body></html>\n", escape(title))
@@ -238,28 +238,30 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
     let mut b = format!("<h1>{}</h1>", escape(title));
     for r in runs {
         let _ = write!(b, "<h2>{:?} formulation</h2><p>{} windows, {:.2} s of computation.</p>", r.formulation, r.windows.len(), r.elapsed_s);
-        let mut head: Vec<String> = vec!["k".into(), "t_end [s]".into()];
-        for n in &r.names {
-            head.extend([n.clone(), format!("%σ {n}")]);
+        b.push_str("<p>chi_hat after each window's update: value (%σ of the window's estimate), * where the window updated it; the parameters as rows, the windows as columns, in blocks of eight windows.</p>");
+        for block in r.windows.chunks(8) {
+            let mut head: Vec<String> = vec!["parameter".into()];
+            head.extend(block.iter().map(|w| format!("k={} ({:.1} s)", w.k, w.t_end)));
+            let mut rows: Vec<Vec<String>> = (0..r.names.len())
+                .map(|i| std::iter::once(r.names[i].clone()).chain(block.iter().map(|w| format!("{} ({}){}", format_sig(w.chi[i], 5), w.std_pct[i].map_or("-".into(), |p| format_sig(p, 3)), if w.updated[i] { "*" } else { "" }))).collect())
+                .collect();
+            rows.push(std::iter::once("tracking ‖e‖/‖q−q̄‖".to_string()).chain(block.iter().map(|w| format_sig(w.tracking_error_rel, 3))).collect());
+            rows.push(std::iter::once("torque error [%]".to_string()).chain(block.iter().map(|w| w.torque_error_rel.map_or("not solved".into(), |e| format_sig(100.0 * e, 3)))).collect());
+            let head_ref: Vec<&str> = head.iter().map(|s| s.as_str()).collect();
+            b.push_str(&table(&head_ref, &rows, true));
         }
-        head.extend(["tracking".into(), "torque error [%]".into()]);
-        let rows: Vec<Vec<String>> = r
-            .windows
-            .iter()
-            .map(|w| {
-                let mut row = vec![w.k.to_string(), format!("{:.2}", w.t_end)];
-                for i in 0..r.names.len() {
-                    row.extend([format_sig(w.chi[i], 6), w.std_pct[i].map_or("-".into(), |p| format!("{p:.3}"))]);
-                }
-                row.extend([format_sig(w.tracking_error_rel, 3), w.torque_error_rel.map_or("not solved".into(), |e| format!("{:.3}", 100.0 * e))]);
-                row
-            })
-            .collect();
-        let head_ref: Vec<&str> = head.iter().map(|s| s.as_str()).collect();
-        b.push_str(&table(&head_ref, &rows, true));
         let t: Vec<f64> = r.windows.iter().map(|w| w.t_end).collect();
-        let rel: Vec<Vec<f64>> = (0..r.names.len().min(6)).map(|i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs() } else { 0.0 }).collect()).collect();
-        let panels: Vec<Panel> = rel.iter().enumerate().map(|(i, v)| Panel { title: format!("{}: chi_hat - truth [% of truth]", r.names[i]), y_label: "%".into(), series: vec![("IDIM-ILIC", &v[..], RED)] }).collect();
+        // The six parameters furthest from the truth at the end (of those with a non-zero
+        // truth), said so: every parameter is in the tables.
+        let rel_err = |i: usize, w: &crate::ilic::WindowReport| 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs();
+        let mut shown: Vec<usize> = (0..r.names.len()).filter(|&i| r.windows.last().is_some_and(|w| w.truth[i] != 0.0)).collect();
+        if let Some(last) = r.windows.last() {
+            shown.sort_by(|&a, &c| rel_err(c, last).abs().total_cmp(&rel_err(a, last).abs()));
+        }
+        shown.truncate(6);
+        let _ = write!(b, "<p>Below: the {} of {} parameters furthest from the truth after the last window (relative error); every parameter is in the tables above.</p>", shown.len(), r.names.len());
+        let rel: Vec<Vec<f64>> = shown.iter().map(|&i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { rel_err(i, w) } else { 0.0 }).collect()).collect();
+        let panels: Vec<Panel> = rel.iter().zip(&shown).map(|(v, &i)| Panel { title: format!("{}: chi_hat - truth [% of truth]", r.names[i]), y_label: "%".into(), series: vec![("IDIM-ILIC", &v[..], RED)] }).collect();
         b.push_str(&panels_svg(&t, &panels, 1000)?);
         let track: Vec<f64> = r.windows.iter().map(|w| w.tracking_error_rel.max(1e-300).log10()).collect();
         b.push_str(&panels_svg(&t, &[Panel { title: "log10 tracking error ||e|| / ||q - mean(q)|| per window".into(), y_label: "log10".into(), series: vec![("tracking", &track[..], BLACK)] }], 1000)?);

@@ -26,9 +26,10 @@ fn browser(bin: &Path, profile: &Path, args: &[&str]) -> std::process::Output {
 fn check_page(bin: &Path, page: &Path, name: &str) {
     let dir = page.parent().unwrap();
     let url = format!("file://{}", page.display());
-    let dom = browser(bin, &dir.join("profile-dom"), &["--dump-dom", &url]);
+    let dom = browser(bin, &dir.join("profile-dom"), &["--window-size=1400,1000", "--dump-dom", &url]);
     let (out, err) = (String::from_utf8_lossy(&dom.stdout), String::from_utf8_lossy(&dom.stderr));
     assert!(out.contains("data-ready=\"1\""), "{name}: the page's script did not finish (a JavaScript error?): {err}");
+    assert!(out.contains("data-overflow=\"0\""), "{name}: the page scrolls sideways at 1400 px");
     assert!(!err.contains("Uncaught"), "{name}: JavaScript error: {err}");
     let png = dir.join("page.png");
     let shot = browser(bin, &dir.join("profile-shot"), &["--window-size=1280,3000", &format!("--screenshot={}", png.display()), &url]);
@@ -69,6 +70,18 @@ fn reports_render_in_a_real_browser() {
     let (code, _, err) = idim_cli(&["ilic", "--report", &dir.display().to_string()]);
     assert_eq!(code, 0, "{err}");
     check_page(&bin, &dir.join("index.html"), "ilic");
+    // The TX40's 52 parameters: every one in the page, which does not scroll sideways.
+    let dir = root.join("ilic-tx40");
+    let (code, _, err) = idim_cli(&["ilic", &example("tx40/ilic.toml").display().to_string(), "--report", &dir.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    check_page(&bin, &dir.join("index.html"), "ilic-tx40");
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let model = idim::model::load_model(example("tx40/model.toml")).unwrap();
+    let pm = idim::parameters::ParameterModel::new(&model, idim::parameters::FrictionModel::Symmetric, false).unwrap();
+    for n in &pm.names {
+        assert!(html.contains(&format!("<td class=\"l\">{n}</td>")), "{n} is not in the ILIC page");
+    }
+    assert!(html.contains("the 6 of 52 parameters furthest from the truth"));
 }
 
 #[test]
