@@ -72,6 +72,8 @@ pub struct Identification {
     /// Estimated `W chi` on the decimated rows (for plots).
     pub estimate: Vec<f64>,
     pub weighting: Weighting,
+    /// The `%sigma` above which a parameter is warned about (`estimation.std_pct_bound`).
+    pub std_pct_bound: f64,
     /// The torque delay used and, when estimated, the scan.
     pub delay: Option<DelayScan>,
     /// What may bias the result: per experiment, then the estimate's.
@@ -324,7 +326,7 @@ pub fn identify_validated(model: &Model, pm: &ParameterModel, logs: &[Log], vali
             estimate
         }
     };
-    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, delay, warnings, consistent, unconstrained_fit, selection })
+    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, std_pct_bound: est.std_pct_bound, delay, warnings, consistent, unconstrained_fit, selection })
 }
 
 /// Whether the rules doubt a cut-off or decimation the config gives, on some experiment.

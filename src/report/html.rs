@@ -24,21 +24,29 @@ fn page(title: &str, body: &str) -> String {
     format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body data-ready=\"0\">\n{body}\n<script>{SCRIPT}</script></body></html>\n", escape(title))
 }
 
-/// A vertical bar chart of `values` (capped at `cap`) labelled by `names`, inline SVG.
-fn bar_chart(names: &[String], values: &[Option<f64>], cap: f64, unit: &str) -> String {
-    let (w, h, left, bottom) = (1000.0, 260.0, 50.0, 70.0);
+/// A vertical bar chart of `values` (capped at `cap`) labelled by `names`, inline SVG, on a
+/// log axis from the decade below the smallest value to `cap`, with the warning `bound` drawn.
+fn bar_chart(names: &[String], values: &[Option<f64>], cap: f64, bound: f64, unit: &str) -> String {
+    let (w, h, left, top, bottom) = (1000.0, 270.0, 56.0, 12.0, 70.0);
     let n = names.len().max(1) as f64;
     let bw = (w - left - 10.0) / n;
+    let smallest = values.iter().flatten().filter(|v| **v > 0.0).fold(cap, |m, v| m.min(*v));
+    let (lo_dec, hi_dec) = ((smallest.max(1e-6)).log10().floor().min(cap.log10() - 1.0), cap.log10());
     let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">");
-    let y = |v: f64| (h - bottom) * (1.0 - v.min(cap) / cap);
-    for tick in [0.0, 0.25, 0.5, 0.75, 1.0] {
-        let yy = y(tick * cap);
-        let _ = write!(s, "<line x1=\"{left}\" y1=\"{yy:.1}\" x2=\"{w}\" y2=\"{yy:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{}{unit}</text>", left - 4.0, yy + 3.0, format_sig(tick * cap, 3));
+    let y = |v: f64| top + (h - bottom - top) * (1.0 - (v.clamp(10f64.powf(lo_dec), cap).log10() - lo_dec) / (hi_dec - lo_dec));
+    let mut d = lo_dec;
+    while d <= hi_dec + 1e-9 {
+        let yy = y(10f64.powf(d));
+        let _ = write!(s, "<line x1=\"{left}\" y1=\"{yy:.1}\" x2=\"{w}\" y2=\"{yy:.1}\" stroke=\"#ddd\"/><text x=\"{}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{}{unit}</text>", left - 4.0, yy + 3.0, format_sig(10f64.powf(d), 3));
+        d += 1.0;
     }
+    let yb = y(bound);
+    let _ = write!(s, "<line x1=\"{left}\" y1=\"{yb:.1}\" x2=\"{w}\" y2=\"{yb:.1}\" stroke=\"#b00020\" stroke-dasharray=\"5,4\"/><text x=\"{}\" y=\"{:.1}\" font-size=\"10\" fill=\"#b00020\" text-anchor=\"end\">warning above {}{unit}</text>", w - 4.0, yb - 3.0, format_sig(bound, 3));
+    let _ = write!(s, "<text transform=\"translate(12,{:.1}) rotate(-90)\" font-size=\"10\" text-anchor=\"middle\">%σ (log scale)</text>", (h - bottom + top) / 2.0);
     for (i, (name, v)) in names.iter().zip(values).enumerate() {
         let x = left + i as f64 * bw;
         if let Some(v) = v {
-            let color = if *v > cap { "#b00020" } else if *v > 10.0 { "#e69500" } else { "#2a7a9a" };
+            let color = if *v > bound { "#b00020" } else if *v > bound / 3.0 { "#e69500" } else { "#2a7a9a" };
             let _ = write!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{color}\"><title>{}: {}{unit}</title></rect>", x + 1.0, y(*v), (bw - 2.0).max(1.0), (h - bottom) - y(*v), escape(name), format_sig(*v, 3));
         }
         let _ = write!(s, "<text transform=\"translate({:.1},{:.1}) rotate(-60)\" font-size=\"9\" text-anchor=\"end\">{}</text>", x + bw / 2.0 + 3.0, h - bottom + 8.0, escape(name));
@@ -143,7 +151,7 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
         .collect();
     b.push_str(&table(&["parameter", "value", "σ", "%σ"], &rows, true));
     let pct: Vec<Option<f64>> = (0..pm.len()).map(|i| s.std_pct(i)).collect();
-    let _ = write!(b, "<p>%σ of each parameter ([GJJ] eq. 10), capped at 100 %:</p>{}", bar_chart(&id.names, &pct, 100.0, "%"));
+    let _ = write!(b, "<p>%σ of each parameter ([GJJ] eq. 10), log scale, capped at 100 %; the dashed line is the warning bound:</p>{}", bar_chart(&id.names, &pct, 100.0, id.std_pct_bound, "%"));
     if let Some(c) = &id.consistent {
         consistent_section(&mut b, id, c);
     }
@@ -298,7 +306,7 @@ pub fn excite_page(d: &crate::excite::Design, model: &crate::model::Model) -> Re
         let _ = write!(b, "<div class=\"warn\">{}</div>", escape(w));
     }
     b.push_str("<h2>Predicted %σ per base parameter</h2>");
-    b.push_str(&bar_chart(&d.names, &d.figures.percent_sigma, 50.0, "%"));
+    b.push_str(&bar_chart(&d.names, &d.figures.percent_sigma, 100.0, 30.0, "%"));
     let rows: Vec<Vec<String>> = d
         .names
         .iter()
