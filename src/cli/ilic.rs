@@ -161,31 +161,50 @@ pub fn run(args: IlicArgs) -> Result<()> {
     }
     std::fs::write(dir.join("table.md"), &text).map_err(|e| Error::io(dir.join("table.md"), e))?;
     super::write_json(Some(&dir.join("windows.json")), &doc)?;
-    // Fig. 3: position, reference and error x 100 (first joint).
-    let log = &main.log;
-    let err: Vec<f64> = log.qr[0].iter().zip(&log.q[0]).map(|(a, b)| 100.0 * (a - b)).collect();
-    plot_panels(
-        &dir.join("position.png"),
-        &log.t,
-        &[Panel { title: "position: reference (red), measured (blue), error x 100 (black)".into(), y_label: "q".into(), series: vec![("reference", &log.qr[0][..], RED), ("measured", &log.q[0][..], BLUE), ("error x 100", &err[..], BLACK)] }],
-        1000,
-    )?;
-    // Fig. 4: identified first parameter (the mass) per window, ILIC and IDIM-LS.
-    let t: Vec<f64> = main.windows.iter().map(|w| w.t_end).collect();
-    let ilic: Vec<f64> = main.windows.iter().map(|w| w.chi[0]).collect();
-    let ls: Vec<f64> = main.windows.iter().map(|w| w.idim_ls.as_ref().map_or(f64::NAN, |v| v[0].0)).collect();
-    let truth: Vec<f64> = main.windows.iter().map(|w| w.truth[0]).collect();
-    plot_panels(
-        &dir.join("mass.png"),
-        &t,
-        &[Panel { title: format!("identified {} per window", main.names[0]), y_label: main.names[0].clone(), series: vec![("IDIM-ILIC", &ilic[..], RED), ("IDIM-LS", &ls[..], BLUE), ("truth", &truth[..], BLACK)] }],
-        900,
-    )?;
+    figures(dir, &scenario, &main)?;
     let runs: Vec<&IlicRun> = std::iter::once(&main).chain(other.as_ref()).collect();
     let page = idim::report::html::ilic_page(&runs, "IDIM-ILIC")?;
     std::fs::write(dir.join("index.html"), page).map_err(|e| Error::io(dir.join("index.html"), e))?;
     println!("report written to {}", dir.display());
     Ok(())
+}
+
+/// The report's figures: `position.png` (paper Fig. 3: joint 1's reference and measured
+/// position, then each joint's tracking error on its own axis) and `mass.png` (Fig. 4: the
+/// parameters a payload changes, or the first one, per window against the truth, all held
+/// between their updates as the controller holds them).
+fn figures(dir: &std::path::Path, scenario: &Scenario, r: &IlicRun) -> Result<()> {
+    let plant = scenario.plant.load()?;
+    let unit = |j: usize| if plant.joint(j).kind == idim::model::JointType::Prismatic { "m" } else { "rad" };
+    let log = &r.log;
+    let errors: Vec<Vec<f64>> = (0..log.dof()).map(|j| log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| a - b).collect()).collect();
+    let mut panels = vec![Panel { title: format!("joint 1: reference q_r (red) and measured q (blue) [{}]", unit(0)), y_label: format!("q [{}]", unit(0)), series: vec![("reference", &log.qr[0][..], RED), ("measured", &log.q[0][..], BLUE)] }];
+    for (j, e) in errors.iter().enumerate() {
+        panels.push(Panel { title: format!("joint {}: tracking error q_r - q [{}]", j + 1, unit(j)), y_label: format!("e [{}]", unit(j)), series: vec![("q_r - q", &e[..], BLACK)] });
+    }
+    plot_panels(&dir.join("position.png"), &log.t, &panels, 1000)?;
+    // Held values on a grid of 2000 instants: chi_hat in force, IDIM-LS of the last window,
+    // and the plant's truth (a payload is a step at its time).
+    let set = scenario.ilic.clone().unwrap_or_default();
+    let pm = idim::parameters::ParameterModel::new(&plant, idim::parameters::FrictionModel::Symmetric, set.offset)?;
+    let t_end = log.t.last().copied().unwrap_or(0.0);
+    let grid: Vec<f64> = (0..=2000).map(|k| t_end * k as f64 / 2000.0).collect();
+    let truth: Vec<Vec<f64>> = grid.iter().map(|&t| pm.values_of(&scenario.plant_at(&plant, t))).collect();
+    let changed: Vec<usize> = (0..pm.len()).filter(|&i| truth.iter().any(|v| (v[i] - truth[0][i]).abs() > 1e-12 * (1.0 + truth[0][i].abs()))).take(4).collect();
+    let shown = if changed.is_empty() { vec![0] } else { changed };
+    let held = |value: &dyn Fn(&idim::ilic::WindowReport) -> f64, start: f64| -> Vec<f64> {
+        grid.iter().map(|&t| r.windows.iter().take_while(|w| w.t_end <= t).last().map_or(start, value)).collect()
+    };
+    let series: Vec<[Vec<f64>; 3]> = shown
+        .iter()
+        .map(|&i| [held(&|w| w.chi[i], r.chi0[i]), held(&|w| w.idim_ls.as_ref().map_or(f64::NAN, |v| v[i].0), f64::NAN), truth.iter().map(|v| v[i]).collect()])
+        .collect();
+    let panels: Vec<Panel> = shown
+        .iter()
+        .zip(&series)
+        .map(|(&i, [ilic, ls, tr])| Panel { title: format!("{}: IDIM-ILIC in force (red), IDIM-LS of the last window (blue), truth (black)", r.names[i]), y_label: r.names[i].clone(), series: vec![("IDIM-ILIC", &ilic[..], RED), ("IDIM-LS", &ls[..], BLUE), ("truth", &tr[..], BLACK)] })
+        .collect();
+    plot_panels(&dir.join("mass.png"), &grid, &panels, 1000)
 }
 
 /// `--sweep`: one table per swept setting.

@@ -54,11 +54,20 @@ where
             .map_err(|e| err(&e))?;
         for (name, s, color) in &panel.series {
             let color = *color;
-            chart
-                .draw_series(LineSeries::new(t.iter().copied().zip(s.iter().copied()), color))
-                .map_err(|e| err(&e))?
-                .label(*name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            // Gaps where the series is not finite (a value not defined there): drawn as gaps.
+            let points: Vec<(f64, f64)> = t.iter().copied().zip(s.iter().copied()).collect();
+            let mut runs = points.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()).peekable();
+            if runs.peek().is_none() {
+                continue;
+            }
+            let mut first = true;
+            for run in runs {
+                let drawn = chart.draw_series(LineSeries::new(run.iter().copied(), color)).map_err(|e| err(&e))?;
+                if first {
+                    drawn.label(*name).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                    first = false;
+                }
+            }
         }
         chart
             .configure_series_labels()
