@@ -55,6 +55,53 @@ fn bar_chart(names: &[String], values: &[Option<f64>], cap: f64, bound: f64, uni
     s
 }
 
+/// A heat map of `values[row][column]` (relative errors, shown as `log10 |v|` from 1e-6 to
+/// 1 (1e-4 % to 100 %) on a blue-to-red scale; grey where not defined), rows labelled by `rows`, columns by
+/// `columns`; each cell's value on hover.
+fn heat_map(rows: &[String], columns: &[String], values: &[Vec<Option<f64>>]) -> String {
+    let (left, top, w_max) = (90.0, 40.0, 1000.0);
+    let cw = ((w_max - left - 110.0) / columns.len().max(1) as f64).clamp(4.0, 40.0);
+    let rh = 13.0;
+    let (w, h) = (left + cw * columns.len() as f64 + 110.0, top + rh * rows.len() as f64 + 10.0);
+    let (lo, hi) = (-6.0, 0.0);
+    let colour = |x: f64| {
+        // Blue (small error) through yellow to red (100 % and more).
+        let u = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+        let (r, g, b) = if u < 0.5 { let v = u / 0.5; (40.0 + 215.0 * v, 90.0 + 150.0 * v, 200.0 - 150.0 * v) } else { let v = (u - 0.5) / 0.5; (255.0, 240.0 - 200.0 * v, 50.0 - 20.0 * v) };
+        format!("rgb({:.0},{:.0},{:.0})", r, g, b)
+    };
+    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\">");
+    for (c, label) in columns.iter().enumerate() {
+        if columns.len() <= 30 || c % (columns.len() / 20).max(1) == 0 {
+            let _ = write!(s, "<text transform=\"translate({:.1},{:.1}) rotate(-45)\" font-size=\"9\">{}</text>", left + (c as f64 + 0.3) * cw, top - 4.0, escape(label));
+        }
+    }
+    for (r, name) in rows.iter().enumerate() {
+        let y = top + r as f64 * rh;
+        let _ = write!(s, "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"end\">{}</text>", left - 4.0, y + rh - 3.0, escape(name));
+        for (c, v) in values[r].iter().enumerate() {
+            let (fill, text) = match v {
+                Some(v) if v.is_finite() => (colour(v.abs().max(1e-300).log10()), format!("{}: {} {}", escape(name), escape(&columns[c]), format_sig(100.0 * v, 3) + " %")),
+                _ => ("#ccc".to_string(), format!("{}: {} not defined", escape(name), escape(&columns[c]))),
+            };
+            let _ = write!(s, "<rect x=\"{:.1}\" y=\"{y:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{fill}\"><title>{text}</title></rect>", left + c as f64 * cw, cw - 0.5, rh - 0.5);
+        }
+    }
+    // The colour scale.
+    let x0 = left + cw * columns.len() as f64 + 20.0;
+    for k in 0..=12 {
+        let x = lo + (hi - lo) * k as f64 / 12.0;
+        let y = top + (rows.len() as f64 * rh - 10.0) * (1.0 - k as f64 / 12.0);
+        let _ = write!(s, "<rect x=\"{x0:.1}\" y=\"{y:.1}\" width=\"12\" height=\"{:.1}\" fill=\"{}\"/>", (rows.len() as f64 * rh - 10.0) / 12.0 + 0.5, colour(x));
+        if k % 2 == 0 {
+            let label = ["0.0001 %", "0.001 %", "0.01 %", "0.1 %", "1 %", "10 %", "100 % and more"][((x - lo).round() as usize).min(6)];
+            let _ = write!(s, "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"9\">{label}</text>", x0 + 15.0, y + 4.0);
+        }
+    }
+    s.push_str("</svg>");
+    s
+}
+
 /// A histogram of `x` in `bins` bins, inline SVG.
 fn histogram(x: &[f64], bins: usize) -> String {
     let (w, h) = (600.0, 220.0);
@@ -258,6 +305,22 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
             let head_ref: Vec<&str> = head.iter().map(|s| s.as_str()).collect();
             b.push_str(&table(&head_ref, &rows, true));
         }
+        // Every parameter in one picture: the relative error of chi_hat per window against the
+        // truth (against the final estimate where the truth is zero).
+        let last = r.windows.last();
+        let errors: Vec<Vec<Option<f64>>> = (0..r.names.len())
+            .map(|i| {
+                r.windows
+                    .iter()
+                    .map(|w| {
+                        let reference = if w.truth[i] != 0.0 { w.truth[i] } else { last.map_or(0.0, |l| l.chi[i]) };
+                        (reference != 0.0).then(|| (w.chi[i] - reference) / reference.abs())
+                    })
+                    .collect()
+            })
+            .collect();
+        let labels: Vec<String> = r.windows.iter().map(|w| format!("k={}", w.k)).collect();
+        let _ = write!(b, "<p>Convergence of every parameter: |chi_hat - truth| / |truth| after each window (log colour scale, 0.0001 % blue to 100 % red; against the final estimate where the truth is zero; grey: not defined). Hover a cell for its value.</p>{}", heat_map(&r.names, &labels, &errors));
         let t: Vec<f64> = r.windows.iter().map(|w| w.t_end).collect();
         // The six parameters furthest from the truth at the end (of those with a non-zero
         // truth), said so: every parameter is in the tables.

@@ -82,6 +82,11 @@ fn reports_render_in_a_real_browser() {
         assert!(html.contains(&format!("<td class=\"l\">{n}</td>")), "{n} is not in the ILIC page");
     }
     assert!(html.contains("the 6 of 52 parameters furthest from the truth"));
+    // The heat map: one cell per parameter and window (6 windows), each with its value.
+    assert!(html.contains("Convergence of every parameter"));
+    for n in &pm.names {
+        assert_eq!(html.matches(&format!("<title>{n}: k=")).count(), 6, "{n}'s row of the heat map");
+    }
 }
 
 #[test]
