@@ -175,14 +175,8 @@ pub fn run(args: IlicArgs) -> Result<()> {
 /// between their updates as the controller holds them).
 fn figures(dir: &std::path::Path, scenario: &Scenario, r: &IlicRun) -> Result<()> {
     let plant = scenario.plant.load()?;
-    let unit = |j: usize| if plant.joint(j).kind == idim::model::JointType::Prismatic { "m" } else { "rad" };
+    idim::report::plot_tracking(&dir.join("position.png"), &r.log, &plant, 1)?;
     let log = &r.log;
-    let errors: Vec<Vec<f64>> = (0..log.dof()).map(|j| log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| a - b).collect()).collect();
-    let mut panels = vec![Panel { title: format!("joint 1: reference q_r (red) and measured q (blue) [{}]", unit(0)), y_label: format!("q [{}]", unit(0)), series: vec![("reference", &log.qr[0][..], RED), ("measured", &log.q[0][..], BLUE)] }];
-    for (j, e) in errors.iter().enumerate() {
-        panels.push(Panel { title: format!("joint {}: tracking error q_r - q [{}]", j + 1, unit(j)), y_label: format!("e [{}]", unit(j)), series: vec![("q_r - q", &e[..], BLACK)] });
-    }
-    plot_panels(&dir.join("position.png"), &log.t, &panels, 1000)?;
     // Held values on a grid of 2000 instants: chi_hat in force, IDIM-LS of the last window,
     // and the plant's truth (a payload is a step at its time).
     let set = scenario.ilic.clone().unwrap_or_default();

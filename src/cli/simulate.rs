@@ -1,9 +1,7 @@
 //! `idim simulate`: run a closed-loop scenario, write the log and a plot.
 
 use idim::error::{Error, Result};
-use idim::report::{plot_panels, Panel};
 use idim::simulation::{Scenario, Simulation};
-use plotters::style::{BLACK, BLUE, RED};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -14,7 +12,8 @@ pub struct SimulateArgs {
     /// Write the log (t, qr*, qdr*, qddr*, q*, tau*, u*) as CSV.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Plot reference, position and error x 100 per joint (PNG or SVG).
+    /// Plot each joint's reference and measured position, and its tracking error on its own
+    /// axis (PNG or SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -57,15 +56,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         println!("log written to {}", p.display());
     }
     if let Some(p) = &args.plot {
-        let err100: Vec<Vec<f64>> = (0..n).map(|j| log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| 100.0 * (a - b)).collect()).collect();
-        let panels: Vec<Panel> = (0..n)
-            .map(|j| Panel {
-                title: format!("joint {}: reference, measured position, error x 100", j + 1),
-                y_label: "position".into(),
-                series: vec![("reference", &log.qr[j][..], RED), ("measured", &log.q[j][..], BLUE), ("error x 100", &err100[j][..], BLACK)],
-            })
-            .collect();
-        plot_panels(p, &log.t, &panels, 1000)?;
+        idim::report::plot_tracking(p, log, &plant, n)?;
         println!("plot written to {}", p.display());
     }
     Ok(())

@@ -16,7 +16,7 @@ pub fn escape(s: &str) -> String {
     crate::io::escape_markup(s)
 }
 
-const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100px;color:#222}h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ccc}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}th{background:#f3f3f3;cursor:pointer}td.l,th.l{text-align:left}.warn{background:#fff4e0;border-left:4px solid #e69500;padding:.4em .8em;margin:.3em 0}.ok{color:#2a7a2a}.bad{color:#b00020}code{background:#f3f3f3;padding:0 .2em}";
+const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100px;color:#222}h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ccc}table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}th{background:#f3f3f3;cursor:pointer}td.l,th.l{text-align:left}.warn{background:#fff4e0;border-left:4px solid #e69500;padding:.4em .8em;margin:.3em 0}.windows td{white-space:nowrap}.ok{color:#2a7a2a}.bad{color:#b00020}code{background:#f3f3f3;padding:0 .2em}";
 
 const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(h,i){h.addEventListener('click',function(){var t=h.closest('table'),rows=Array.from(t.querySelectorAll('tr')).slice(1),asc=h.dataset.asc!=='1';h.dataset.asc=asc?'1':'0';rows.sort(function(a,b){var x=a.children[i].textContent,y=b.children[i].textContent,nx=parseFloat(x),ny=parseFloat(y);var c=(isNaN(nx)||isNaN(ny))?x.localeCompare(y):nx-ny;return asc?c:-c;});rows.forEach(function(r){t.appendChild(r);});});});document.body.dataset.overflow=document.documentElement.scrollWidth>window.innerWidth?'1':'0';document.body.dataset.ready='1';";
 
@@ -293,18 +293,19 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
     let mut b = format!("<h1>{}</h1>", escape(title));
     for r in runs {
         let _ = write!(b, "<h2>{:?} formulation</h2><p>{} windows, {:.2} s of computation.</p>", r.formulation, r.windows.len(), r.elapsed_s);
-        b.push_str("<p>chi_hat after each window's update: value (%σ of the window's estimate), * where the window updated it; the parameters as rows, the windows as columns, in blocks of eight windows.</p>");
-        for block in r.windows.chunks(8) {
+        b.push_str("<p>chi_hat after each window's update: value (%σ of the window's estimate), * where the window updated it; the parameters as rows, the windows as columns, in blocks of six windows.</p><div class=\"windows\">");
+        for block in r.windows.chunks(6) {
             let mut head: Vec<String> = vec!["parameter".into()];
             head.extend(block.iter().map(|w| format!("k={} ({:.1} s)", w.k, w.t_end)));
             let mut rows: Vec<Vec<String>> = (0..r.names.len())
-                .map(|i| std::iter::once(r.names[i].clone()).chain(block.iter().map(|w| format!("{} ({}){}", format_sig(w.chi[i], 5), w.std_pct[i].map_or("-".into(), |p| format_sig(p, 3)), if w.updated[i] { "*" } else { "" }))).collect())
+                .map(|i| std::iter::once(r.names[i].clone()).chain(block.iter().map(|w| format!("{} ({}){}", format_sig(w.chi[i], 5), w.std_pct[i].map_or("-".into(), |p| format_sig(p, 2)), if w.updated[i] { "*" } else { "" }))).collect())
                 .collect();
             rows.push(std::iter::once("tracking ‖e‖/‖q−q̄‖".to_string()).chain(block.iter().map(|w| format_sig(w.tracking_error_rel, 3))).collect());
             rows.push(std::iter::once("torque error [%]".to_string()).chain(block.iter().map(|w| w.torque_error_rel.map_or("not solved".into(), |e| format_sig(100.0 * e, 3)))).collect());
             let head_ref: Vec<&str> = head.iter().map(|s| s.as_str()).collect();
             b.push_str(&table(&head_ref, &rows, true));
         }
+        b.push_str("</div>");
         // Every parameter in one picture: the relative error of chi_hat per window against the
         // truth (against the final estimate where the truth is zero).
         let last = r.windows.last();

@@ -98,6 +98,21 @@ pub fn plot_panels(path: &Path, t: &[f64], panels: &[Panel], width: u32) -> Resu
     }
 }
 
+/// A closed loop's tracking, per joint: the reference and measured position (for the first
+/// `positions` joints), then the tracking error `q_r - q` on its own axis, in the joint's unit.
+pub fn plot_tracking(path: &Path, log: &crate::simulation::SimLog, plant: &crate::model::Model, positions: usize) -> Result<()> {
+    let unit = |j: usize| if plant.joint(j).kind == crate::model::JointType::Prismatic { "m" } else { "rad" };
+    let errors: Vec<Vec<f64>> = (0..log.dof()).map(|j| log.qr[j].iter().zip(&log.q[j]).map(|(a, b)| a - b).collect()).collect();
+    let mut panels = Vec::new();
+    for (j, e) in errors.iter().enumerate() {
+        if j < positions {
+            panels.push(Panel { title: format!("joint {}: reference q_r (red) and measured q (blue) [{}]", j + 1, unit(j)), y_label: format!("q [{}]", unit(j)), series: vec![("reference", &log.qr[j][..], RED), ("measured", &log.q[j][..], BLUE)] });
+        }
+        panels.push(Panel { title: format!("joint {}: tracking error q_r - q [{}]", j + 1, unit(j)), y_label: format!("e [{}]", unit(j)), series: vec![("q_r - q", &e[..], BLACK)] });
+    }
+    plot_panels(path, &log.t, &panels, 1000)
+}
+
 /// Measured and estimated torque and their difference, one panel per joint (of the first
 /// experiment).
 pub fn plot_identification(path: &Path, id: &Identification, n: usize) -> Result<()> {

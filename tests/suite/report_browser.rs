@@ -31,8 +31,12 @@ fn check_page(bin: &Path, page: &Path, name: &str) {
     assert!(out.contains("data-ready=\"1\""), "{name}: the page's script did not finish (a JavaScript error?): {err}");
     assert!(out.contains("data-overflow=\"0\""), "{name}: the page scrolls sideways at 1400 px");
     assert!(!err.contains("Uncaught"), "{name}: JavaScript error: {err}");
-    let png = dir.join("page.png");
-    let shot = browser(bin, &dir.join("profile-shot"), &["--window-size=1280,3000", &format!("--screenshot={}", png.display()), &url]);
+    // Kept as the test's artefact, beside the build (target/tmp/browser/NAME.png).
+    let artefacts = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser");
+    std::fs::create_dir_all(&artefacts).unwrap();
+    let png = artefacts.join(format!("{name}.png"));
+    let _ = std::fs::remove_file(&png);
+    let shot = browser(bin, &dir.join("profile-shot"), &["--window-size=1400,3000", &format!("--screenshot={}", png.display()), &url]);
     assert!(png.exists(), "{name}: no screenshot: {}", String::from_utf8_lossy(&shot.stderr));
     let img = image::open(&png).unwrap().to_rgb8();
     let (mut colors, mut ink) = (std::collections::HashSet::new(), 0usize);
@@ -43,7 +47,7 @@ fn check_page(bin: &Path, page: &Path, name: &str) {
         }
     }
     let share = ink as f64 / (img.pixels().len() / 7) as f64;
-    eprintln!("{name}: {} colours, {:.1} % ink", colors.len(), 100.0 * share);
+    eprintln!("{name}: {} colours, {:.1} % ink; screenshot {}", colors.len(), 100.0 * share, png.display());
     assert!(colors.len() > 20 && share > 0.02, "{name}: a blank page ({} colours, {share} ink)", colors.len());
 }
 
