@@ -1,6 +1,7 @@
 //! IDIM-ILIC costs on the TX40: one control step (CTC plus feeding the identifier with the
-//! hold-averaged regressor) and one window solve (10 s window). Baseline in the same run: the
-//! plain CTC step without the identifier.
+//! hold-averaged regressor), the same with windows ending and the update on a worker thread
+//! (freezes, block copies, swaps), and one window solve (10 s window). Baseline in the same
+//! run: the plain CTC step without the identifier.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use idim::control::{Controller, Ctc, EdotMode};
@@ -35,6 +36,23 @@ fn bench(c: &mut Criterion) {
         for s in 0..steps {
             traj.eval(s as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
             ilic.command(&qr, &qr, &qdr, &qddr, &mut tau);
+        }
+        std::time::Duration::from_secs_f64(start.elapsed().as_secs_f64() * iters as f64 / steps as f64)
+    }));
+    // The control half with the update on its worker: windows of 2 s every 0.5 s, so that
+    // windows end, are frozen and copied, and updates are swapped in within the timed steps.
+    let mk_threaded = || {
+        let o = IlicOptions { formulation: Formulation::Improved, column: CoulombColumn::Atan, alpha: 1000.0, sigma_max: 15.0, dt: 1e-3, window: 2_000, update_every: 500, lowpass: 5.0, keep: 10, rest_mask: true, estimation: ilic_estimation(), torque_limit: Vec::new(), settle_samples: 0, trust: 0.5, swap_delay: 20 };
+        let (control, updater) = IlicController::new(mk_ctc(), &model, Box::new(traj.clone()), &o).unwrap().into_halves();
+        (control, idim::ilic::UpdateThread::spawn(updater).unwrap())
+    };
+    g.bench_function("control_step_with_the_update_on_a_worker", |b| b.iter_custom(|iters| {
+        let steps = iters.clamp(1, 20_000);
+        let (mut control, _worker) = mk_threaded();
+        let start = std::time::Instant::now();
+        for s in 0..steps {
+            traj.eval(s as f64 * 1e-3, &mut qr, &mut qdr, &mut qddr);
+            control.step_with_reference(&qr, &qr, &qdr, &qddr, &mut tau);
         }
         std::time::Duration::from_secs_f64(start.elapsed().as_secs_f64() * iters as f64 / steps as f64)
     }));
