@@ -49,6 +49,9 @@ fn a_loop_that_cannot_run_is_refused_by_setting() {
         (PlantLoop { omega: f64::NAN, ..setup(IlicSettings::default()) }, "omega"),
         (PlantLoop { torque_limit: vec![10.0; 2], ..setup(IlicSettings::default()) }, "`torque_limit`: 2 values"),
         (setup(IlicSettings { sigma_max: -1.0, ..IlicSettings::default() }), "ilic.sigma_max"),
+        (setup(IlicSettings { swap_delay: -0.01, ..IlicSettings::default() }), "ilic.swap_delay"),
+        (setup(IlicSettings { swap_delay: f64::NAN, ..IlicSettings::default() }), "ilic.swap_delay"),
+        (setup(IlicSettings { swap_delay: f64::INFINITY, ..IlicSettings::default() }), "ilic.swap_delay"),
     ];
     for (s, key) in cases {
         let e = IlicController::for_plant(&model, reference(), &s).err().expect("refused").to_string();
