@@ -3,7 +3,7 @@
 //! thread it starts, or polled by the caller on a thread of its choice).
 
 use crate::robot::IdimScenario;
-use crate::{check, fail, give, guard, handle, input, output, release, text, IdimStatus};
+use crate::{check, fail, give, guard, handle, input, output, release, shared, text, IdimStatus};
 use idim_core::ilic::{controller_for, plant_loop_from_toml, IlicController, IlicLoop, UpdateThread, WindowRecord, WindowUpdater};
 use idim_core::model::ModelSource;
 use idim_core::parameters::ParameterModel;
@@ -96,8 +96,7 @@ fn halves(c: IlicController, control_out: *mut *mut IdimIlic, updater_out: *mut 
 #[no_mangle]
 pub extern "C" fn idim_ilic_from_scenario(scenario: *const IdimScenario, control_out: *mut *mut IdimIlic, updater_out: *mut *mut IdimUpdater) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or a live handle.
-        let s = unsafe { scenario.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, "scenario: NULL handle"))?;
+        let s = shared(scenario, "scenario")?;
         halves(check(controller_for(&s.scenario, &s.plant, None))?, control_out, updater_out)
     })
 }
@@ -178,8 +177,7 @@ pub extern "C" fn idim_ilic_parameter_name(ilic: *const IdimIlic, i: usize) -> *
 #[no_mangle]
 pub extern "C" fn idim_ilic_parameters(ilic: *const IdimIlic, chi: *mut f64, len: usize) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or a live handle.
-        let c = unsafe { ilic.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, "ilic: NULL handle"))?;
+        let c = shared(ilic, "ilic")?;
         let p = c.control.parameters();
         if len != p.len() {
             return Err(fail(IdimStatus::IdimInvalidArgument, format!("len: {len} for {} parameters", p.len())));

@@ -109,6 +109,12 @@ pub(crate) fn handle<'a, T>(p: *mut T, name: &str) -> Result<&'a mut T, IdimStat
     unsafe { p.as_mut() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, format!("{name}: NULL handle")))
 }
 
+/// A handle argument read only.
+pub(crate) fn shared<'a, T>(p: *const T, name: &str) -> Result<&'a T, IdimStatus> {
+    // SAFETY: a non-NULL handle was made by this library and outlives the call.
+    unsafe { p.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, format!("{name}: NULL handle")))
+}
+
 /// An input array of `len` doubles.
 pub(crate) fn input<'a>(p: *const f64, len: usize, name: &str) -> Result<&'a [f64], IdimStatus> {
     if p.is_null() {

@@ -1,7 +1,7 @@
 //! A robot model and its dynamics: the inverse dynamics, the regressor, the inertia matrix,
 //! and a computed-torque controller on it.
 
-use crate::{check, fail, give, guard, handle, input, output, release, text, IdimStatus};
+use crate::{check, fail, give, guard, handle, input, output, release, shared, text, IdimStatus};
 use idim_core::control::{Controller, Ctc, EdotMode};
 use idim_core::dynamics::{mass_matrix, regressor_into, rnea, Coulomb, Data};
 use idim_core::model::{Model, ModelSource};
@@ -98,8 +98,7 @@ pub struct IdimCtc {
 #[no_mangle]
 pub extern "C" fn idim_ctc_new(model: *const IdimModel, omega: f64, xi: f64, alpha: f64, rate: f64, out: *mut *mut IdimCtc) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or a live handle.
-        let m = unsafe { model.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, "model: NULL handle"))?;
+        let m = shared(model, "model")?;
         if !(rate > 0.0 && rate.is_finite()) {
             return Err(fail(IdimStatus::IdimSetting, format!("rate: {rate} Hz must be positive and finite")));
         }

@@ -2,7 +2,7 @@
 //! through the same calls as a real robot's loop.
 
 use crate::ilic::IdimIlic;
-use crate::{check, fail, give, guard, handle, input, output, release, text, IdimStatus};
+use crate::{check, fail, give, guard, handle, input, output, release, shared, text, IdimStatus};
 use crate::model::IdimModel;
 use idim_core::dynamics::Data;
 use idim_core::model::Model;
@@ -59,8 +59,7 @@ pub extern "C" fn idim_scenario_duration(scenario: *const IdimScenario) -> f64 {
 #[no_mangle]
 pub extern "C" fn idim_scenario_reference(scenario: *const IdimScenario, t: f64, qr: *mut f64, qdr: *mut f64, qddr: *mut f64) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or a live handle.
-        let s = unsafe { scenario.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, "scenario: NULL handle"))?;
+        let s = shared(scenario, "scenario")?;
         let n = s.plant.dof();
         s.reference.eval(t, output(qr, n, "qr")?, output(qdr, n, "qdr")?, output(qddr, n, "qddr")?);
         Ok(())
@@ -71,8 +70,7 @@ pub extern "C" fn idim_scenario_reference(scenario: *const IdimScenario, t: f64,
 #[no_mangle]
 pub extern "C" fn idim_scenario_model(scenario: *const IdimScenario, out: *mut *mut IdimModel) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or a live handle.
-        let s = unsafe { scenario.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, "scenario: NULL handle"))?;
+        let s = shared(scenario, "scenario")?;
         give(out, IdimModel { data: Data::new(&s.plant), model: s.plant.clone() }, "out")
     })
 }
@@ -93,8 +91,7 @@ pub struct IdimRobot {
 #[no_mangle]
 pub extern "C" fn idim_robot_new(scenario: *const IdimScenario, out: *mut *mut IdimRobot) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or a live handle.
-        let s = unsafe { scenario.as_ref() }.ok_or_else(|| fail(IdimStatus::IdimInvalidArgument, "scenario: NULL handle"))?;
+        let s = shared(scenario, "scenario")?;
         let trajectory = check(s.scenario.trajectory(&s.plant))?;
         let robot = check(SimulatedRobot::new(&s.scenario, &s.plant, trajectory.as_ref()))?;
         let n = robot.dof();
@@ -137,9 +134,7 @@ pub extern "C" fn idim_robot_time(robot: *const IdimRobot) -> f64 {
 #[no_mangle]
 pub extern "C" fn idim_robot_parameters(robot: *const IdimRobot, ilic: *const IdimIlic, out: *mut f64, len: usize) -> IdimStatus {
     guard(|| {
-        // SAFETY: NULL or live handles.
-        let (r, c) = unsafe { (robot.as_ref(), ilic.as_ref()) };
-        let (Some(r), Some(c)) = (r, c) else { return Err(fail(IdimStatus::IdimInvalidArgument, "robot or ilic: NULL handle")) };
+        let (r, c) = (shared(robot, "robot")?, shared(ilic, "ilic")?);
         let truth = c.pm.values_of(&r.robot.plant_model);
         if len != truth.len() {
             return Err(fail(IdimStatus::IdimInvalidArgument, format!("len: {len} for {} parameters", truth.len())));

@@ -183,7 +183,11 @@ fn figures(dir: &std::path::Path, scenario: &Scenario, r: &IlicRun) -> Result<()
     let pm = idim::parameters::ParameterModel::new(&plant, idim::parameters::FrictionModel::Symmetric, set.offset)?;
     let t_end = log.t.last().copied().unwrap_or(0.0);
     let grid: Vec<f64> = (0..=2000).map(|k| t_end * k as f64 / 2000.0).collect();
-    let truth: Vec<Vec<f64>> = grid.iter().map(|&t| pm.values_of(&scenario.plant_at(&plant, t))).collect();
+    // The truth changes only at the payload events: one model per number of events applied.
+    let mut times: Vec<f64> = scenario.events.iter().map(|e| e.t).collect();
+    times.sort_by(f64::total_cmp);
+    let stages: Vec<Vec<f64>> = std::iter::once(f64::NEG_INFINITY).chain(times.iter().copied()).map(|t| pm.values_of(&scenario.plant_at(&plant, t))).collect();
+    let truth: Vec<&Vec<f64>> = grid.iter().map(|&t| &stages[times.iter().filter(|e| **e <= t).count()]).collect();
     let changed: Vec<usize> = (0..pm.len()).filter(|&i| truth.iter().any(|v| (v[i] - truth[0][i]).abs() > 1e-12 * (1.0 + truth[0][i].abs()))).take(4).collect();
     let shown = if changed.is_empty() { vec![0] } else { changed };
     let held = |value: &dyn Fn(&idim::ilic::WindowReport) -> f64, start: f64| -> Vec<f64> {
