@@ -84,6 +84,14 @@ impl Error {
             other => other.in_file(file),
         }
     }
+    /// Put a setting's key under the table `prefix` (`trajectory` read in `[closed_loop]`
+    /// becomes `closed_loop.trajectory`).
+    pub fn in_key(self, prefix: &str) -> Self {
+        match self {
+            Error::Setting { key, message } if !key.starts_with(prefix) => Error::Setting { key: format!("{prefix}.{key}"), message },
+            other => other,
+        }
+    }
     /// Attach a file path to a model error that has none.
     pub fn in_file(self, file: impl Into<PathBuf>) -> Self {
         match self {

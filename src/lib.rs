@@ -17,6 +17,7 @@
 //! - [`identification`]: IDIM-LS ([GJJ] eq. 4-10).
 //! - [`trajectory`], [`control`] (CTC, [GJJ] eq. 11-16), [`simulation`]: the closed loop.
 //! - [`ilic`]: IDIM-ILIC ([GJJ] section V, eq. 17-28).
+//! - [`study`]: benchmarks of the methods (BIRDy's Monte-Carlo protocol).
 //! - [`report`]: plots.
 //!
 //! The command line is the binary's (`src/main.rs`, `src/cli/`); the library never parses a
@@ -58,6 +59,7 @@ pub mod signal;
 pub mod simd;
 pub mod simulation;
 pub mod spatial;
+pub mod study;
 pub mod trajectory;
 
 pub use error::{Error, Result};

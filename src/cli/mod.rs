@@ -8,6 +8,7 @@ mod ilic;
 mod model_show;
 mod predict;
 mod simulate;
+mod study;
 
 use idim::error::{Error, Result};
 use idim::model::{Model, ModelSource};
@@ -32,10 +33,13 @@ pub enum Command {
     Identify(identify::IdentifyArgs),
     /// IDIM-ILIC: iterative learning identification and CTC (default: the paper's study).
     Ilic(ilic::IlicArgs),
-    /// Closed-loop simulation of a scenario (CTC or cascade control, sensors, plant).
+    /// Closed-loop simulation of a scenario (CTC, PD or cascade control, sensors, plant).
     Simulate(simulate::SimulateArgs),
     /// Design an optimal exciting trajectory (Fourier series, rest to rest, within the limits).
     Excite(excite::ExciteArgs),
+    /// Benchmarks of the identification methods (BIRDy's Monte-Carlo protocol).
+    #[command(subcommand)]
+    Study(study::StudyCommand),
     /// Time the dynamics kernels (IDM, regressor, mass matrix, forward dynamics).
     Bench(bench::BenchArgs),
 }
@@ -56,6 +60,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Ilic(a) => ilic::run(a),
         Command::Excite(a) => excite::run(a),
+        Command::Study(a) => study::run(a),
     }
 }
 

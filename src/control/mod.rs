@@ -1,12 +1,14 @@
-//! Controllers (paper section IV): Computed Torque Control on base parameters, and the
-//! EMPS benchmark's cascade controller. Both output a joint torque per control period and
-//! allocate nothing per step.
+//! Controllers (paper section IV): Computed Torque Control on base parameters, the EMPS
+//! benchmark's cascade controller, and a joint PD without feed-forward (BIRDy's benchmark).
+//! Each outputs a joint torque per control period and allocates nothing per step.
 
 mod cascade;
 mod ctc;
+mod pd;
 
 pub use cascade::Cascade;
 pub use ctc::{Ctc, EdotMode};
+pub use pd::Pd;
 
 /// A discrete-time joint controller running at a fixed period.
 pub trait Controller {

@@ -344,6 +344,10 @@ pub struct IdentifyOptions {
     pub estimation: Estimation,
     /// The regulariser and bounds of a consistent estimate (`[consistency]`).
     pub consistency: Consistency,
+    /// The estimator (`[estimation] method`) and, for IDIM-IV and DIDIM, how they iterate.
+    pub refinement: super::refine::Refinement,
+    /// The closed loop the data were taken in (`[closed_loop]`), for IDIM-IV and DIDIM.
+    pub closed_loop: Option<crate::simulation::ClosedLoopSpec>,
 }
 
 /// `drive = { Ia = .., Fv = .., Fc = .., OFF = .. }`: the drive terms of every joint (absent
@@ -384,12 +388,20 @@ struct EstimationTable {
     condition_bound: f64,
     /// Default `"none"`; `"lmi"` for a physically consistent estimate ([consistency] table).
     consistency: ConsistencyMode,
+    /// `"ls"` (default), `"iv"` or `"didim"` (with a `[closed_loop]` table).
+    method: super::refine::Method,
+    /// IDIM-IV / DIDIM: at most this many updates (default 20), the relative change that
+    /// stops them (default 1e-3; BIRDy uses 0.025), and the start (`"ls"`, default, or `"model"`).
+    iterations: usize,
+    tolerance: f64,
+    start: super::refine::Start,
 }
 
 impl Default for EstimationTable {
     fn default() -> Self {
         let e = Estimation::default();
-        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound, consistency: e.consistency }
+        let r = super::refine::Refinement::default();
+        EstimationTable { friction: FrictionModel::Symmetric, offset: true, drive: None, joint: Vec::new(), sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound, consistency: e.consistency, method: r.method, iterations: r.iterations, tolerance: r.tolerance, start: r.start }
     }
 }
 
@@ -555,6 +567,8 @@ struct ConfigFile {
     base: BaseTable,
     #[serde(default)]
     consistency: Consistency,
+    #[serde(default)]
+    closed_loop: Option<crate::simulation::ClosedLoopSpec>,
 }
 
 /// A resolved identification config: paths relative to the config file made absolute,
@@ -594,6 +608,12 @@ impl IdentifyConfig {
         let estimation = Estimation { sigma: e.sigma, weighting: e.weighting, rank_tol: e.rank_tol, std_pct_bound: e.std_pct_bound, condition_bound: e.condition_bound, consistency: e.consistency };
         file.consistency.check()?;
         estimation.check("estimation")?;
+        let refinement = super::refine::Refinement { method: e.method, iterations: e.iterations, tolerance: e.tolerance, start: e.start };
+        refinement.check()?;
+        let closed_loop = file.closed_loop.map(|c| c.resolved(dir)).transpose()?;
+        if refinement.method != super::refine::Method::Ls && closed_loop.is_none() {
+            return Err(Error::setting("estimation.method", format!("\"{}\" simulates the closed loop the data were taken in: describe it in a [closed_loop] table (rate, trajectory, controller)", refinement.method.name())));
+        }
         Ok(IdentifyConfig {
             model: file.model.resolved(dir),
             transmission: file.transmission.resolve()?,
@@ -604,7 +624,7 @@ impl IdentifyConfig {
             gains: file.gains,
             parameters: e.parameter_spec(&file.known),
             base: file.base.resolve()?,
-            options: IdentifyOptions { processing: file.processing, estimation, consistency: file.consistency },
+            options: IdentifyOptions { processing: file.processing, estimation, consistency: file.consistency, refinement, closed_loop },
         })
     }
 

@@ -16,7 +16,8 @@ pub fn fit_json(f: &Fit) -> serde_json::Value {
     })
 }
 
-/// Every figure of a run: the estimate's name (`estimate`: "ls" or "lmi") and its parameters
+/// Every figure of a run: the estimate's name (`estimate`: "ls", "lmi", "iv", "didim",
+/// "iv-lmi", "didim-lmi"; with the iterations under `refinement`) and its parameters
 /// (value, sigma, %sigma, terms), the least squares' too when the consistent set is the
 /// estimate, fit, settings chosen, warnings, validation and the consistent solve's report.
 pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
@@ -45,7 +46,17 @@ pub fn run_json(run: &IdentifyRun) -> serde_json::Value {
         "experiments": run.experiments.iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
         "estimate": id.estimate_name(),
         "parameters": params,
-        "unconstrained_parameters": id.consistent.as_ref().map(|_| parameter_json(&s.values, &s.std)),
+        "unconstrained_parameters": id.consistent.as_ref().filter(|_| id.refined.is_none()).map(|_| parameter_json(&s.values, &s.std)),
+        "refinement": id.refined.as_ref().map(|r| json!({
+            "method": r.method.name(),
+            "converged": r.converged,
+            "iterations": r.steps.len(),
+            "simulations": r.simulations,
+            "projected_simulations": r.projected,
+            "seconds": r.seconds,
+            "steps": r.steps,
+            "start": id.names.iter().zip(&r.start).map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>(),
+        })),
         "relative_error_pct": id.fit.relative_error_pct,
         "condition_number": s.condition_number,
         "error_norm": id.fit.error_norm,

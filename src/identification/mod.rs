@@ -13,6 +13,7 @@ mod states;
 mod factored;
 pub mod settle;
 pub mod select;
+pub mod refine;
 
 pub(crate) use config::check_min_velocity;
 pub use config::{AutoDelay, DeadBand, DeadBandStage, Derivatives, Estimation, IdentifyConfig, IdentifyOptions, Processing, SigmaEstimate, TorqueDelay, Weighting, MAX_THREADS, OBSERVATION_MEMORY_MIB, SERIES_MEMORY_MIB};
@@ -85,6 +86,9 @@ pub struct Identification {
     /// How the derived cut-off and decimation were chosen among candidates (none when the
     /// config gives them, or `processing.select = false`).
     pub selection: Option<select::Selection>,
+    /// IDIM-IV or DIDIM (`[estimation] method`): then `solution` holds its values and
+    /// standard deviations, and this the iterations, from the IDIM-LS start.
+    pub refined: Option<refine::Refined>,
 }
 
 impl Identification {
@@ -104,11 +108,12 @@ impl Identification {
 
     /// Which set [`values`](Self::values) holds: `"lmi"` (the physically consistent one) or
     /// `"ls"` (IDIM-LS, weighted or not).
-    pub fn estimate_name(&self) -> &'static str {
-        if self.consistent.is_some() {
-            "lmi"
-        } else {
-            "ls"
+    /// With IDIM-IV or DIDIM: `"iv"`, `"didim"`, `"iv-lmi"`, `"didim-lmi"`.
+    pub fn estimate_name(&self) -> String {
+        match (&self.refined, &self.consistent) {
+            (Some(r), c) => refine::estimate_name(r.method, if c.is_some() { ConsistencyMode::Lmi } else { ConsistencyMode::None }),
+            (None, Some(_)) => "lmi".into(),
+            (None, None) => "ls".into(),
         }
     }
 }
@@ -307,7 +312,17 @@ pub fn identify_validated(model: &Model, pm: &ParameterModel, logs: &[Log], vali
     warnings.extend(delay.as_ref().and_then(|d| d.note.clone()));
     warnings.extend(estimate_warnings(&pm.names, &solution, est));
     let (mut consistent, mut unconstrained_fit) = (None, None);
-    if est.consistency == ConsistencyMode::Lmi {
+    let refined = refine_stage(model, pm, logs, &obs, &mut solution, weights.as_deref(), opts)?;
+    if let Some(r) = &refined {
+        warnings.extend(refine_warnings(r));
+        if let Some(c) = &r.update.consistent {
+            // Every update was projected: the last projection is the consistent estimate.
+            warnings.extend(c.warnings.iter().cloned());
+            unconstrained_fit = Some(fit.clone());
+            consistent = Some(c.clone());
+        }
+        fit = fit_of(&obs, &solution.values, model.dof(), solution.condition_number);
+    } else if est.consistency == ConsistencyMode::Lmi {
         let c = crate::consistency::solve(model, pm, &factor, &solution.values, &prior_of(model, pm), &opts.consistency)?;
         warnings.extend(c.warnings.iter().cloned());
         unconstrained_fit = Some(std::mem::replace(&mut fit, fit_of(&obs, &c.values, model.dof(), solution.condition_number)));
@@ -326,7 +341,58 @@ pub fn identify_validated(model: &Model, pm: &ParameterModel, logs: &[Log], vali
             estimate
         }
     };
-    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, std_pct_bound: est.std_pct_bound, delay, warnings, consistent, unconstrained_fit, selection })
+    Ok(Identification { names: pm.names.clone(), solution, fit, observation: obs, estimate, weighting: est.weighting, std_pct_bound: est.std_pct_bound, delay, warnings, consistent, unconstrained_fit, selection, refined })
+}
+
+/// IDIM-IV or DIDIM from the IDIM-LS `solution` (or the model's values), when the config asks
+/// for one: `solution` then holds its values, standard deviations and residual.
+fn refine_stage(model: &Model, pm: &ParameterModel, logs: &[Log], obs: &Observation, solution: &mut LsSolution, weights: Option<&[f64]>, opts: &IdentifyOptions) -> Result<Option<refine::Refined>> {
+    let r = &opts.refinement;
+    if r.method == refine::Method::Ls {
+        return Ok(None);
+    }
+    let spec = opts.closed_loop.as_ref().ok_or_else(|| Error::setting("estimation.method", "IDIM-IV and DIDIM need a [closed_loop] table"))?;
+    let closed_loop = crate::simulation::ClosedLoop::new(spec, model)?;
+    let weights = weights.map_or_else(|| if model.dof() > 1 { wls_weights(obs, solution, model.dof()) } else { vec![1.0] }, |w| w.to_vec());
+    let prior = prior_of(model, pm);
+    let t_start: Vec<f64> = logs.iter().map(|l| l.t[0]).collect();
+    let inputs = refine::LoopInputs {
+        model,
+        pm,
+        closed_loop: &closed_loop,
+        t_start: &t_start,
+        weights: &weights,
+        excited: &solution.excited,
+        consistency: (opts.estimation.consistency == ConsistencyMode::Lmi).then_some(&opts.consistency),
+        prior: &prior,
+        estimation: &opts.estimation,
+    };
+    let start = match r.start {
+        refine::Start::Ls => solution.values.clone(),
+        refine::Start::Model => pm.values_of(model),
+    };
+    let refined = refine::refine(obs, &inputs, r, &start)?;
+    solution.values = refined.update.values.clone();
+    solution.std = refined.update.std.clone();
+    solution.sigma_rho = refined.update.sigma;
+    if let ObservationMatrix::Dense(w) = &obs.w {
+        solution.residual = (&obs.y - w * DVector::from_column_slice(&solution.values)).iter().copied().collect();
+    }
+    Ok(Some(refined))
+}
+
+/// An iteration the budget stopped is said to be so.
+fn refine_warnings(r: &refine::Refined) -> Vec<String> {
+    if r.converged {
+        return Vec::new();
+    }
+    let last = r.steps.last().expect("one step");
+    vec![format!(
+        "{} stopped after {} iterations without converging (last parameter change {:.3e}): the iteration budget (estimation.iterations) decided this estimate, not the data",
+        r.method.name(),
+        r.steps.len(),
+        last.parameter_change
+    )]
 }
 
 /// Whether the rules doubt a cut-off or decimation the config gives, on some experiment.

@@ -14,6 +14,18 @@ use crate::dynamics::{forward_dynamics, Coulomb, Data};
 use crate::error::{Error, Result};
 use crate::model::{params::idx, Model, N_STD};
 
+/// How the plant is integrated over a sub-step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Classical RK4 (four accelerations per sub-step; the default).
+    #[default]
+    Rk4,
+    /// Semi-implicit Euler (one acceleration per sub-step: `qd += h qdd`, then `q += h qd`),
+    /// as BIRDy simulates its closed loop inside IDIM-IV and DIDIM.
+    Euler,
+}
+
 /// The plant's Coulomb friction.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase", tag = "kind")]
@@ -33,6 +45,7 @@ pub struct Plant {
     data: Data,
     pub friction: PlantFriction,
     pub substeps: usize,
+    pub integrator: Integrator,
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
     stuck: Vec<bool>,
@@ -61,6 +74,7 @@ impl Plant {
             data: Data::new(model),
             friction,
             substeps,
+            integrator: Integrator::Rk4,
             q: q0.to_vec(),
             qd: vec![0.0; n],
             stuck: vec![false; n],
@@ -91,7 +105,9 @@ impl Plant {
     }
 
     /// Accelerations at (q, qd) (or the RK4 stage state) for held torque `tau`, Coulomb per
-    /// the frozen signs; stuck joints do not accelerate. Allocates nothing.
+    /// the frozen signs; stuck joints do not accelerate and the others move with them held
+    /// (the reduced system `M_FF qdd_F = (tau - h)_F`). Allocates nothing while no joint is
+    /// stuck.
     fn accel(&mut self, which: usize, use_tmp: bool, tau: &[f64]) -> Result<()> {
         let Plant { rigid, fc, data, friction, q, qd, stuck, k, tmp_q, tmp_qd, tau_eff, sign, .. } = self;
         let (q, qd) = if use_tmp { (&*tmp_q, &*tmp_qd) } else { (&*q, &*qd) };
@@ -103,10 +119,8 @@ impl Plant {
             tau_eff[j] = tau[j] - fc[j] * c;
         }
         forward_dynamics(rigid, data, q, qd, tau_eff, Coulomb::Sign, &mut k[which])?;
-        for j in 0..q.len() {
-            if stuck[j] {
-                k[which][j] = 0.0;
-            }
+        if stuck.iter().any(|s| *s) {
+            held_accelerations(&data.mass, stuck, &mut k[which])?;
         }
         Ok(())
     }
@@ -119,24 +133,17 @@ impl Plant {
             if self.friction == PlantFriction::Sign {
                 self.update_stiction(tau)?;
             }
-            // k[0..4]: accelerations, k[4..8]: velocities at the RK4 stages.
-            self.k[4].copy_from_slice(&self.qd);
-            self.accel(0, false, tau)?;
-            for stage in 1..4 {
-                let c = if stage == 3 { h } else { 0.5 * h };
-                for j in 0..n {
-                    self.tmp_q[j] = self.q[j] + c * self.k[3 + stage][j];
-                    self.tmp_qd[j] = self.qd[j] + c * self.k[stage - 1][j];
+            match self.integrator {
+                Integrator::Rk4 => self.rk4(tau, h)?,
+                Integrator::Euler => {
+                    self.accel(0, false, tau)?;
+                    for j in 0..n {
+                        self.qd[j] += h * self.k[0][j];
+                        self.q[j] += h * self.qd[j];
+                    }
                 }
-                self.k[4 + stage].copy_from_slice(&self.tmp_qd);
-                self.accel(stage, true, tau)?;
             }
             for j in 0..n {
-                let k = &self.k;
-                let dq = h / 6.0 * (k[4][j] + 2.0 * k[5][j] + 2.0 * k[6][j] + k[7][j]);
-                let dv = h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
-                self.q[j] += dq;
-                self.qd[j] += dv;
                 if self.friction == PlantFriction::Sign && self.sign[j] != 0.0 && self.qd[j] * self.sign[j] < 0.0 {
                     // Velocity reversed inside the sub-step: the joint stops here.
                     self.qd[j] = 0.0;
@@ -149,29 +156,103 @@ impl Plant {
         Ok(())
     }
 
-    /// Stick/slip decision for joints at rest, and frozen signs for the moving ones.
+    /// The accelerations at the current state under the held torque `tau` (stuck joints at
+    /// zero), as the next [`step`](Self::step) starts with them.
+    pub fn acceleration(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<()> {
+        if self.friction == PlantFriction::Sign {
+            self.update_stiction(tau)?;
+        }
+        self.accel(0, false, tau)?;
+        qdd.copy_from_slice(&self.k[0]);
+        Ok(())
+    }
+
+    /// One RK4 sub-step of length `h`.
+    fn rk4(&mut self, tau: &[f64], h: f64) -> Result<()> {
+        let n = self.dof();
+        // k[0..4]: accelerations, k[4..8]: velocities at the RK4 stages.
+        self.k[4].copy_from_slice(&self.qd);
+        self.accel(0, false, tau)?;
+        for stage in 1..4 {
+            let c = if stage == 3 { h } else { 0.5 * h };
+            for j in 0..n {
+                self.tmp_q[j] = self.q[j] + c * self.k[3 + stage][j];
+                self.tmp_qd[j] = self.qd[j] + c * self.k[stage - 1][j];
+            }
+            self.k[4 + stage].copy_from_slice(&self.tmp_qd);
+            self.accel(stage, true, tau)?;
+        }
+        for j in 0..n {
+            let k = &self.k;
+            self.q[j] += h / 6.0 * (k[4][j] + 2.0 * k[5][j] + 2.0 * k[6][j] + k[7][j]);
+            self.qd[j] += h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        }
+        Ok(())
+    }
+
+    /// Stick/slip decision for joints at rest, and frozen signs for the moving ones: the
+    /// resting joints start stuck; the one whose holding force (the Coulomb force that keeps
+    /// it at rest while the others move with it held) most exceeds its `Fc` breaks away in
+    /// that force's direction, and the rest are decided again, until every stuck joint's
+    /// holding force is within its `Fc`.
     fn update_stiction(&mut self, tau: &[f64]) -> Result<()> {
         let n = self.dof();
         for j in 0..n {
-            self.stuck[j] = false;
             self.sign[j] = Coulomb::Sign.eval(self.qd[j]);
+            self.stuck[j] = self.qd[j] == 0.0;
         }
-        if self.qd.iter().all(|v| *v != 0.0) {
-            return Ok(());
-        }
-        // Free accelerations with no Coulomb force on the resting joints.
-        self.accel(0, false, tau)?;
-        // forward_dynamics left M(q) of the current state in the workspace.
-        for j in 0..n {
-            if self.qd[j] == 0.0 {
-                let hold = self.data.mass[(j, j)] * self.k[0][j];
-                if hold.abs() <= self.fc[j] {
-                    self.stuck[j] = true;
-                } else {
+        while self.stuck.iter().any(|s| *s) {
+            self.accel(0, false, tau)?;
+            // forward_dynamics left M(q) of the current state in the workspace; k[0] holds
+            // the held accelerations, so M qdd - (tau - Fc sign - h) is the holding force.
+            let free = self.free_rhs(tau)?;
+            let mut worst: Option<(usize, f64, f64)> = None;
+            for j in (0..n).filter(|&j| self.stuck[j]) {
+                let hold = free[j] - (0..n).map(|i| self.data.mass[(j, i)] * self.k[0][i]).sum::<f64>();
+                let excess = hold.abs() - self.fc[j];
+                if excess > 0.0 && worst.is_none_or(|(_, e, _)| excess > e) {
+                    worst = Some((j, excess, hold));
+                }
+            }
+            match worst {
+                Some((j, _, hold)) => {
+                    self.stuck[j] = false;
                     self.sign[j] = hold.signum();
                 }
+                None => break,
             }
         }
         Ok(())
     }
+
+    /// `tau - Fc sign - h(q, qd)` at the current state: the force each joint's acceleration
+    /// answers to, from the free accelerations `M^-1 (tau - Fc sign - h)`.
+    fn free_rhs(&mut self, tau: &[f64]) -> Result<Vec<f64>> {
+        let n = self.dof();
+        for j in 0..n {
+            self.tau_eff[j] = tau[j] - self.fc[j] * self.sign[j];
+        }
+        let mut qdd = vec![0.0; n];
+        forward_dynamics(&self.rigid, &mut self.data, &self.q, &self.qd, &self.tau_eff, Coulomb::Sign, &mut qdd)?;
+        Ok((0..n).map(|j| (0..n).map(|i| self.data.mass[(j, i)] * qdd[i]).sum()).collect())
+    }
+}
+
+/// The accelerations with the `stuck` joints held at rest: from the free ones `qdd = M^-1 f`,
+/// `f = M qdd`, then `M_FF qdd_F = f_F` on the free joints and zero on the stuck ones.
+fn held_accelerations(mass: &nalgebra::DMatrix<f64>, stuck: &[bool], qdd: &mut [f64]) -> Result<()> {
+    let n = qdd.len();
+    let f: Vec<f64> = (0..n).map(|j| (0..n).map(|i| mass[(j, i)] * qdd[i]).sum()).collect();
+    let free: Vec<usize> = (0..n).filter(|&j| !stuck[j]).collect();
+    qdd.fill(0.0);
+    if free.is_empty() {
+        return Ok(());
+    }
+    let m = nalgebra::DMatrix::from_fn(free.len(), free.len(), |a, b| mass[(free[a], free[b])]);
+    let rhs = nalgebra::DVector::from_iterator(free.len(), free.iter().map(|&j| f[j]));
+    let x = m.cholesky().ok_or_else(|| Error::numerical("the inertia matrix of the moving joints is not positive definite"))?.solve(&rhs);
+    for (a, &j) in free.iter().enumerate() {
+        qdd[j] = x[a];
+    }
+    Ok(())
 }

@@ -57,6 +57,8 @@ pub struct Simulation<C: Controller> {
     pub trajectory: Box<dyn Trajectory>,
     pub dt: f64,
     pub steps: usize,
+    /// Controller samples per logged sample.
+    pub log_every: usize,
     pub log: SimLog,
     buf: [Vec<f64>; 6],
 }
@@ -76,6 +78,7 @@ impl<C: Controller> Simulation<C> {
             trajectory,
             dt,
             steps,
+            log_every: s.log_every()?,
             log: SimLog::new(n),
             buf: std::array::from_fn(|_| vec![0.0; n]),
         })
@@ -94,6 +97,9 @@ impl<C: Controller> Simulation<C> {
         self.trajectory.eval(t, qr, qdr, qddr);
         self.controller.command(qm, qr, qdr, qddr, tau);
         self.robot.drive(tau, u)?;
+        if self.robot.steps() % self.log_every != 0 {
+            return self.robot.advance(tau);
+        }
         let log = &mut self.log;
         log.t.push(t);
         for j in 0..n {

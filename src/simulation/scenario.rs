@@ -3,7 +3,7 @@
 use super::{PlantFriction, Sensors};
 use crate::control::EdotMode;
 use crate::error::{Error, Result};
-use crate::control::{Cascade, Controller, Ctc};
+use crate::control::{Cascade, Controller, Ctc, Pd};
 use crate::io::{MatFile, Table};
 use crate::model::{params::idx, Model, ModelSource, N_STD};
 use crate::parameters::{FrictionModel, ParameterModel};
@@ -74,6 +74,17 @@ pub enum ControllerSpec {
     },
     /// The EMPS cascade controller `v = kp kv (q_r - q) - kv qd_m`.
     Cascade { kp: f64, kv: f64 },
+    /// A joint PD without feed-forward, `tau = sat(gain (kp e + kd (qd_r - qd_m)))` with
+    /// `qd_m` the backward difference of the measured position (BIRDy's benchmark). Each key
+    /// one value per joint or one for all; `gain` default 1, `saturation` (N m) default none.
+    Pd {
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+        #[serde(default)]
+        gain: Vec<f64>,
+        #[serde(default)]
+        saturation: Vec<f64>,
+    },
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -137,6 +148,10 @@ pub struct Scenario {
     /// Controller rate [Hz]. Default 1000.
     #[serde(default = "d_rate")]
     pub rate: f64,
+    /// Rate of the log [Hz]: every `rate / log_rate`-th controller sample is recorded (an
+    /// integer ratio). Default: the controller's rate.
+    #[serde(default)]
+    pub log_rate: Option<f64>,
     /// RK4 sub-steps per control period. Default 10 (0.1 ms at 1 kHz).
     #[serde(default = "d_substeps")]
     pub substeps: usize,
@@ -303,6 +318,7 @@ impl Scenario {
         if !(self.rate > 0.0 && self.rate <= MAX_RATE) {
             return Err(Error::setting("rate", format!("{}: expected a controller rate in (0, {MAX_RATE}] Hz", self.rate)));
         }
+        self.log_every()?;
         if !(1..=MAX_SUBSTEPS).contains(&self.substeps) {
             return Err(Error::setting("substeps", format!("{}: expected 1..={MAX_SUBSTEPS} RK4 steps per period", self.substeps)));
         }
@@ -335,6 +351,16 @@ impl Scenario {
             i.check(self.rate)?;
         }
         Ok(())
+    }
+
+    /// Controller samples per logged sample (`rate / log_rate`, an integer).
+    pub fn log_every(&self) -> Result<usize> {
+        let Some(l) = self.log_rate else { return Ok(1) };
+        let k = self.rate / l;
+        if !(l > 0.0 && l.is_finite()) || k < 1.0 - 1e-9 || (k - k.round()).abs() > 1e-9 * k {
+            return Err(Error::setting("log_rate", format!("{l} Hz: expected the controller's rate ({} Hz) divided by a whole number", self.rate)));
+        }
+        Ok(k.round() as usize)
     }
 
     /// Refuse a run that cannot finish: more than 1e8 controller periods or 2e9 plant steps.
@@ -379,7 +405,22 @@ impl ControllerSpec {
                 }
                 Box::new(Cascade::new(*kp, *kv, plant.joint(0).drive_gain.unwrap_or(1.0), dt))
             }
+            ControllerSpec::Pd { .. } => Box::new(self.pd(plant.dof(), dt)?),
         })
+    }
+
+    /// The PD of a `kind = "pd"` table for `n` joints at period `dt`.
+    pub fn pd(&self, n: usize, dt: f64) -> Result<Pd> {
+        let ControllerSpec::Pd { kp, kd, gain, saturation } = self else {
+            return Err(Error::setting("controller.kind", "expected \"pd\""));
+        };
+        let joint = |v: &[f64], default: f64, key: &str| {
+            super::sensors::per_joint(v, n, default, key).map_err(|_| Error::setting(format!("controller.{key}"), format!("{} values for {n} joints", v.len())))
+        };
+        if kp.is_empty() || kd.is_empty() {
+            return Err(Error::setting("controller", "a PD needs kp and kd"));
+        }
+        Pd::new(&joint(kp, 0.0, "kp")?, &joint(kd, 0.0, "kd")?, &joint(gain, 1.0, "gain")?, &joint(saturation, f64::INFINITY, "saturation")?, dt)
     }
 }
 

@@ -9,6 +9,7 @@ mod batch;
 mod cli_identify;
 mod cli_model;
 mod cli_simulate;
+mod closed_loop_methods;
 mod consistency;
 mod defaults;
 mod dynamics_physics;

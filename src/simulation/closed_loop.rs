@@ -1,0 +1,147 @@
+//! The closed loop in which a log was taken, described in an identification config
+//! (`[closed_loop]`) and replayed with an estimate: IDIM-IV's instruments and DIDIM's
+//! simulated regressor come from the robot's states in this simulation (noise-free, the
+//! estimate as the plant, the same reference and controller).
+
+use super::scenario::{ControllerSpec, TrajectorySpec};
+use super::{Plant, PlantFriction};
+use crate::control::Controller;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::trajectory::Trajectory;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// `[closed_loop]`: how the data were taken.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClosedLoopSpec {
+    /// The controller's rate [Hz].
+    pub rate: f64,
+    /// The reference the controller tracked: a trajectory table as in a scenario (`series`,
+    /// `file` from `idim excite`, or `table` of logged `qr*` columns).
+    pub trajectory: TrajectorySpec,
+    /// The controller: `kind = "pd"` (`kp`, `kd`, `gain`, `saturation`) or `"ctc"` (its
+    /// gains, and `initial` the parameters it used).
+    pub controller: ControllerSpec,
+    /// Integration steps per control period. Default 1.
+    #[serde(default = "d_substeps")]
+    pub substeps: usize,
+    /// `"rk4"` (default: the same integrator as `idim simulate`, so a log it wrote replays
+    /// exactly) or `"euler"` (semi-implicit, a quarter of the work, as BIRDy).
+    #[serde(default)]
+    pub integrator: super::Integrator,
+    /// The plant's Coulomb friction in the simulation. Default `{ kind = "sign" }`.
+    #[serde(default = "d_friction")]
+    pub plant_friction: PlantFriction,
+    /// Initial positions (at rest); default the reference at the log's first time stamp.
+    #[serde(default)]
+    pub q0: Option<Vec<f64>>,
+}
+
+fn d_substeps() -> usize {
+    1
+}
+fn d_friction() -> PlantFriction {
+    PlantFriction::Sign
+}
+
+/// The robot's simulated states at the sample times asked for, per joint.
+#[derive(Debug, Clone, Default)]
+pub struct SimulatedStates {
+    pub q: Vec<Vec<f64>>,
+    pub qd: Vec<Vec<f64>>,
+    pub qdd: Vec<Vec<f64>>,
+}
+
+/// A closed-loop description resolved for a model: its reference built.
+pub struct ClosedLoop {
+    pub spec: ClosedLoopSpec,
+    trajectory: Box<dyn Trajectory>,
+    /// The model the controller is built on (a CTC's structure and, with `initial = "true"`,
+    /// its values).
+    controller_model: Model,
+}
+
+impl ClosedLoopSpec {
+    /// The spec with its trajectory file relative to `dir`, checked.
+    pub fn resolved(mut self, dir: &Path) -> Result<ClosedLoopSpec> {
+        self.trajectory = self.trajectory.resolved(dir)?;
+        if !(self.rate > 0.0 && self.rate <= super::scenario::MAX_RATE) {
+            return Err(Error::setting("closed_loop.rate", format!("{}: expected a controller rate in (0, {}] Hz", self.rate, super::scenario::MAX_RATE)));
+        }
+        if !(1..=1000).contains(&self.substeps) {
+            return Err(Error::setting("closed_loop.substeps", format!("{}: expected 1..=1000 RK4 steps per period", self.substeps)));
+        }
+        Ok(self)
+    }
+}
+
+impl ClosedLoop {
+    /// The closed loop of `spec` for `model` (the identification's model).
+    pub fn new(spec: &ClosedLoopSpec, model: &Model) -> Result<ClosedLoop> {
+        let trajectory = spec.trajectory.build(model).map_err(|e| e.in_key("closed_loop"))?;
+        if trajectory.dof() != model.dof() {
+            return Err(Error::setting("closed_loop.trajectory", format!("{} joints, the model has {}", trajectory.dof(), model.dof())));
+        }
+        if let Some(q) = &spec.q0 {
+            if q.len() != model.dof() || q.iter().any(|v| !v.is_finite()) {
+                return Err(Error::setting("closed_loop.q0", format!("expected {} finite positions", model.dof())));
+            }
+        }
+        // Refuse a bad controller table now rather than at the first simulation.
+        spec.controller.build(model, 1.0 / spec.rate).map_err(|e| e.in_key("closed_loop"))?;
+        Ok(ClosedLoop { spec: spec.clone(), trajectory, controller_model: model.clone() })
+    }
+
+    /// The reference at `t`.
+    pub fn reference(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        self.trajectory.eval(t, q, qd, qdd)
+    }
+
+    /// The closed loop with `plant` as the robot (noise-free sensors), started at `t_start`
+    /// on the reference (or at `q0`, at rest), integrated to the last of `at` (ascending
+    /// times): the states there. Within a control period the state is the Taylor expansion
+    /// of the period's start with its held torque's acceleration (exact at the period's start,
+    /// where a log sampled at a divisor of the control rate falls).
+    pub fn states_at(&self, plant: &Model, t_start: f64, at: &[f64]) -> Result<SimulatedStates> {
+        let n = plant.dof();
+        let dt = 1.0 / self.spec.rate;
+        let mut controller = self.spec.controller.build(&self.controller_model, dt)?;
+        let (mut qr, mut qdr, mut qddr, mut tau, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        self.reference(t_start, &mut qr, &mut qdr, &mut qddr);
+        let mut robot = Plant::new(plant, self.spec.plant_friction, self.spec.substeps, self.spec.q0.as_deref().unwrap_or(&qr))?;
+        robot.integrator = self.spec.integrator;
+        if self.spec.q0.is_none() {
+            robot.qd.copy_from_slice(&qdr);
+        }
+        let mut out = SimulatedStates { q: vec![Vec::with_capacity(at.len()); n], qd: vec![Vec::with_capacity(at.len()); n], qdd: vec![Vec::with_capacity(at.len()); n] };
+        let mut next = 0;
+        let mut k = 0usize;
+        while next < at.len() {
+            let t = t_start + k as f64 * dt;
+            self.reference(t, &mut qr, &mut qdr, &mut qddr);
+            let q = robot.q.clone();
+            controller.command(&q, &qr, &qdr, &qddr, &mut tau);
+            if let Some(j) = tau.iter().position(|v| !v.is_finite()) {
+                return Err(Error::numerical(format!("t = {t:.4} s, joint {}: the simulated controller's torque is not finite", j + 1)));
+            }
+            let ends = t + dt;
+            if at[next] < ends - 1e-9 * dt {
+                robot.acceleration(&tau, &mut qdd)?;
+                while next < at.len() && at[next] < ends - 1e-9 * dt {
+                    let d = (at[next] - t).max(0.0);
+                    for j in 0..n {
+                        out.q[j].push(robot.q[j] + d * robot.qd[j] + 0.5 * d * d * qdd[j]);
+                        out.qd[j].push(robot.qd[j] + d * qdd[j]);
+                        out.qdd[j].push(qdd[j]);
+                    }
+                    next += 1;
+                }
+            }
+            robot.step(&tau, dt).map_err(|e| Error::numerical(format!("the closed loop simulated with the estimate, t = {t:.4} s: {e}")))?;
+            k += 1;
+        }
+        Ok(out)
+    }
+}

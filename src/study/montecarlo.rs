@@ -1,0 +1,367 @@
+//! BIRDy's Monte-Carlo protocol (`../shared/notes/birdy-protocol.md`): a closed loop
+//! (a scenario: robot, reference, controller, rates), datasets drawn at each noise level
+//! (encoder noise fed back into the controller, torque noise on the log), a physical start
+//! drawn near the truth for each, every method on every dataset, and the figures of merit.
+
+use super::merit::{self, MethodSummary, RunResult};
+use super::starts;
+use crate::consistency::ConsistencyMode;
+use crate::error::{Error, Result};
+use crate::identification::refine::{Method, Start};
+use crate::identification::{identify, IdentifyOptions, Log, TorqueDelay, Weighting};
+use crate::model::Model;
+use crate::parameters::{FrictionModel, ParameterModel, ParameterSpec};
+use crate::simulation::{ClosedLoop, ClosedLoopSpec, Integrator, Scenario};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The methods a study compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StudyMethod {
+    /// IDIM-LS on central differences of the positions (the low-pass at 0.45 of the log's
+    /// rate: no filtering of the motion band).
+    Ols,
+    /// IDIM-LS with idim's derived settings (noise floor, band, candidates scored).
+    OlsFiltered,
+    /// IDIM-WLS, unfiltered as `ols`.
+    Wls,
+    /// IDIM-IV (weighted per joint), instruments from the closed loop simulated with the
+    /// estimate; unfiltered (or with the derived filtering: `filter_iterative = true`).
+    Iv,
+    /// DIDIM (weighted per joint): the torque on the simulated closed loop's regressor.
+    Didim,
+    /// Their physically consistent variants (every update projected by the LMI solve).
+    IvLmi,
+    DidimLmi,
+}
+
+impl StudyMethod {
+    pub const ALL: [StudyMethod; 7] = [StudyMethod::Ols, StudyMethod::OlsFiltered, StudyMethod::Wls, StudyMethod::Iv, StudyMethod::Didim, StudyMethod::IvLmi, StudyMethod::DidimLmi];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyMethod::Ols => "ols",
+            StudyMethod::OlsFiltered => "ols-filtered",
+            StudyMethod::Wls => "wls",
+            StudyMethod::Iv => "iv",
+            StudyMethod::Didim => "didim",
+            StudyMethod::IvLmi => "iv-lmi",
+            StudyMethod::DidimLmi => "didim-lmi",
+        }
+    }
+}
+
+/// One noise level: encoder noise (1 sigma, degrees) and torque noise on the log (N m).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Level {
+    pub position_noise_deg: f64,
+    pub torque_noise: f64,
+}
+
+/// A study file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    scenario: PathBuf,
+    #[serde(default = "d_runs")]
+    runs: usize,
+    #[serde(default = "d_seed")]
+    seed: u64,
+    #[serde(default = "d_start_noise")]
+    start_noise: f64,
+    #[serde(default = "d_drop")]
+    drop: usize,
+    #[serde(default)]
+    methods: Option<Vec<StudyMethod>>,
+    #[serde(default = "d_tolerance")]
+    tolerance: f64,
+    #[serde(default = "d_iterations")]
+    iterations: usize,
+    #[serde(default)]
+    integrator: Integrator,
+    #[serde(default)]
+    filter_iterative: bool,
+    #[serde(rename = "level")]
+    levels: Vec<Level>,
+}
+
+fn d_runs() -> usize {
+    100
+}
+fn d_seed() -> u64 {
+    1
+}
+fn d_start_noise() -> f64 {
+    0.15
+}
+fn d_drop() -> usize {
+    50
+}
+fn d_tolerance() -> f64 {
+    0.025
+}
+fn d_iterations() -> usize {
+    10
+}
+
+/// A loaded study: the closed loop, the truth, the parameters and the protocol's settings.
+pub struct Study {
+    pub scenario: Scenario,
+    pub truth: Model,
+    pub parameters: ParameterModel,
+    pub runs: usize,
+    pub seed: u64,
+    /// Relative standard deviation of the starts' draw.
+    pub start_noise: f64,
+    /// Samples left out at each end of a log.
+    pub drop: usize,
+    pub methods: Vec<StudyMethod>,
+    pub levels: Vec<Level>,
+    /// IDIM-IV / DIDIM: the tolerance and the iteration budget (BIRDy's 2.5 % and 10), the
+    /// integrator of their simulation.
+    pub tolerance: f64,
+    pub iterations: usize,
+    pub integrator: Integrator,
+    /// IDIM-IV and DIDIM on idim's derived filtering and decimation (true) or, as BIRDy runs
+    /// them, on the unfiltered observation (false, the default).
+    pub filter_iterative: bool,
+}
+
+impl Study {
+    pub fn load(path: &Path) -> Result<Study> {
+        let text = crate::io::bounded::read_text(path, crate::io::bounded::TEXT_LIMIT)?;
+        let f: StudyFile = toml::from_str(&text).map_err(|e| Error::File { path: path.into(), message: e.to_string() })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let scenario = Scenario::load(dir.join(&f.scenario))?;
+        Study::new(f, scenario).map_err(|e| e.in_config(path))
+    }
+
+    fn new(f: StudyFile, scenario: Scenario) -> Result<Study> {
+        if !matches!(scenario.controller, crate::simulation::scenario::ControllerSpec::Pd { .. }) {
+            return Err(Error::setting("scenario", "the study's closed loop is BIRDy's: a scenario with a `kind = \"pd\"` controller"));
+        }
+        if f.levels.is_empty() || f.levels.iter().any(|l| !(l.position_noise_deg >= 0.0 && l.torque_noise >= 0.0 && l.position_noise_deg.is_finite() && l.torque_noise.is_finite())) {
+            return Err(Error::setting("level", "at least one [[level]] with finite, non-negative position_noise_deg and torque_noise"));
+        }
+        if f.runs == 0 || !(f.start_noise >= 0.0 && f.start_noise < 1.0) {
+            return Err(Error::setting("runs", "runs must be at least 1 and start_noise in [0, 1)"));
+        }
+        let truth = scenario.plant.load()?;
+        let parameters = ParameterModel::with_spec(&truth, &ParameterSpec::new(FrictionModel::Symmetric, false), &Default::default())?;
+        let methods = f.methods.unwrap_or_else(|| StudyMethod::ALL.to_vec());
+        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, filter_iterative: f.filter_iterative })
+    }
+
+    /// The closed loop as an identification config describes it.
+    pub fn closed_loop(&self) -> ClosedLoopSpec {
+        let s = &self.scenario;
+        ClosedLoopSpec { rate: s.rate, trajectory: s.trajectory.clone(), controller: s.controller.clone(), substeps: s.substeps, integrator: self.integrator, plant_friction: s.plant_friction, q0: s.q0.clone() }
+    }
+
+    fn log_rate(&self) -> f64 {
+        self.scenario.log_rate.unwrap_or(self.scenario.rate)
+    }
+}
+
+/// One level's figures, per method.
+#[derive(Debug, Clone, Serialize)]
+pub struct LevelSummary {
+    pub position_noise_deg: f64,
+    pub torque_noise: f64,
+    pub methods: Vec<MethodSummary>,
+}
+
+/// The noisy dataset `run` of `level`: the closed loop with encoder noise fed back, and
+/// torque noise added to the log.
+fn dataset(study: &Study, level: &Level, level_index: usize, run: usize) -> Result<Log> {
+    let mut s = study.scenario.clone();
+    s.sensors.position_noise = vec![level.position_noise_deg.to_radians()];
+    s.sensors.torque_noise = Vec::new();
+    s.seed = study.seed.wrapping_mul(1_000_003).wrapping_add((level_index * 100_000 + run) as u64);
+    let sim = crate::simulation::simulate(&s)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x7a0_5eed);
+    let mut tau = sim.tau.clone();
+    if level.torque_noise > 0.0 {
+        let normal = Normal::new(0.0, level.torque_noise).expect("a positive standard deviation");
+        tau.iter_mut().flatten().for_each(|v| *v += normal.sample(&mut rng));
+    }
+    Ok(Log { source: format!("level {} run {}", level_index + 1, run + 1), dt: 1.0 / study.log_rate(), t: sim.t, q: sim.q, qd: None, qdd: None, tau, jitter: None })
+}
+
+/// The identification options of `method` in this protocol.
+fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
+    let mut o = IdentifyOptions::default();
+    let p = &mut o.processing;
+    p.drop_start = Some(study.drop);
+    p.drop_end = Some(study.drop);
+    p.threads = 1;
+    // IDIM-IV and DIDIM: unfiltered as BIRDy runs them, or (`filter_iterative`) on the
+    // filtered, decimated observation (the instruments are noise-free; W and Y are not).
+    let iterative = !matches!(method, StudyMethod::Ols | StudyMethod::OlsFiltered | StudyMethod::Wls);
+    if matches!(method, StudyMethod::Ols | StudyMethod::Wls) || (iterative && !study.filter_iterative) {
+        p.lowpass_cutoff = Some(0.45 * study.log_rate());
+        p.decimate = Some(1);
+        p.select = false;
+    }
+    // The torque is held over each control period; central differences see the motion's
+    // average there: half a period of offset (DIDIM's simulated regressor has none).
+    if !matches!(method, StudyMethod::Didim | StudyMethod::DidimLmi) {
+        p.torque_delay = Some(TorqueDelay::Seconds(-0.5 / study.scenario.rate));
+    }
+    o.estimation.weighting = if method == StudyMethod::Ols || method == StudyMethod::OlsFiltered { Weighting::Ols } else { Weighting::Wls };
+    o.refinement.method = match method {
+        StudyMethod::Iv | StudyMethod::IvLmi => Method::Iv,
+        StudyMethod::Didim | StudyMethod::DidimLmi => Method::Didim,
+        _ => Method::Ls,
+    };
+    o.refinement.start = Start::Model;
+    o.refinement.tolerance = study.tolerance;
+    o.refinement.iterations = study.iterations;
+    if matches!(method, StudyMethod::IvLmi | StudyMethod::DidimLmi) {
+        o.estimation.consistency = ConsistencyMode::Lmi;
+    }
+    o.closed_loop = Some(study.closed_loop());
+    o
+}
+
+/// Every method on dataset `run` of `level`, from one drawn start.
+fn one_run(study: &Study, level: &Level, level_index: usize, run: usize) -> Result<Vec<RunResult>> {
+    let log = dataset(study, level, level_index, run)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(study.seed.wrapping_add(7919 * (level_index * 100_000 + run) as u64));
+    let prior = starts::perturbed(&study.truth, study.start_noise, &mut rng)?;
+    let pm = &study.parameters;
+    let start = pm.values_of(&prior);
+    Ok(study
+        .methods
+        .iter()
+        .map(|m| {
+            let clock = std::time::Instant::now();
+            match identify(&prior, pm, &log, &options(study, *m)) {
+                Ok(id) => {
+                    let (iterations, simulations, budget_stopped) = id.refined.as_ref().map_or((0, 0, false), |r| (r.steps.len(), r.simulations, !r.converged));
+                    RunResult { values: Some(id.values().to_vec()), start: start.clone(), seconds: clock.elapsed().as_secs_f64(), iterations, simulations, budget_stopped, error: None }
+                }
+                Err(e) => RunResult { values: None, start: start.clone(), seconds: clock.elapsed().as_secs_f64(), iterations: 0, simulations: 0, budget_stopped: false, error: Some(format!("{} ({}): {e}", log.source, m.name())) },
+            }
+        })
+        .collect())
+}
+
+/// The noise-free closed loop: its states at the log's samples, the regressor there.
+struct Reference {
+    t: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    /// `W*` (all samples, every joint's rows), and its column norms.
+    w: nalgebra::DMatrix<f64>,
+    scale: Vec<f64>,
+}
+
+fn reference(study: &Study, cl: &ClosedLoop) -> Result<Reference> {
+    let rate = study.log_rate();
+    let duration = study.scenario.duration.ok_or_else(|| Error::setting("scenario.duration", "the study needs the scenario's duration"))?;
+    let t: Vec<f64> = (0..(duration * rate).round() as usize).map(|k| k as f64 / rate).collect();
+    let s = cl.states_at(&study.truth, 0.0, &t)?;
+    let w = regressor_at(study, &s);
+    let scale = (0..w.ncols()).map(|c| w.column(c).norm()).collect();
+    Ok(Reference { t, q: s.q, w, scale })
+}
+
+fn regressor_at(study: &Study, s: &crate::simulation::SimulatedStates) -> nalgebra::DMatrix<f64> {
+    let (model, pm) = (&study.truth, &study.parameters);
+    let (n, p, k) = (model.dof(), pm.len(), s.q[0].len());
+    let mut w = nalgebra::DMatrix::zeros(n * k, p);
+    let mut ws = pm.workspace(model);
+    let mut rows = vec![0.0; n * p];
+    for i in 0..k {
+        let at = |v: &Vec<Vec<f64>>| v.iter().map(|x| x[i]).collect::<Vec<f64>>();
+        pm.rows_into(model, &mut ws, &at(&s.q), &at(&s.qd), &at(&s.qdd), crate::dynamics::Coulomb::Sign, &mut rows);
+        for j in 0..n {
+            for c in 0..p {
+                w[(j * k + i, c)] = rows[j * p + c];
+            }
+        }
+    }
+    w
+}
+
+/// `d_tau` and `d_q` of a mean estimate against the noise-free closed loop.
+fn mean_errors(study: &Study, cl: &ClosedLoop, r: &Reference, truth: &[f64], mean: &[f64]) -> (f64, f64) {
+    let (b, bt) = (nalgebra::DVector::from_column_slice(mean), nalgebra::DVector::from_column_slice(truth));
+    let d_tau = 100.0 * (&r.w * (&b - &bt)).norm() / (&r.w * &bt).norm();
+    let d_q = study
+        .parameters
+        .to_model_with_prior(&study.truth, mean)
+        .and_then(|m| cl.states_at(&m, 0.0, &r.t))
+        .map(|s| {
+            let (mut e, mut q) = (0.0, 0.0);
+            for (a, b) in s.q.iter().flatten().zip(r.q.iter().flatten()) {
+                e += (a - b).powi(2);
+                q += b * b;
+            }
+            100.0 * (e / q).sqrt()
+        })
+        .unwrap_or(f64::NAN);
+    (d_tau, d_q)
+}
+
+/// Run the study: `runs` datasets per level (the file's count when `None`), the levels
+/// whose 1-based indices are in `levels` (all when empty); `progress(level, runs done)`.
+pub fn run(study: &Study, runs: Option<usize>, levels: &[usize], progress: impl Fn(usize, usize) + Sync) -> Result<Vec<LevelSummary>> {
+    let runs = runs.unwrap_or(study.runs);
+    if let Some(l) = levels.iter().find(|l| **l == 0 || **l > study.levels.len()) {
+        return Err(Error::setting("--levels", format!("{l}: the study has levels 1 to {}", study.levels.len())));
+    }
+    let cl = ClosedLoop::new(&study.closed_loop(), &study.truth)?;
+    let reference = reference(study, &cl)?;
+    let truth = study.parameters.values_of(&study.truth);
+    let mut out = Vec::new();
+    for (li, level) in study.levels.iter().enumerate().filter(|(i, _)| levels.is_empty() || levels.contains(&(i + 1))) {
+        let results = parallel_runs(runs, |r| one_run(study, level, li, r), |done| progress(li + 1, done))?;
+        let methods = study
+            .methods
+            .iter()
+            .enumerate()
+            .map(|(mi, m)| {
+                let per: Vec<RunResult> = results.iter().map(|r| r[mi].clone()).collect();
+                let mut s = merit::summarise(m.name(), &per, &truth, &reference.scale);
+                if s.converged_pct > 0.0 {
+                    (s.d_tau_pct, s.d_q_pct) = mean_errors(study, &cl, &reference, &truth, &s.mean);
+                }
+                s
+            })
+            .collect();
+        out.push(LevelSummary { position_noise_deg: level.position_noise_deg, torque_noise: level.torque_noise, methods });
+    }
+    Ok(out)
+}
+
+/// `f(0..runs)` on one thread per core, in run order.
+fn parallel_runs<T: Send>(runs: usize, f: impl Fn(usize) -> Result<T> + Sync, progress: impl Fn(usize) + Sync) -> Result<Vec<T>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let threads = crate::parallel::thread_count(0, runs);
+    let mut parts: Vec<(usize, Result<T>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let r = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if r >= runs {
+                            break mine;
+                        }
+                        mine.push((r, f(r)));
+                        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                    }
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("a study thread panicked")).collect()
+    });
+    parts.sort_by_key(|(r, _)| *r);
+    parts.into_iter().map(|(_, r)| r).collect()
+}
