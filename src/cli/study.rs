@@ -24,11 +24,15 @@ pub struct MontecarloArgs {
     /// Write the figures as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Plot each method's e_beta across the levels (PNG or SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 pub fn run(cmd: StudyCommand) -> Result<()> {
     let StudyCommand::Montecarlo(args) = cmd;
     super::check_output(args.json.as_deref(), "--json", &["json"])?;
+    super::check_output(args.plot.as_deref(), "--plot", &["png", "svg"])?;
     let s = Study::load(&args.study)?;
     let tty = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
     let runs = args.runs.unwrap_or(s.runs);
@@ -45,7 +49,13 @@ pub fn run(cmd: StudyCommand) -> Result<()> {
     for l in &levels {
         print!("{}", table(l));
     }
-    println!("d_beta: (2/b) sum |b_i - b*_i| / (|b*_i| + |b_i|), floored by the true zeros; e_beta: ||S (b - b*)|| / ||S b*||, S the noise-free regressor's column norms; d_tau, d_q: the mean estimate on the noise-free closed loop");
+    println!("\nd_beta: (2/b) sum |b_i - b*_i| / (|b*_i| + |b_i|) (floored by the true zeros); e_beta:");
+    println!("||S (b - b*)|| / ||S b*||, S the noise-free regressor's column norms, per dataset; e_b(mean):");
+    println!("e_beta of the mean estimate (its bias); d_tau, d_q: the mean estimate on the noise-free loop");
+    if let Some(p) = &args.plot {
+        idim::report::plot_study(p, &levels)?;
+        println!("plot written to {}", p.display());
+    }
     if let Some(p) = &args.json {
         let v = serde_json::json!({ "runs": runs, "levels": levels });
         std::fs::write(p, serde_json::to_string_pretty(&v).expect("figures serialise")).map_err(|e| idim::error::Error::io(p, e))?;
@@ -57,12 +67,12 @@ pub fn run(cmd: StudyCommand) -> Result<()> {
 /// One level's Markdown table (fits 100 columns).
 fn table(l: &LevelSummary) -> String {
     let mut s = format!("\nposition noise {:e} deg, torque noise {} N m\n\n", l.position_noise_deg, l.torque_noise);
-    s += "| method       | conv % | d_beta % | e_beta % |  d_tau % |    d_q % | s/estimate | iter | sims |\n";
-    s += "|--------------|-------:|---------:|---------:|---------:|---------:|-----------:|-----:|-----:|\n";
+    s += "| method       | conv % | d_beta % | e_beta % | e_b(mean) % | d_tau % |   d_q % | s/est | iter | sims |\n";
+    s += "|--------------|-------:|---------:|---------:|------------:|--------:|--------:|------:|-----:|-----:|\n";
     for m in &l.methods {
         s += &format!(
-            "| {:<12} | {:>6.1} | {:>8.3} | {:>8.4} | {:>8.4} | {:>8.4} | {:>10.3} | {:>4.1} | {:>4.1} |\n",
-            m.method, m.converged_pct, m.d_beta_pct, m.e_beta_pct, m.d_tau_pct, m.d_q_pct, m.seconds_per_estimate, m.iterations, m.simulations
+            "| {:<12} | {:>6.1} | {:>8.3} | {:>8.4} | {:>11.4} | {:>7.4} | {:>7.4} | {:>5.3} | {:>4.1} | {:>4.1} |\n",
+            m.method, m.converged_pct, m.d_beta_pct, m.e_beta_pct, m.e_beta_of_mean_pct, m.d_tau_pct, m.d_q_pct, m.seconds_per_estimate, m.iterations, m.simulations
         );
         if let Some(f) = &m.first_failure {
             s += &format!("  {} of {} runs failed, the first: {f}\n", m.failures, m.runs);

@@ -214,7 +214,15 @@ pub fn solve(model: &Model, pm: &ParameterModel, r_aug: &DMatrix<f64>, ls: &[f64
 /// of the best consistent fit (refined between grid points by bisection on `log lambda`).
 fn auto_weight(pb: &Problem, from: &[f64], rise: f64, steps: &mut usize, minimal: bool) -> Result<(newton::Stage, String, f64)> {
     let grid = weights(&Consistency::default());
-    let mut stages = newton::path(pb, from, &grid, steps)?;
+    // Where Newton cannot solve a smaller weight of the grid (the data's own least squares
+    // badly conditioned in the physical set's interior), the path stops at the last weight
+    // solved, and the reason says so.
+    let (mut stages, stopped) = newton::path_until_failure(pb, from, &grid, steps)?;
+    let stopped_note = stopped.map(|(l, e)| format!("; the path stopped above weight {l:.0e}, where Newton did not converge ({e})"));
+    if stopped_note.is_some() {
+        let (st, reason, best) = choose_on_path(pb, stages, rise, steps, minimal)?;
+        return Ok((st, reason + stopped_note.as_deref().unwrap_or(""), best));
+    }
     // Below the grid, on until the best consistent fit is found: the fit reaches the least
     // squares' own (the data are consistent), or stops improving at the precision the
     // weight is chosen with.
@@ -242,6 +250,12 @@ fn auto_weight(pb: &Problem, from: &[f64], rise: f64, steps: &mut usize, minimal
         let fit = pb.fit(&x);
         stages.push(newton::Stage { lambda, x, fit });
     }
+    choose_on_path(pb, stages, rise, steps, minimal)
+}
+
+/// The weight of the path's stages: the smallest (`minimal`), or the largest whose fit is
+/// within `rise` of the best (refined by bisection on `log lambda`).
+fn choose_on_path(pb: &Problem, mut stages: Vec<newton::Stage>, rise: f64, steps: &mut usize, minimal: bool) -> Result<(newton::Stage, String, f64)> {
     let best = stages.last().expect("a grid").fit.sqrt();
     if minimal {
         let st = stages.pop().expect("a grid");

@@ -100,6 +100,23 @@ pub(crate) struct Stage {
 }
 
 /// The solutions along `lambdas` (decreasing), each started from the previous one.
+/// [`path`] as far as Newton converges: the stages solved, and the error at the first weight
+/// it could not solve (none when every weight was solved). An error at the first weight is
+/// the path's error.
+pub(crate) fn path_until_failure(pb: &Problem, start: &[f64], lambdas: &[f64], steps: &mut usize) -> Result<(Vec<Stage>, Option<(f64, Error)>)> {
+    let mut x = start.to_vec();
+    let mut out = Vec::with_capacity(lambdas.len());
+    for &lambda in lambdas {
+        match minimise(pb, lambda, &mut x) {
+            Ok(k) => *steps += k,
+            Err(e) if out.is_empty() => return Err(e),
+            Err(e) => return Ok((out, Some((lambda, e)))),
+        }
+        out.push(Stage { lambda, x: x.clone(), fit: pb.fit(&x) });
+    }
+    Ok((out, None))
+}
+
 pub(crate) fn path(pb: &Problem, start: &[f64], lambdas: &[f64], steps: &mut usize) -> Result<Vec<Stage>> {
     let mut x = start.to_vec();
     let mut out = Vec::with_capacity(lambdas.len());

@@ -4,6 +4,9 @@
 
 pub mod folded;
 pub mod html;
+mod study;
+
+pub use study::plot_study;
 
 use crate::error::{Error, Result};
 use crate::identification::Identification;

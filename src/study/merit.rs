@@ -30,6 +30,9 @@ pub struct MethodSummary {
     /// Mean over the converged runs of `||S (beta - beta*)|| / ||S beta*||`, `S` the column
     /// norms of the noise-free closed loop's regressor, in %.
     pub e_beta_pct: f64,
+    /// `e_beta` of the mean estimate over the converged runs: the bias that averaging over
+    /// datasets leaves (`e_beta_pct` holds the bias and the spread of one dataset's estimate).
+    pub e_beta_of_mean_pct: f64,
     /// `||W* (beta_mean - beta*)|| / ||W* beta*||` on the noise-free closed loop's states, in %.
     pub d_tau_pct: f64,
     /// `||q(beta_mean) - q*|| / ||q*||`: the closed loop simulated with the mean estimate
@@ -87,6 +90,7 @@ pub fn summarise(method: &str, runs: &[RunResult], truth: &[f64], scale: &[f64])
         converged_pct: 100.0 * ok.len() as f64 / runs.len().max(1) as f64,
         d_beta_pct: nan_if_none(100.0 * ok.iter().map(|v| d_beta(v, truth)).sum::<f64>() / k),
         e_beta_pct: nan_if_none(100.0 * ok.iter().map(|v| e_beta(v, truth, scale)).sum::<f64>() / k),
+        e_beta_of_mean_pct: nan_if_none(100.0 * e_beta(&mean, truth, scale)),
         d_tau_pct: f64::NAN,
         d_q_pct: f64::NAN,
         seconds_per_estimate: mean_of(&|r| r.seconds),

@@ -111,8 +111,9 @@ pub struct Refined {
     pub converged: bool,
     /// Closed-loop simulations run (failed ones included).
     pub simulations: usize,
-    /// Simulations run with the consistent neighbour of an estimate the closed loop could not
-    /// be simulated with.
+    /// Iterations whose estimate the closed loop could not be simulated with: their
+    /// instruments came from its consistent neighbour, or from it halved back towards the
+    /// last estimate simulated.
     pub projected: usize,
     pub seconds: f64,
 }
@@ -148,9 +149,10 @@ pub fn refine(obs: &Observation, inputs: &LoopInputs, settings: &Refinement, sta
     let mut values = start.to_vec();
     let mut residual = update::residual_norm(settings.method, &gw, None, &gy, &values);
     let (mut steps, mut converged, mut last) = (Vec::new(), false, None::<Update>);
-    let (mut simulations, mut projected) = (0, 0);
+    let (mut simulations, mut projected, mut simulated) = (0, 0, start.to_vec());
     for k in 0..settings.iterations {
-        let z = simulate_near(obs, inputs, &values, last.as_ref(), &g, &mut simulations, &mut projected).map_err(|e| iteration_error(settings.method, k + 1, e))?;
+        let (z, at) = simulate_near(obs, inputs, &values, last.as_ref().map(|u| (u, simulated.as_slice())), &g, &mut simulations, &mut projected).map_err(|e| iteration_error(settings.method, k + 1, e))?;
+        simulated = at;
         let mut up = update::solve(settings.method, &gw, &z, &gy, obs, inputs)?;
         if let Some(cons) = inputs.consistency {
             up.project(inputs.model, inputs.pm, inputs.prior, cons)?;
@@ -176,20 +178,34 @@ pub fn refine(obs: &Observation, inputs: &LoopInputs, settings: &Refinement, sta
 /// The simulated regressor at `values`; when the closed loop cannot be simulated there (the
 /// estimate's inertia matrix is indefinite somewhere on the path, as an unconstrained estimate
 /// on very noisy data can be), at the physically consistent set closest to it in the last
-/// update's metric: the instruments only need a plausible closed loop near the estimate, and
-/// the estimate itself stays as the method gives it.
-fn simulate_near(obs: &Observation, inputs: &LoopInputs, values: &[f64], last: Option<&Update>, g: &DVector<f64>, simulations: &mut usize, projected: &mut usize) -> Result<DMatrix<f64>> {
+/// update's metric, or failing that at `values` halved back towards `simulated` (the last
+/// values simulated), up to 10 times: the instruments only need a plausible closed loop near
+/// the estimate, and the estimate itself stays as the method gives it.
+#[allow(clippy::too_many_arguments)]
+fn simulate_near(obs: &Observation, inputs: &LoopInputs, values: &[f64], last: Option<(&Update, &[f64])>, g: &DVector<f64>, simulations: &mut usize, fallbacks: &mut usize) -> Result<(DMatrix<f64>, Vec<f64>)> {
     *simulations += 1;
     let first = match instruments::simulated_regressor(obs, inputs, values, g) {
-        Ok(z) => return Ok(z),
+        Ok(z) => return Ok((z, values.to_vec())),
         Err(e) => e,
     };
-    let Some(up) = last else { return Err(first) };
+    let Some((up, simulated)) = last else { return Err(first) };
+    *fallbacks += 1;
     let settings = inputs.consistency.map_or_else(crate::consistency::Consistency::default, |c| c.clone());
-    let near = crate::consistency::solve(inputs.model, inputs.pm, &up.factor, values, inputs.prior, &settings).map_err(|e| Error::numerical(format!("{first}; and its consistent neighbour: {e}")))?;
-    *simulations += 1;
-    *projected += 1;
-    instruments::simulated_regressor(obs, inputs, &near.values, g)
+    if let Ok(near) = crate::consistency::solve(inputs.model, inputs.pm, &up.factor, values, inputs.prior, &settings) {
+        *simulations += 1;
+        if let Ok(z) = instruments::simulated_regressor(obs, inputs, &near.values, g) {
+            return Ok((z, near.values));
+        }
+    }
+    let mut v = values.to_vec();
+    for _ in 0..10 {
+        v.iter_mut().zip(simulated).for_each(|(x, s)| *x = 0.5 * (*x + s));
+        *simulations += 1;
+        if let Ok(z) = instruments::simulated_regressor(obs, inputs, &v, g) {
+            return Ok((z, v));
+        }
+    }
+    Err(first)
 }
 
 /// `||s o (b - a)|| / ||s o b||`: the step in torque units, relative.
