@@ -160,6 +160,9 @@ pub(super) fn assemble(model: &Model, trajectory: Box<dyn crate::trajectory::Tra
 
 /// [`run_ilic`] on a given plant.
 pub fn run_ilic_on(s: &Scenario, plant: &Model, formulation: Option<Formulation>) -> Result<IlicRun> {
+    if s.log_every()? != 1 {
+        return Err(Error::setting("log_rate", "an IDIM-ILIC run reports on every controller sample: leave log_rate out"));
+    }
     let start = std::time::Instant::now();
     let set: IlicSettings = s.ilic.clone().unwrap_or_default();
     let formulation = formulation.unwrap_or(set.formulation);

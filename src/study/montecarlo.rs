@@ -36,10 +36,15 @@ pub enum StudyMethod {
     /// Their physically consistent variants (every update projected by the LMI solve).
     IvLmi,
     DidimLmi,
+    /// IDIM-ILIC on the same robot, reference, rate and encoder noise, with a CTC (omega
+    /// 2 pi 10 rad/s, xi 0.7) in place of the PD, from the same start; the log's torque noise
+    /// acts as a torque disturbance (the controller knows the torque it commands). Its last
+    /// window's estimate.
+    Ilic,
 }
 
 impl StudyMethod {
-    pub const ALL: [StudyMethod; 7] = [StudyMethod::Ols, StudyMethod::OlsFiltered, StudyMethod::Wls, StudyMethod::Iv, StudyMethod::Didim, StudyMethod::IvLmi, StudyMethod::DidimLmi];
+    pub const ALL: [StudyMethod; 8] = [StudyMethod::Ols, StudyMethod::OlsFiltered, StudyMethod::Wls, StudyMethod::Iv, StudyMethod::Didim, StudyMethod::IvLmi, StudyMethod::DidimLmi, StudyMethod::Ilic];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -50,6 +55,7 @@ impl StudyMethod {
             StudyMethod::Didim => "didim",
             StudyMethod::IvLmi => "iv-lmi",
             StudyMethod::DidimLmi => "didim-lmi",
+            StudyMethod::Ilic => "ilic",
         }
     }
 }
@@ -240,6 +246,12 @@ fn one_run(study: &Study, level: &Level, level_index: usize, run: usize) -> Resu
         .iter()
         .map(|m| {
             let clock = std::time::Instant::now();
+            if *m == StudyMethod::Ilic {
+                return match ilic_estimate(study, level, level_index, run, &start) {
+                    Ok((values, windows)) => RunResult { values: Some(values), start: start.clone(), seconds: clock.elapsed().as_secs_f64(), iterations: windows, simulations: 0, budget_stopped: false, error: None },
+                    Err(e) => RunResult { values: None, start: start.clone(), seconds: clock.elapsed().as_secs_f64(), iterations: 0, simulations: 0, budget_stopped: false, error: Some(format!("{} (ilic): {e}", log.source)) },
+                };
+            }
             match identify(&prior, pm, &log, &options(study, *m)) {
                 Ok(id) => {
                     let (iterations, simulations, budget_stopped) = id.refined.as_ref().map_or((0, 0, false), |r| (r.steps.len(), r.simulations, !r.converged));
@@ -249,6 +261,24 @@ fn one_run(study: &Study, level: &Level, level_index: usize, run: usize) -> Resu
             }
         })
         .collect())
+}
+
+/// IDIM-ILIC on the study's loop with a CTC from `start`: its last window's estimate (in the
+/// study's parameter order) and the windows run.
+fn ilic_estimate(study: &Study, level: &Level, level_index: usize, run: usize, start: &[f64]) -> Result<(Vec<f64>, usize)> {
+    use crate::simulation::scenario::{ControllerSpec, Initial};
+    let pm = &study.parameters;
+    let mut s = study.scenario.clone();
+    s.log_rate = None;
+    s.sensors.position_noise = vec![level.position_noise_deg.to_radians()];
+    s.sensors.torque_noise = vec![level.torque_noise];
+    s.seed = study.seed.wrapping_mul(1_000_003).wrapping_add((level_index * 100_000 + run) as u64);
+    let initial = pm.names.iter().cloned().zip(start.iter().copied()).collect();
+    s.controller = ControllerSpec::Ctc { omega: 2.0 * std::f64::consts::PI * 10.0, xi: 0.7, alpha: 1000.0, edot: crate::control::EdotMode::Backward, initial: Some(Initial::Values(initial)) };
+    let r = crate::ilic::run_ilic_on(&s, &study.truth, None)?;
+    let last = r.windows.last().ok_or_else(|| Error::numerical("IDIM-ILIC closed no window in the run"))?;
+    let values = pm.names.iter().map(|n| r.names.iter().position(|m| m == n).map_or(0.0, |i| last.chi[i])).collect();
+    Ok((values, r.windows.len()))
 }
 
 /// The noise-free closed loop: its states at the log's samples, the regressor there.

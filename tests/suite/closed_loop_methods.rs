@@ -132,7 +132,7 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
     let l = &levels[0];
     assert_eq!(l.position_noise_deg, 1e-2);
     let names: Vec<&str> = l.methods.iter().map(|m| m.method.as_str()).collect();
-    assert_eq!(names, ["ols", "ols-filtered", "wls", "iv", "didim", "iv-lmi", "didim-lmi"]);
+    assert_eq!(names, ["ols", "ols-filtered", "wls", "iv", "didim", "iv-lmi", "didim-lmi", "ilic"]);
     let get = |n: &str| l.methods.iter().find(|m| m.method == n).unwrap();
     for m in &l.methods {
         eprintln!("{}: converged {} %, e_beta {:.3} %, d_beta {:.2} %, {:.3} s", m.method, m.converged_pct, m.e_beta_pct, m.d_beta_pct, m.seconds_per_estimate);
