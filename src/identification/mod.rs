@@ -365,6 +365,8 @@ fn refine_stage(model: &Model, pm: &ParameterModel, logs: &[Log], obs: &Observat
         excited: &solution.excited,
         consistency: (opts.estimation.consistency == ConsistencyMode::Lmi).then_some(&opts.consistency),
         prior: &prior,
+        logs,
+        processing: &opts.processing,
         estimation: &opts.estimation,
     };
     let start = match r.start {

@@ -527,7 +527,7 @@ fn mask_rest(pm: &ParameterModel, qd: &[impl AsRef<[f64]>], range: std::ops::Ran
 }
 
 /// The samples kept after dropping the borders.
-fn kept_range(log: &Log, st: &Settled) -> Result<std::ops::Range<usize>> {
+pub(crate) fn kept_range(log: &Log, st: &Settled) -> Result<std::ops::Range<usize>> {
     let total = log.len();
     if st.drop_start.saturating_add(st.drop_end).saturating_add(2) >= total {
         return Err(Error::data(&log.source, format!("{total} samples: nothing left after dropping {} + {} border samples", st.drop_start, st.drop_end)));

@@ -29,7 +29,7 @@ pub enum StudyMethod {
     /// IDIM-WLS, unfiltered as `ols`.
     Wls,
     /// IDIM-IV (weighted per joint), instruments from the closed loop simulated with the
-    /// estimate; unfiltered (or with the derived filtering: `filter_iterative = true`).
+    /// estimate, on the derived filtering (`iv_filtered = false`: unfiltered).
     Iv,
     /// DIDIM (weighted per joint): the torque on the simulated closed loop's regressor.
     Didim,
@@ -89,8 +89,8 @@ struct StudyFile {
     iterations: usize,
     #[serde(default)]
     integrator: Integrator,
-    #[serde(default)]
-    filter_iterative: bool,
+    #[serde(default = "d_iv_filtered")]
+    iv_filtered: bool,
     #[serde(rename = "level")]
     levels: Vec<Level>,
 }
@@ -113,6 +113,9 @@ fn d_tolerance() -> f64 {
 fn d_iterations() -> usize {
     10
 }
+fn d_iv_filtered() -> bool {
+    true
+}
 
 /// A loaded study: the closed loop, the truth, the parameters and the protocol's settings.
 pub struct Study {
@@ -132,9 +135,11 @@ pub struct Study {
     pub tolerance: f64,
     pub iterations: usize,
     pub integrator: Integrator,
-    /// IDIM-IV and DIDIM on idim's derived filtering and decimation (true) or, as BIRDy runs
-    /// them, on the unfiltered observation (false, the default).
-    pub filter_iterative: bool,
+    /// IDIM-IV on idim's derived filtering and decimation (true, the default: its measured
+    /// `W` is otherwise noise-dominated at 1e-3 deg and the instruments weak), or unfiltered as
+    /// BIRDy runs it (false). DIDIM runs unfiltered (its `W_s` is noise-free; decimating `Y`
+    /// and `W_s` alike would need the measured dead band in `W_s` too).
+    pub iv_filtered: bool,
 }
 
 impl Study {
@@ -159,7 +164,7 @@ impl Study {
         let truth = scenario.plant.load()?;
         let parameters = ParameterModel::with_spec(&truth, &ParameterSpec::new(FrictionModel::Symmetric, false), &Default::default())?;
         let methods = f.methods.unwrap_or_else(|| StudyMethod::ALL.to_vec());
-        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, filter_iterative: f.filter_iterative })
+        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, iv_filtered: f.iv_filtered })
     }
 
     /// The closed loop as an identification config describes it.
@@ -205,10 +210,11 @@ fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
     p.drop_start = Some(study.drop);
     p.drop_end = Some(study.drop);
     p.threads = 1;
-    // IDIM-IV and DIDIM: unfiltered as BIRDy runs them, or (`filter_iterative`) on the
-    // filtered, decimated observation (the instruments are noise-free; W and Y are not).
-    let iterative = !matches!(method, StudyMethod::Ols | StudyMethod::OlsFiltered | StudyMethod::Wls);
-    if matches!(method, StudyMethod::Ols | StudyMethod::Wls) || (iterative && !study.filter_iterative) {
+    // IDIM-IV on the filtered, decimated observation (`iv_filtered`; the instruments are
+    // noise-free, W and Y are not), DIDIM unfiltered as BIRDy runs both.
+    let iv = matches!(method, StudyMethod::Iv | StudyMethod::IvLmi);
+    let didim = matches!(method, StudyMethod::Didim | StudyMethod::DidimLmi);
+    if matches!(method, StudyMethod::Ols | StudyMethod::Wls) || didim || (iv && !study.iv_filtered) {
         p.lowpass_cutoff = Some(0.45 * study.log_rate());
         p.decimate = Some(1);
         p.select = false;
@@ -228,6 +234,9 @@ fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
     o.refinement.tolerance = study.tolerance;
     o.refinement.iterations = study.iterations;
     if matches!(method, StudyMethod::IvLmi | StudyMethod::DidimLmi) {
+        // idim's consistent update as a user runs it: the prior is the start (the model's
+        // values), its weight the largest within 1 % of the best consistent fit. (The best
+        // consistent fit alone, `prior_weight = "minimal"`, is BIRDy's SDP: NOTES.md.)
         o.estimation.consistency = ConsistencyMode::Lmi;
     }
     o.closed_loop = Some(study.closed_loop());

@@ -77,6 +77,21 @@ fn on_noise_free_closed_loop_data_didim_returns_the_true_base_parameters() {
     }
     assert!(errors[0] < 5e-4 && errors[1] < 5e-4, "{errors:?}");
     assert!(errors[2] < 1e-6, "DIDIM {:e}", errors[2]);
+    // IDIM-IV on the derived filtering and decimation: the simulated regressor goes through
+    // the same decimation filter as W (without it the instruments' rows would be raw samples
+    // beside filtered ones).
+    let mut o = options(&s, Method::Iv);
+    o.processing.lowpass_cutoff = None;
+    o.processing.decimate = None;
+    o.refinement.start = idim::identification::refine::Start::Model;
+    let id = identify(&start_model, &pm, &log, &o).unwrap();
+    assert!(id.observation.experiments[0].settled.decimate > 1, "the derived settings decimate");
+    let ls = identify(&start_model, &pm, &log, &IdentifyOptions { refinement: Default::default(), ..o.clone() }).unwrap();
+    let w = id.observation.w.dense().unwrap();
+    let scale: Vec<f64> = (0..w.ncols()).map(|c| w.column(c).norm()).collect();
+    let (e_iv, e_ls) = (scaled_error(id.values(), &beta, &scale), scaled_error(ls.values(), &beta, &scale));
+    eprintln!("decimated: IV {e_iv:.3e}, LS {e_ls:.3e}");
+    assert!(e_iv < 2.0 * e_ls.max(1e-5), "IV {e_iv:e} against LS {e_ls:e}");
 }
 
 #[test]
@@ -138,7 +153,7 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
         eprintln!("{}: converged {} %, e_beta {:.3} %, d_beta {:.2} %, {:.3} s", m.method, m.converged_pct, m.e_beta_pct, m.d_beta_pct, m.seconds_per_estimate);
         assert!(m.seconds_per_estimate > 0.0);
     }
-    // Measured on 4 datasets: OLS 45 %, IV-LMI 11 %, DIDIM-LMI 11 %.
+    // Measured on 100 datasets: OLS 49 %, IV-LMI 15.5 %, DIDIM-LMI 12.2 % (README).
     let (ols, iv_lmi) = (get("ols"), get("iv-lmi"));
     assert_eq!(iv_lmi.converged_pct, 100.0);
     assert!(iv_lmi.e_beta_pct < 0.5 * ols.e_beta_pct, "{} against {}", iv_lmi.e_beta_pct, ols.e_beta_pct);

@@ -107,7 +107,8 @@ pub struct Refined {
     /// The values the loop started from.
     pub start: Vec<f64>,
     pub steps: Vec<Step>,
-    /// Both changes fell below the tolerance (false: the iteration budget decided).
+    /// The parameters stopped moving (their change below the tolerance, the residual not
+    /// rising); false: the iteration budget decided.
     pub converged: bool,
     /// Closed-loop simulations run (failed ones included).
     pub simulations: usize,
@@ -133,6 +134,10 @@ pub struct LoopInputs<'a> {
     pub consistency: Option<&'a crate::consistency::Consistency>,
     /// The prior of a consistent projection (the model's values).
     pub prior: &'a Prior,
+    /// The experiments' logs and processing (a decimated experiment's simulated regressor
+    /// goes through the same decimation).
+    pub logs: &'a [crate::identification::Log],
+    pub processing: &'a crate::identification::Processing,
     pub estimation: &'a crate::identification::Estimation,
 }
 
@@ -140,7 +145,7 @@ pub struct LoopInputs<'a> {
 pub fn refine(obs: &Observation, inputs: &LoopInputs, settings: &Refinement, start: &[f64]) -> Result<Refined> {
     let clock = std::time::Instant::now();
     let ObservationMatrix::Dense(w) = &obs.w else {
-        return Err(Error::setting("estimation.method", "IDIM-IV and DIDIM need W held in memory (raise processing.observation_memory or shorten the log)"));
+        return Err(Error::setting("estimation.method", "IDIM-IV and DIDIM need W held in memory (raise processing.observation_memory_mib or shorten the log)"));
     };
     let g: DVector<f64> = DVector::from_iterator(obs.y.len(), (0..obs.y.len()).map(|r| if obs.used[r] { inputs.weights[obs.joint[r]] } else { 0.0 }));
     let gw = DMatrix::from_fn(w.nrows(), w.ncols(), |r, c| g[r] * w[(r, c)]);
@@ -150,9 +155,9 @@ pub fn refine(obs: &Observation, inputs: &LoopInputs, settings: &Refinement, sta
     let mut residual = update::residual_norm(settings.method, &gw, None, &gy, &values);
     let (mut steps, mut converged, mut last) = (Vec::new(), false, None::<Update>);
     let (mut simulations, mut projected, mut simulated) = (0, 0, start.to_vec());
+    let mut z = DMatrix::zeros(w.nrows(), w.ncols());
     for k in 0..settings.iterations {
-        let (z, at) = simulate_near(obs, inputs, &values, last.as_ref().map(|u| (u, simulated.as_slice())), &g, &mut simulations, &mut projected).map_err(|e| iteration_error(settings.method, k + 1, e))?;
-        simulated = at;
+        simulated = simulate_near(obs, inputs, &values, last.as_ref().map(|u| (u, simulated.as_slice())), &g, &mut z, (&mut simulations, &mut projected)).map_err(|e| iteration_error(settings.method, k + 1, e))?;
         let mut up = update::solve(settings.method, &gw, &z, &gy, obs, inputs)?;
         if let Some(cons) = inputs.consistency {
             up.project(inputs.model, inputs.pm, inputs.prior, cons)?;
@@ -181,11 +186,11 @@ pub fn refine(obs: &Observation, inputs: &LoopInputs, settings: &Refinement, sta
 /// update's metric, or failing that at `values` halved back towards `simulated` (the last
 /// values simulated), up to 10 times: the instruments only need a plausible closed loop near
 /// the estimate, and the estimate itself stays as the method gives it.
-#[allow(clippy::too_many_arguments)]
-fn simulate_near(obs: &Observation, inputs: &LoopInputs, values: &[f64], last: Option<(&Update, &[f64])>, g: &DVector<f64>, simulations: &mut usize, fallbacks: &mut usize) -> Result<(DMatrix<f64>, Vec<f64>)> {
+fn simulate_near(obs: &Observation, inputs: &LoopInputs, values: &[f64], last: Option<(&Update, &[f64])>, g: &DVector<f64>, z: &mut DMatrix<f64>, counts: (&mut usize, &mut usize)) -> Result<Vec<f64>> {
+    let (simulations, fallbacks) = counts;
     *simulations += 1;
-    let first = match instruments::simulated_regressor(obs, inputs, values, g) {
-        Ok(z) => return Ok((z, values.to_vec())),
+    let first = match instruments::simulated_regressor(obs, inputs, values, g, z) {
+        Ok(()) => return Ok(values.to_vec()),
         Err(e) => e,
     };
     let Some((up, simulated)) = last else { return Err(first) };
@@ -193,16 +198,16 @@ fn simulate_near(obs: &Observation, inputs: &LoopInputs, values: &[f64], last: O
     let settings = inputs.consistency.map_or_else(crate::consistency::Consistency::default, |c| c.clone());
     if let Ok(near) = crate::consistency::solve(inputs.model, inputs.pm, &up.factor, values, inputs.prior, &settings) {
         *simulations += 1;
-        if let Ok(z) = instruments::simulated_regressor(obs, inputs, &near.values, g) {
-            return Ok((z, near.values));
+        if instruments::simulated_regressor(obs, inputs, &near.values, g, z).is_ok() {
+            return Ok(near.values);
         }
     }
     let mut v = values.to_vec();
     for _ in 0..10 {
         v.iter_mut().zip(simulated).for_each(|(x, s)| *x = 0.5 * (*x + s));
         *simulations += 1;
-        if let Ok(z) = instruments::simulated_regressor(obs, inputs, &v, g) {
-            return Ok((z, v));
+        if instruments::simulated_regressor(obs, inputs, &v, g, z).is_ok() {
+            return Ok(v);
         }
     }
     Err(first)
