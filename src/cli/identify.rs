@@ -75,7 +75,24 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
     let id = &run.identification;
-    say!("IDIM-LS on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, run.parameters.len(), id.solution.rank);
+    let method = match id.refined.as_ref().map(|r| r.method) {
+        Some(idim::identification::refine::Method::Iv) => "IDIM-IV",
+        Some(idim::identification::refine::Method::Didim) => "DIDIM",
+        _ if id.weighting == idim::identification::Weighting::Wls => "IDIM-WLS",
+        _ => "IDIM-LS",
+    };
+    say!("{method} on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, run.parameters.len(), id.solution.rank);
+    if let Some(r) = &id.refined {
+        let last = r.steps.last().map_or(f64::NAN, |s| s.parameter_change);
+        let how = if r.converged { "the parameters stopped moving" } else { "stopped by the iteration budget, not converged" };
+        say!(
+            "{method}: {} iterations ({} closed-loop simulations{}, {:.3} s), last relative parameter change {last:.3e}: {how}",
+            r.steps.len(),
+            r.simulations,
+            if r.projected > 0 { format!(", {} with the estimate's consistent neighbour or a damped step", r.projected) } else { String::new() },
+            r.seconds
+        );
+    }
     print_processing(id);
     print_parameters(id);
     print_fit(&run, &cfg);

@@ -159,3 +159,33 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
     assert!(iv_lmi.e_beta_pct < 0.5 * ols.e_beta_pct, "{} against {}", iv_lmi.e_beta_pct, ols.e_beta_pct);
     assert!(iv_lmi.iterations >= 1.0 && iv_lmi.simulations >= iv_lmi.iterations);
 }
+
+#[test]
+fn identify_with_didim_says_what_it_ran_in_the_console_and_the_json() {
+    let dir = std::env::temp_dir().join(format!("idim-didim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let birdy = example("birdy");
+    let scenario = std::fs::read_to_string(birdy.join("scenario.toml")).unwrap().replace("duration = 10", "duration = 3").replace("\"trajectory.toml\"", &format!("\"{}\"", birdy.join("trajectory.toml").display()));
+    std::fs::write(dir.join("scenario.toml"), scenario).unwrap();
+    let log = dir.join("log.csv");
+    let (code, _, err) = idim_cli(&["simulate", dir.join("scenario.toml").to_str().unwrap(), "-o", log.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let config = format!(
+        "model = \"tx40\"\ndata = \"{}\"\n[estimation]\noffset = false\nmethod = \"didim\"\nweighting = \"wls\"\n[processing]\nlowpass_cutoff = 450\ndecimate = 1\nselect = false\n[closed_loop]\nrate = 5000\n[closed_loop.trajectory]\nkind = \"file\"\nfile = \"{}\"\n[closed_loop.controller]\nkind = \"pd\"\nkp = [341.86905, 375.0, 190.343925, 150.16365, 183.24195, 358.858725]\nkd = [2.5361, 4.1174, 1.1793, 0.5462, 0.5714, 0.1954]\ngain = [35.24, 32.04, 23.94, 9.05, 15.5, 6.56]\n",
+        log.display(),
+        birdy.join("trajectory.toml").display()
+    );
+    std::fs::write(dir.join("identify.toml"), config).unwrap();
+    let out = dir.join("out.json");
+    let (code, stdout, err) = idim_cli(&["identify", dir.join("identify.toml").to_str().unwrap(), "--json", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.starts_with("DIDIM on "), "{stdout}");
+    assert!(stdout.contains("closed-loop simulations"), "{stdout}");
+    let j = json(out);
+    assert_eq!(j["estimate"], "didim");
+    let r = &j["refinement"];
+    assert_eq!(r["method"], "didim");
+    assert!(r["iterations"].as_u64().unwrap() >= 1 && r["simulations"].as_u64().unwrap() >= r["iterations"].as_u64().unwrap());
+    assert!(r["converged"].as_bool().unwrap(), "{r}");
+    std::fs::remove_dir_all(&dir).ok();
+}
