@@ -108,7 +108,7 @@ impl ClosedLoop {
         let n = plant.dof();
         let dt = 1.0 / self.spec.rate;
         let mut controller = self.spec.controller.build(&self.controller_model, dt)?;
-        let (mut qr, mut qdr, mut qddr, mut tau, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut qr, mut qdr, mut qddr, mut tau, mut qdd, mut qm) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.reference(t_start, &mut qr, &mut qdr, &mut qddr);
         let mut robot = Plant::new(plant, self.spec.plant_friction, self.spec.substeps, self.spec.q0.as_deref().unwrap_or(&qr))?;
         robot.integrator = self.spec.integrator;
@@ -121,8 +121,8 @@ impl ClosedLoop {
         while next < at.len() {
             let t = t_start + k as f64 * dt;
             self.reference(t, &mut qr, &mut qdr, &mut qddr);
-            let q = robot.q.clone();
-            controller.command(&q, &qr, &qdr, &qddr, &mut tau);
+            qm.copy_from_slice(&robot.q);
+            controller.command(&qm, &qr, &qdr, &qddr, &mut tau);
             if let Some(j) = tau.iter().position(|v| !v.is_finite()) {
                 return Err(Error::numerical(format!("t = {t:.4} s, joint {}: the simulated controller's torque is not finite", j + 1)));
             }
