@@ -158,9 +158,16 @@ impl Study {
         if f.levels.is_empty() || f.levels.iter().any(|l| !(l.position_noise_deg >= 0.0 && l.torque_noise >= 0.0 && l.position_noise_deg.is_finite() && l.torque_noise.is_finite())) {
             return Err(Error::setting("level", "at least one [[level]] with finite, non-negative position_noise_deg and torque_noise"));
         }
-        if f.runs == 0 || !(f.start_noise >= 0.0 && f.start_noise < 1.0) {
-            return Err(Error::setting("runs", "runs must be at least 1 and start_noise in [0, 1)"));
+        if f.runs == 0 {
+            return Err(Error::setting("runs", "at least 1 dataset per level"));
         }
+        if !(f.start_noise >= 0.0 && f.start_noise < 1.0) {
+            return Err(Error::setting("start_noise", format!("{}: expected a relative standard deviation in [0, 1)", f.start_noise)));
+        }
+        crate::identification::refine::Refinement { iterations: f.iterations, tolerance: f.tolerance, ..Default::default() }.check().map_err(|e| match e {
+            Error::Setting { key, message } => Error::setting(key.trim_start_matches("estimation."), message),
+            other => other,
+        })?;
         let truth = scenario.plant.load()?;
         let parameters = ParameterModel::with_spec(&truth, &ParameterSpec::new(FrictionModel::Symmetric, false), &Default::default())?;
         let methods = f.methods.unwrap_or_else(|| StudyMethod::ALL.to_vec());

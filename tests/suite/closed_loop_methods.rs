@@ -137,6 +137,15 @@ fn the_iterative_methods_need_a_closed_loop_and_say_so() {
     let text = std::fs::read_to_string(example("birdy/scenario.toml")).unwrap().replace("kd = [2.5361, 4.1174, 1.1793, 0.5462, 0.5714, 0.1954]", "kd = [1.0, 2.0]");
     let e = Scenario::parse(&text, &example("birdy")).and_then(|sc| sc.controller.build(&s.plant.load().unwrap(), 2e-4).map(|_| ())).err().unwrap().to_string();
     assert!(e.contains("controller.kd"), "{e}");
+    // A study file's settings, refused by name before any run.
+    let study = std::fs::read_to_string(example("birdy/study.toml")).unwrap();
+    for (from, to, key) in [("iterations = 10", "iterations = 0", "iterations"), ("tolerance = 0.025", "tolerance = nan", "tolerance"), ("runs = 100", "runs = 0", "runs"), ("start_noise = 0.15", "start_noise = -1.0", "start_noise")] {
+        let path = dir.join(format!("idim-study-{}-{key}.toml", std::process::id()));
+        std::fs::write(&path, study.replace(from, to).replace("\"scenario.toml\"", &format!("\"{}\"", example("birdy/scenario.toml").display()))).unwrap();
+        let e = idim::study::Study::load(&path).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains(&format!("`{key}`")), "{key}: {e}");
+        std::fs::remove_file(&path).ok();
+    }
 }
 
 #[test]
