@@ -143,6 +143,7 @@ pub struct LoopInputs<'a> {
 
 /// IDIM-IV or DIDIM from `start` on `obs` (its `W` held).
 pub fn refine(obs: &Observation, inputs: &LoopInputs, settings: &Refinement, start: &[f64]) -> Result<Refined> {
+    settings.check()?;
     let clock = std::time::Instant::now();
     let ObservationMatrix::Dense(w) = &obs.w else {
         return Err(Error::setting("estimation.method", "IDIM-IV and DIDIM need W held in memory (raise processing.observation_memory_mib or shorten the log)"));
