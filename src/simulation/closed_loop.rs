@@ -107,6 +107,7 @@ impl ClosedLoop {
     pub fn states_at(&self, plant: &Model, t_start: f64, at: &[f64]) -> Result<SimulatedStates> {
         let n = plant.dof();
         let dt = 1.0 / self.spec.rate;
+        check_times(t_start, at, dt)?;
         let mut controller = self.spec.controller.build(&self.controller_model, dt)?;
         let (mut qr, mut qdr, mut qddr, mut tau, mut qdd, mut qm) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.reference(t_start, &mut qr, &mut qdr, &mut qddr);
@@ -144,4 +145,18 @@ impl ClosedLoop {
         }
         Ok(out)
     }
+}
+
+/// The sample times a replay can reach: finite, ascending, from `t_start`, within 1e8 control
+/// periods (a replay that would not finish is refused, not run).
+fn check_times(t_start: f64, at: &[f64], dt: f64) -> Result<()> {
+    if !t_start.is_finite() || at.iter().any(|t| !t.is_finite()) || at.windows(2).any(|w| w[1] < w[0]) {
+        return Err(Error::numerical("the closed loop's sample times must be finite and ascending"));
+    }
+    if let Some(last) = at.last() {
+        if (last - t_start) / dt > 1e8 {
+            return Err(Error::setting("closed_loop.rate", format!("{:.3e} control periods to the last sample at {last} s: more than 1e8", (last - t_start) / dt)));
+        }
+    }
+    Ok(())
 }

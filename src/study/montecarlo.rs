@@ -193,13 +193,19 @@ pub struct LevelSummary {
     pub methods: Vec<MethodSummary>,
 }
 
+/// The noise seed of dataset `run` of a level: the same for the PD loop's dataset and for
+/// IDIM-ILIC's run on it.
+fn dataset_seed(study: &Study, level_index: usize, run: usize) -> u64 {
+    study.seed.wrapping_mul(1_000_003).wrapping_add((level_index * 100_000 + run) as u64)
+}
+
 /// The noisy dataset `run` of `level`: the closed loop with encoder noise fed back, and
 /// torque noise added to the log.
 fn dataset(study: &Study, level: &Level, level_index: usize, run: usize) -> Result<Log> {
     let mut s = study.scenario.clone();
     s.sensors.position_noise = vec![level.position_noise_deg.to_radians()];
     s.sensors.torque_noise = Vec::new();
-    s.seed = study.seed.wrapping_mul(1_000_003).wrapping_add((level_index * 100_000 + run) as u64);
+    s.seed = dataset_seed(study, level_index, run);
     let sim = crate::simulation::simulate(&s)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x7a0_5eed);
     let mut tau = sim.tau.clone();
@@ -288,7 +294,7 @@ fn ilic_estimate(study: &Study, level: &Level, level_index: usize, run: usize, s
     s.log_rate = None;
     s.sensors.position_noise = vec![level.position_noise_deg.to_radians()];
     s.sensors.torque_noise = vec![level.torque_noise];
-    s.seed = study.seed.wrapping_mul(1_000_003).wrapping_add((level_index * 100_000 + run) as u64);
+    s.seed = dataset_seed(study, level_index, run);
     let initial = pm.names.iter().cloned().zip(start.iter().copied()).collect();
     s.controller = ControllerSpec::Ctc { omega: 2.0 * std::f64::consts::PI * 10.0, xi: 0.7, alpha: 1000.0, edot: crate::control::EdotMode::Backward, initial: Some(Initial::Values(initial)) };
     let r = crate::ilic::run_ilic_on(&s, &study.truth, None)?;

@@ -25,12 +25,9 @@ pub fn simulated_regressor(obs: &Observation, inputs: &LoopInputs, values: &[f64
             continue;
         }
         let states = inputs.closed_loop.states_at(&robot, inputs.t_start[e], &x.t)?;
-        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut at = StateBuffers::new(n);
         for k in 0..x.t.len() {
-            for j in 0..n {
-                (q[j], qd[j], qdd[j]) = (states.q[j][k], states.qd[j][k], states.qdd[j][k]);
-            }
-            pm.rows_into(model, &mut ws, &q, &qd, &qdd, Coulomb::Sign, &mut rows);
+            at.rows(inputs, &states, k, &mut ws, &mut rows);
             for j in 0..n {
                 let r = obs.rows_of(e, j).start + k;
                 if g[r] != 0.0 {
@@ -42,6 +39,27 @@ pub fn simulated_regressor(obs: &Observation, inputs: &LoopInputs, values: &[f64
         }
     }
     Ok(())
+}
+
+/// One simulated state's positions, velocities and accelerations, gathered across joints.
+struct StateBuffers {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl StateBuffers {
+    fn new(n: usize) -> StateBuffers {
+        StateBuffers { q: vec![0.0; n], qd: vec![0.0; n], qdd: vec![0.0; n] }
+    }
+
+    /// The observation rows (`n x p`, row-major) at sample `k` of `states`.
+    fn rows(&mut self, inputs: &LoopInputs, states: &crate::simulation::SimulatedStates, k: usize, ws: &mut crate::parameters::RowsWorkspace, rows: &mut [f64]) {
+        for j in 0..self.q.len() {
+            (self.q[j], self.qd[j], self.qdd[j]) = (states.q[j][k], states.qd[j][k], states.qdd[j][k]);
+        }
+        inputs.pm.rows_into(inputs.model, ws, &self.q, &self.qd, &self.qdd, Coulomb::Sign, rows);
+    }
 }
 
 /// Experiment `e`'s rows of `z` from `value(j, c, k)` (joint, column, sample), weighted.
@@ -75,12 +93,9 @@ fn decimated_series(obs: &Observation, inputs: &LoopInputs, robot: &crate::model
     let mut ws = pm.workspace(model);
     let mut rows = vec![0.0; n * np];
     let mut series = vec![vec![0.0; t.len()]; n * np];
-    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut at = StateBuffers::new(n);
     for k in 0..t.len() {
-        for j in 0..n {
-            (q[j], qd[j], qdd[j]) = (states.q[j][k], states.qd[j][k], states.qdd[j][k]);
-        }
-        pm.rows_into(model, &mut ws, &q, &qd, &qdd, Coulomb::Sign, &mut rows);
+        at.rows(inputs, &states, k, &mut ws, &mut rows);
         for (i, v) in rows.iter().enumerate() {
             series[i][k] = *v;
         }
