@@ -3,7 +3,8 @@
 //! settings, checked where they are read, and resolved once into [`IdentifyConfig`]. Every
 //! setting has a default; the defaults reproduce MATLAB's processing.
 
-use super::log::{display_name, DataSide, Experiment};
+pub use super::experiment::{Columns, Gain, Gains};
+use super::experiment::{display_name, DataSide, Experiment};
 use crate::base::{BaseOptions, Pivoting};
 use crate::consistency::{Consistency, ConsistencyMode};
 use crate::error::{Error, Result};
@@ -13,43 +14,6 @@ use std::collections::BTreeMap;
 use crate::signal::{DecimateOffset, Padding};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// A drive gain: a number, or the name of a scalar variable (MAT) / column-free constant.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum Gain {
-    Value(f64),
-    Variable(String),
-}
-
-/// Names of the columns (CSV) or variables (MAT) holding the signals.
-#[derive(Debug, Clone, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct Columns {
-    /// Time stamps. Default `t`.
-    #[serde(default)]
-    pub t: Option<String>,
-    /// Joint positions. Default `q1..qn`.
-    #[serde(default)]
-    pub q: Option<Vec<String>>,
-    /// Joint velocities, for `derivatives = "logged"`. Default `qd1..qdn`.
-    #[serde(default)]
-    pub qd: Option<Vec<String>>,
-    /// Joint accelerations, for `derivatives = "logged"`. Default `qdd1..qddn`.
-    #[serde(default)]
-    pub qdd: Option<Vec<String>>,
-    /// Measured torques, or drive commands when gains are given. Default `tau1..taun`.
-    #[serde(default)]
-    pub tau: Option<Vec<String>>,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct Gains {
-    /// Per joint: torque = gain * column. Default 1 (the column already holds torques).
-    #[serde(default)]
-    pub tau: Option<Vec<Gain>>,
-}
 
 /// Where velocities and accelerations come from.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]

@@ -3,12 +3,12 @@
 //! values, equal lengths, regular increasing time), and brought to the joint side through the
 //! transmission when logged on the motor side.
 
-use super::config::{Columns, Gain, Gains};
+use super::experiment::{Columns, Experiment, Gain, Gains};
 use crate::error::{Error, Result};
 use crate::io::{MatFile, Table};
 use crate::model::Transmission;
 use crate::signal::Jitter;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// `processing.resample` is accepted up to this multiple of the log's median-step rate.
 pub const MAX_RESAMPLE_ABOVE_MEDIAN: f64 = 1.25;
@@ -27,54 +27,6 @@ pub struct Log {
     pub tau: Vec<Vec<f64>>,
     /// The time stamps as logged, when the log was resampled onto a uniform grid.
     pub jitter: Option<Jitter>,
-}
-
-/// One experiment: the files it is read from and how its samples are timed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Experiment {
-    /// As shown in reports (`name` in the config, else the file name).
-    pub name: String,
-    /// The file holding the positions (and velocities, accelerations when logged).
-    pub positions: PathBuf,
-    /// The file holding the torques (may be the positions file).
-    pub torques: PathBuf,
-    /// Sampling rate [Hz] for files without a time column.
-    pub rate: Option<f64>,
-    /// Only the samples with `span[0] <= t <= span[1]` [s] (e.g. a held-back part of one log
-    /// for validation).
-    pub span: Option<[f64; 2]>,
-}
-
-impl Experiment {
-    /// One file with every channel and a time column.
-    pub fn file(path: impl Into<PathBuf>) -> Experiment {
-        let path = path.into();
-        Experiment { name: display_name(&path), positions: path.clone(), torques: path, rate: None, span: None }
-    }
-    /// As shown to a user: the file, or both files.
-    pub fn display(&self) -> String {
-        if self.positions == self.torques {
-            self.positions.display().to_string()
-        } else {
-            format!("{} + {}", self.positions.display(), self.torques.display())
-        }
-    }
-}
-
-/// The file name of a path, for reports.
-pub fn display_name(path: &Path) -> String {
-    path.file_name().map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned())
-}
-
-/// Which side of the transmission a log was recorded on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum DataSide {
-    /// Joint positions and joint torques (the default).
-    #[default]
-    Joint,
-    /// Motor positions and motor torques: `q = R^-1 q_m + offset`, `tau = R' tau_m`.
-    Motor,
 }
 
 /// A data file opened as a table of named columns (MAT: its vectors).

@@ -15,6 +15,7 @@
 //! residual falls geometrically to zero while the parameters stand still.)
 
 mod instruments;
+pub(crate) mod stage;
 mod update;
 
 use super::{Observation, ObservationMatrix};
