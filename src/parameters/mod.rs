@@ -138,8 +138,7 @@ impl ParameterModel {
             })
             .collect();
         let rigid = BaseParameters::compute_on(model, &BaseOptions { set: ParameterSet::Rigid, ..*base }, &candidates)?;
-        let mut columns = Vec::new();
-        let mut names = Vec::new();
+        let (mut columns, mut names) = (Vec::new(), Vec::new());
         for j in 0..n {
             for (i, &c) in rigid.independent.iter().enumerate() {
                 let owner = if c < N_STD * n { c / N_STD } else { motor_row((c - N_STD * n) / 3) };
@@ -148,45 +147,9 @@ impl ParameterModel {
                     names.push(rigid.names[i].clone());
                 }
             }
-            let std = |k: usize| N_STD * j + k;
-            let j1 = j + 1;
-            let mut push = |col: Column, name: String| {
+            for (col, name) in drive_columns(model, spec, j, drive[j], &is_known) {
                 columns.push(col);
                 names.push(name);
-            };
-            match spec.friction {
-                FrictionModel::Symmetric => {
-                    if drive[j].fv && !is_known(std(idx::FV)) {
-                        push(Column::Fv(j), format!("Fv{j1}"));
-                    }
-                    if drive[j].fc && !is_known(std(idx::FC)) {
-                        push(Column::Fc(j), format!("Fc{j1}"));
-                    }
-                }
-                FrictionModel::Asymmetric => {
-                    // The published order of the asymmetric model: Fv+, Fc+, Fv-, Fc-.
-                    for (sign, pos, neg) in [("+", Column::FvPos(j), Column::FcPos(j)), ("-", Column::FvNeg(j), Column::FcNeg(j))] {
-                        if drive[j].fv {
-                            push(pos, format!("Fv{j1}{sign}"));
-                        }
-                        if drive[j].fc {
-                            push(neg, format!("Fc{j1}{sign}"));
-                        }
-                    }
-                }
-                FrictionModel::None => {}
-            }
-            if drive[j].off && !is_known(std(idx::OFF)) {
-                push(Column::Off(j), format!("OFF{j1}"));
-            }
-            for (k, m) in model.coupled_motors().iter().enumerate().filter(|(_, m)| m.motor == j) {
-                let c = N_STD * n + 3 * k;
-                if drive[j].fv && spec.friction != FrictionModel::None && !is_known(c + 1) {
-                    push(Column::MotorFv(k), format!("Fvm{}", m.motor + 1));
-                }
-                if drive[j].fc && spec.friction != FrictionModel::None && !is_known(c + 2) {
-                    push(Column::MotorFc(k), format!("Fcm{}", m.motor + 1));
-                }
             }
         }
         let offset = drive.iter().any(|d| d.off);
@@ -479,4 +442,47 @@ fn outside_of(model: &Model, candidates: &[usize], known: &[(usize, f64)], colum
         covered[c] = true;
     }
     (0..model.n_std()).filter(|&c| !covered[c] && (c >= N_STD * n || c % N_STD >= N_INERTIAL)).collect()
+}
+
+/// Joint `j`'s drive columns and their names, in the published order: friction (`Fv`, `Fc`;
+/// asymmetric `Fv+`, `Fc+`, `Fv-`, `Fc-`), the offset, then the friction of the coupled
+/// motors it drives; those given as known left out.
+fn drive_columns(model: &Model, spec: &ParameterSpec, j: usize, drive: DriveTerms, is_known: &dyn Fn(usize) -> bool) -> Vec<(Column, String)> {
+    let (n, j1) = (model.dof(), j + 1);
+    let std = |k: usize| N_STD * j + k;
+    let mut out = Vec::new();
+    match spec.friction {
+        FrictionModel::Symmetric => {
+            if drive.fv && !is_known(std(idx::FV)) {
+                out.push((Column::Fv(j), format!("Fv{j1}")));
+            }
+            if drive.fc && !is_known(std(idx::FC)) {
+                out.push((Column::Fc(j), format!("Fc{j1}")));
+            }
+        }
+        FrictionModel::Asymmetric => {
+            for (sign, fv, fc) in [("+", Column::FvPos(j), Column::FcPos(j)), ("-", Column::FvNeg(j), Column::FcNeg(j))] {
+                if drive.fv {
+                    out.push((fv, format!("Fv{j1}{sign}")));
+                }
+                if drive.fc {
+                    out.push((fc, format!("Fc{j1}{sign}")));
+                }
+            }
+        }
+        FrictionModel::None => {}
+    }
+    if drive.off && !is_known(std(idx::OFF)) {
+        out.push((Column::Off(j), format!("OFF{j1}")));
+    }
+    for (k, m) in model.coupled_motors().iter().enumerate().filter(|(_, m)| m.motor == j) {
+        let c = N_STD * n + 3 * k;
+        if drive.fv && spec.friction != FrictionModel::None && !is_known(c + 1) {
+            out.push((Column::MotorFv(k), format!("Fvm{}", m.motor + 1)));
+        }
+        if drive.fc && spec.friction != FrictionModel::None && !is_known(c + 2) {
+            out.push((Column::MotorFc(k), format!("Fcm{}", m.motor + 1)));
+        }
+    }
+    out
 }
