@@ -294,33 +294,9 @@ fn choose_on_path(pb: &Problem, mut stages: Vec<newton::Stage>, rise: f64, steps
 
 fn report(model: &Model, pm: &ParameterModel, pb: &Problem, stage: &newton::Stage, reason: String, [unconstrained, best]: [f64; 2], steps: usize) -> Result<ConsistentSolution> {
     let x = &stage.x;
-    let mut standard = model.standard_parameters();
-    for (c, v) in pm.known() {
-        standard[*c] = *v;
-    }
-    for &c in pm.outside() {
-        standard[c] = 0.0;
-    }
-    for (k, c) in pb.carriers.iter().enumerate() {
-        if let Carrier::Standard(s) = *c {
-            standard[s] = x[k];
-        }
-    }
+    let standard = standard_of(model, pm, pb, x);
     let values: Vec<f64> = (&pb.map * DVector::from_column_slice(x)).iter().copied().collect();
-    let divergence = pb.body_divergence(x);
-    let bodies: Vec<BodyReport> = pb
-        .body_params(x)
-        .iter()
-        .zip(&divergence)
-        .map(|((j, p), d)| {
-            let b = BodyInertia::from_khalil(p);
-            let com = if b.mass > 0.0 { [p[6] / p[9], p[7] / p[9], p[8] / p[9]] } else { [0.0; 3] };
-            BodyReport { joint: j + 1, name: model.joint(*j).name.clone(), mass: p[9], com, margin: b.consistency_margin(), divergence: *d }
-        })
-        .collect();
-    if let Some(b) = bodies.iter().find(|b| !(b.margin > 0.0)) {
-        return Err(Error::numerical(format!("the consistent solve returned body {} (`{}`) with pseudo-inertia eigenvalue {:.3e}: not physical", b.joint, b.name, b.margin)));
-    }
+    let bodies = body_reports(model, pb, x)?;
     let drive_divergence: f64 = pb.scalars.iter().map(|&(v, x0)| divergence::scalar(x[v], x0).map_or(f64::INFINITY, |d| d.0)).sum();
     if let Some(&(v, _)) = pb.scalars.iter().find(|&&(v, _)| !(x[v] > 0.0)) {
         return Err(Error::numerical(format!("the consistent solve returned {} = {:e}: not physical", pb.names[v], x[v])));
@@ -359,5 +335,43 @@ fn report(model: &Model, pm: &ParameterModel, pb: &Problem, stage: &newton::Stag
         newton_steps: steps,
         std_per_sigma,
     })
+}
+
+/// The standard parameters of the solution `x`: the model's, the known ones as given, those
+/// outside the torque model zero, the solved ones from `x`.
+fn standard_of(model: &Model, pm: &ParameterModel, pb: &Problem, x: &[f64]) -> Vec<f64> {
+    let mut standard = model.standard_parameters();
+    for (c, v) in pm.known() {
+        standard[*c] = *v;
+    }
+    for &c in pm.outside() {
+        standard[c] = 0.0;
+    }
+    for (k, c) in pb.carriers.iter().enumerate() {
+        if let Carrier::Standard(s) = *c {
+            standard[s] = x[k];
+        }
+    }
+    standard
+}
+
+/// Each solved body: its mass, centre of mass, consistency margin and divergence from the
+/// prior; an error when one is not physical.
+fn body_reports(model: &Model, pb: &Problem, x: &[f64]) -> Result<Vec<BodyReport>> {
+    let divergence = pb.body_divergence(x);
+    let bodies: Vec<BodyReport> = pb
+        .body_params(x)
+        .iter()
+        .zip(&divergence)
+        .map(|((j, p), d)| {
+            let b = BodyInertia::from_khalil(p);
+            let com = if b.mass > 0.0 { [p[6] / p[9], p[7] / p[9], p[8] / p[9]] } else { [0.0; 3] };
+            BodyReport { joint: j + 1, name: model.joint(*j).name.clone(), mass: p[9], com, margin: b.consistency_margin(), divergence: *d }
+        })
+        .collect();
+    if let Some(b) = bodies.iter().find(|b| !(b.margin > 0.0)) {
+        return Err(Error::numerical(format!("the consistent solve returned body {} (`{}`) with pseudo-inertia eigenvalue {:.3e}: not physical", b.joint, b.name, b.margin)));
+    }
+    Ok(bodies)
 }
 

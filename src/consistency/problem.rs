@@ -472,25 +472,18 @@ impl Problem {
     }
 }
 
+/// `[min, max]` with `0 <= min < max`, both finite.
+fn check_range(key: String, r: [f64; 2]) -> Result<()> {
+    if !(r[0].is_finite() && r[1].is_finite() && r[0] >= 0.0 && r[0] < r[1]) {
+        return Err(Error::setting(key, format!("[{}, {}]: give [min, max] with 0 <= min < max, finite", r[0], r[1])));
+    }
+    Ok(())
+}
+
 /// The user's bounds as linear inequalities in the variables, checked for feasibility.
 fn bounds_of(model: &Model, s: &Consistency, var: &dyn Fn(Carrier) -> Option<usize>, known: &[(usize, f64)]) -> Result<Vec<Bound>> {
     let n = model.dof();
     let mut out = Vec::new();
-    let mass_var = |j: usize| var(Carrier::Standard(j * N_STD + idx::M));
-    let check_range = |key: String, r: [f64; 2]| -> Result<()> {
-        if !(r[0].is_finite() && r[1].is_finite() && r[0] >= 0.0 && r[0] < r[1]) {
-            return Err(Error::setting(key, format!("[{}, {}]: give [min, max] with 0 <= min < max, finite", r[0], r[1])));
-        }
-        Ok(())
-    };
-    let mut min_sum = 0.0;
-    let mut max_sum = 0.0;
-    for j in 0..n {
-        let l: Option<&LinkBounds> = s.links.iter().find(|l| l.joint == j + 1);
-        let range = l.and_then(|l| l.mass);
-        min_sum += range.map_or(0.0, |r| r[0]);
-        max_sum += range.map_or(f64::INFINITY, |r| r[1]);
-    }
     for l in &s.links {
         if l.joint == 0 || l.joint > n {
             return Err(Error::setting("consistency.link.joint", format!("joint {} out of range 1..={n}", l.joint)));
@@ -498,47 +491,66 @@ fn bounds_of(model: &Model, s: &Consistency, var: &dyn Fn(Carrier) -> Option<usi
         if s.links.iter().filter(|o| o.joint == l.joint).count() > 1 {
             return Err(Error::setting("consistency.link", format!("joint {} has two [[consistency.link]] tables", l.joint)));
         }
-        let j = l.joint - 1;
-        let name = &model.joint(j).name;
-        let Some(mv) = mass_var(j) else {
-            if known.iter().any(|(k, _)| *k == j * N_STD + idx::M) {
-                return Err(Error::setting(format!("consistency.link (joint {})", l.joint), "the mass of this link is known: bound it through [known], not here"));
-            }
-            continue;
-        };
-        if let Some(r) = l.mass {
-            check_range(format!("consistency.link.mass (joint {})", l.joint), r)?;
-            out.push(Bound { coef: vec![(mv, 1.0)], rhs: r[0], label: format!("mass of body {} (`{name}`) >= {}", l.joint, r[0]) });
-            out.push(Bound { coef: vec![(mv, -1.0)], rhs: -r[1], label: format!("mass of body {} (`{name}`) <= {}", l.joint, r[1]) });
-        }
-        match (l.com_min, l.com_max) {
-            (None, None) => {}
-            (Some(lo), Some(hi)) => {
-                for a in 0..3 {
-                    if !(lo[a].is_finite() && hi[a].is_finite() && lo[a] < hi[a]) {
-                        return Err(Error::setting(format!("consistency.link.com_min/com_max (joint {})", l.joint), format!("axis {}: [{}, {}] is empty or not finite", ["x", "y", "z"][a], lo[a], hi[a])));
-                    }
-                    let Some(hv) = var(Carrier::Standard(j * N_STD + idx::MX + a)) else { continue };
-                    let axis = ["x", "y", "z"][a];
-                    out.push(Bound { coef: vec![(hv, 1.0), (mv, -lo[a])], rhs: 0.0, label: format!("centre of mass of body {} (`{name}`): {axis} >= {}", l.joint, lo[a]) });
-                    out.push(Bound { coef: vec![(hv, -1.0), (mv, hi[a])], rhs: 0.0, label: format!("centre of mass of body {} (`{name}`): {axis} <= {}", l.joint, hi[a]) });
-                }
-            }
-            _ => return Err(Error::setting(format!("consistency.link (joint {})", l.joint), "give both com_min and com_max (the corners of the box)")),
-        }
+        out.extend(link_bounds(model, l, var, known)?);
     }
     if let Some(t) = s.total_mass {
-        check_range("consistency.total_mass".into(), t)?;
-        if min_sum >= t[1] {
-            return Err(Error::setting("consistency.total_mass", format!("[{}, {}] cannot be met: the links' minimum masses already sum to {min_sum}", t[0], t[1])));
-        }
-        if max_sum <= t[0] {
-            return Err(Error::setting("consistency.total_mass", format!("[{}, {}] cannot be met: the links' maximum masses sum to {max_sum} only", t[0], t[1])));
-        }
-        let known_mass: f64 = known.iter().filter(|(k, _)| *k < N_STD * n && k % N_STD == idx::M).map(|(_, v)| v).sum();
-        let coef: Vec<(usize, f64)> = (0..n).filter_map(mass_var).map(|v| (v, 1.0)).collect();
-        out.push(Bound { coef: coef.clone(), rhs: t[0] - known_mass, label: format!("total mass >= {}", t[0]) });
-        out.push(Bound { coef: coef.iter().map(|(v, _)| (*v, -1.0)).collect(), rhs: known_mass - t[1], label: format!("total mass <= {}", t[1]) });
+        out.extend(total_mass_bounds(model, s, t, var, known)?);
     }
     Ok(out)
+}
+
+/// One link's bounds: its mass in a range, its centre of mass in a box (`h = m c`).
+fn link_bounds(model: &Model, l: &LinkBounds, var: &dyn Fn(Carrier) -> Option<usize>, known: &[(usize, f64)]) -> Result<Vec<Bound>> {
+    let j = l.joint - 1;
+    let name = &model.joint(j).name;
+    let Some(mv) = var(Carrier::Standard(j * N_STD + idx::M)) else {
+        if known.iter().any(|(k, _)| *k == j * N_STD + idx::M) {
+            return Err(Error::setting(format!("consistency.link (joint {})", l.joint), "the mass of this link is known: bound it through [known], not here"));
+        }
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    if let Some(r) = l.mass {
+        check_range(format!("consistency.link.mass (joint {})", l.joint), r)?;
+        out.push(Bound { coef: vec![(mv, 1.0)], rhs: r[0], label: format!("mass of body {} (`{name}`) >= {}", l.joint, r[0]) });
+        out.push(Bound { coef: vec![(mv, -1.0)], rhs: -r[1], label: format!("mass of body {} (`{name}`) <= {}", l.joint, r[1]) });
+    }
+    match (l.com_min, l.com_max) {
+        (None, None) => {}
+        (Some(lo), Some(hi)) => {
+            for a in 0..3 {
+                if !(lo[a].is_finite() && hi[a].is_finite() && lo[a] < hi[a]) {
+                    return Err(Error::setting(format!("consistency.link.com_min/com_max (joint {})", l.joint), format!("axis {}: [{}, {}] is empty or not finite", ["x", "y", "z"][a], lo[a], hi[a])));
+                }
+                let Some(hv) = var(Carrier::Standard(j * N_STD + idx::MX + a)) else { continue };
+                let axis = ["x", "y", "z"][a];
+                out.push(Bound { coef: vec![(hv, 1.0), (mv, -lo[a])], rhs: 0.0, label: format!("centre of mass of body {} (`{name}`): {axis} >= {}", l.joint, lo[a]) });
+                out.push(Bound { coef: vec![(hv, -1.0), (mv, hi[a])], rhs: 0.0, label: format!("centre of mass of body {} (`{name}`): {axis} <= {}", l.joint, hi[a]) });
+            }
+        }
+        _ => return Err(Error::setting(format!("consistency.link (joint {})", l.joint), "give both com_min and com_max (the corners of the box)")),
+    }
+    Ok(out)
+}
+
+/// The total mass in `t`, checked against the links' own ranges; known masses moved to the
+/// right-hand side.
+fn total_mass_bounds(model: &Model, s: &Consistency, t: [f64; 2], var: &dyn Fn(Carrier) -> Option<usize>, known: &[(usize, f64)]) -> Result<Vec<Bound>> {
+    let n = model.dof();
+    check_range("consistency.total_mass".into(), t)?;
+    let range = |j: usize| s.links.iter().find(|l| l.joint == j + 1).and_then(|l| l.mass);
+    let min_sum: f64 = (0..n).map(|j| range(j).map_or(0.0, |r| r[0])).sum();
+    let max_sum: f64 = (0..n).map(|j| range(j).map_or(f64::INFINITY, |r| r[1])).sum();
+    if min_sum >= t[1] {
+        return Err(Error::setting("consistency.total_mass", format!("[{}, {}] cannot be met: the links' minimum masses already sum to {min_sum}", t[0], t[1])));
+    }
+    if max_sum <= t[0] {
+        return Err(Error::setting("consistency.total_mass", format!("[{}, {}] cannot be met: the links' maximum masses sum to {max_sum} only", t[0], t[1])));
+    }
+    let known_mass: f64 = known.iter().filter(|(k, _)| *k < N_STD * n && k % N_STD == idx::M).map(|(_, v)| v).sum();
+    let coef: Vec<(usize, f64)> = (0..n).filter_map(|j| var(Carrier::Standard(j * N_STD + idx::M))).map(|v| (v, 1.0)).collect();
+    Ok(vec![
+        Bound { coef: coef.clone(), rhs: t[0] - known_mass, label: format!("total mass >= {}", t[0]) },
+        Bound { coef: coef.iter().map(|(v, _)| (*v, -1.0)).collect(), rhs: known_mass - t[1], label: format!("total mass <= {}", t[1]) },
+    ])
 }

@@ -13,6 +13,45 @@ use std::path::Path;
 /// `processing.resample` is accepted up to this multiple of the log's median-step rate.
 pub const MAX_RESAMPLE_ABOVE_MEDIAN: f64 = 1.25;
 
+/// Only the samples with `a <= t <= b`.
+fn keep_span([a, b]: [f64; 2], source: &str, t: &mut Vec<f64>, q: &mut [Vec<f64>], tau: &mut [Vec<f64>], qd: Option<&mut Vec<Vec<f64>>>, qdd: Option<&mut Vec<Vec<f64>>>) -> Result<()> {
+    let rows = t.len();
+    let keep: Vec<usize> = (0..rows).filter(|&k| t[k] >= a && t[k] <= b).collect();
+    if keep.len() < 2 {
+        return Err(Error::data(source, format!("span = [{a}, {b}] s keeps {} samples (the log runs from {} to {} s)", keep.len(), t[0], t[rows - 1])));
+    }
+    let cut = |x: &mut Vec<f64>| *x = keep.iter().map(|&k| x[k]).collect();
+    cut(t);
+    q.iter_mut().chain(tau.iter_mut()).for_each(cut);
+    qd.into_iter().flatten().for_each(cut);
+    qdd.into_iter().flatten().for_each(cut);
+    Ok(())
+}
+
+/// Every channel onto a uniform grid at `rate` [Hz] from the first stamp: positions by a
+/// natural cubic spline, torques and logged rates linearly; the stamps' jitter as logged.
+fn resample(rate: f64, source: &str, t: &mut Vec<f64>, q: &mut [Vec<f64>], tau: &mut [Vec<f64>], qd: Option<&mut Vec<Vec<f64>>>, qdd: Option<&mut Vec<Vec<f64>>>) -> Result<Jitter> {
+    let j = crate::signal::jitter(t, source)?;
+    // A nominal rate a little above the median step's (a 1 kHz controller whose logger's
+    // clock runs 0.1 % slow) is what the user means; well above, the resampled log would
+    // only interpolate.
+    if rate > MAX_RESAMPLE_ABOVE_MEDIAN * j.median_rate() {
+        return Err(Error::setting(
+            "processing.resample",
+            format!("{rate} Hz is well above the log's own rate in {source} (its median step {} s is {:.6} Hz; accepted up to {MAX_RESAMPLE_ABOVE_MEDIAN} x that): resampling does not add information", j.median_step, j.median_rate()),
+        ));
+    }
+    let last = t[t.len() - 1];
+    let grid: Vec<f64> = (0..).map(|k| t[0] + k as f64 / rate).take_while(|g| *g <= last + 1e-12 / rate).collect();
+    q.iter_mut().for_each(|c| *c = crate::signal::spline_at(t, c, &grid));
+    let linear = |x: &mut Vec<Vec<f64>>| x.iter_mut().for_each(|c| *c = crate::signal::linear_at(t, c, &grid));
+    tau.iter_mut().for_each(|c| *c = crate::signal::linear_at(t, c, &grid));
+    qd.map(linear);
+    qdd.map(linear);
+    *t = grid;
+    Ok(j)
+}
+
 /// A checked log of `n` joints, joint side.
 #[derive(Debug, Clone)]
 pub struct Log {
@@ -148,39 +187,12 @@ impl Log {
         if let Some(tor) = &tor {
             paired_times(&t, tor, spec.columns)?;
         }
-        if let Some([a, b]) = e.span {
-            let keep: Vec<usize> = (0..rows).filter(|&k| t[k] >= a && t[k] <= b).collect();
-            if keep.len() < 2 {
-                return Err(Error::data(&source, format!("span = [{a}, {b}] s keeps {} samples (the log runs from {} to {} s)", keep.len(), t[0], t[rows - 1])));
-            }
-            let cut = |x: &mut Vec<f64>| *x = keep.iter().map(|&k| x[k]).collect();
-            cut(&mut t);
-            q.iter_mut().chain(tau.iter_mut()).for_each(cut);
-            qd.iter_mut().flatten().for_each(cut);
-            qdd.iter_mut().flatten().for_each(cut);
+        if let Some(span) = e.span {
+            keep_span(span, &source, &mut t, &mut q, &mut tau, qd.as_mut(), qdd.as_mut())?;
         }
-        let rows = t.len();
         let mut jitter = None;
         if let Some(rate) = spec.resample {
-            let j = crate::signal::jitter(&t, &source)?;
-            // A nominal rate a little above the median step's (a 1 kHz controller whose
-            // logger's clock runs 0.1 % slow) is what the user means; well above, the
-            // resampled log would only interpolate.
-            if rate > MAX_RESAMPLE_ABOVE_MEDIAN * j.median_rate() {
-                return Err(Error::setting(
-                    "processing.resample",
-                    format!("{rate} Hz is well above the log's own rate in {source} (its median step {} s is {:.6} Hz; accepted up to {MAX_RESAMPLE_ABOVE_MEDIAN} x that): resampling does not add information", j.median_step, j.median_rate()),
-                ));
-            }
-            let grid: Vec<f64> = (0..).map(|k| t[0] + k as f64 / rate).take_while(|g| *g <= t[rows - 1] + 1e-12 / rate).collect();
-            let cubic = |x: &mut Vec<Vec<f64>>| x.iter_mut().for_each(|c| *c = crate::signal::spline_at(&t, c, &grid));
-            let linear = |x: &mut Vec<Vec<f64>>| x.iter_mut().for_each(|c| *c = crate::signal::linear_at(&t, c, &grid));
-            cubic(&mut q);
-            linear(&mut tau);
-            qd.as_mut().map(linear);
-            qdd.as_mut().map(linear);
-            t = grid;
-            jitter = Some(j);
+            jitter = Some(resample(rate, &source, &mut t, &mut q, &mut tau, qd.as_mut(), qdd.as_mut())?);
         }
         let dt = check_time(&t, &source)?;
         if let Some(tr) = spec.motor_side {
