@@ -53,22 +53,38 @@ impl Folds {
     }
 }
 
+/// The maximal runs of consecutive used rows of one joint to which `keep` gives the same
+/// `Some(k)`: `(rows, joint, k)`. Over a run, every column of `W` is a contiguous slice (`W`
+/// is column-major), which is what makes the products below sweep memory in order instead of
+/// striding across the columns row by row.
+fn runs<K: PartialEq + Copy>(obs: &Observation, keep: impl Fn(usize) -> Option<K>) -> Vec<(std::ops::Range<usize>, usize, K)> {
+    let mut out: Vec<(std::ops::Range<usize>, usize, K)> = Vec::new();
+    for r in 0..obs.y.len() {
+        let Some(k) = keep(r).filter(|_| obs.used[r]) else { continue };
+        match out.last_mut() {
+            Some((rows, j, kk)) if rows.end == r && *j == obs.joint[r] && *kk == k => rows.end = r + 1,
+            _ => out.push((r..r + 1, obs.joint[r], k)),
+        }
+    }
+    out
+}
+
 /// The normal equations of the used rows a filter keeps, over the structural columns of each
 /// row's joint.
 fn gram(obs: &Observation, keep: impl Fn(usize) -> bool) -> (DMatrix<f64>, DVector<f64>) {
     let w = obs.w.dense().expect("a dense observation");
     let p = w.ncols();
     let (mut g, mut h) = (DMatrix::zeros(p, p), DVector::zeros(p));
-    for r in (0..w.nrows()).filter(|&r| obs.used[r] && keep(r)) {
-        let cols = &obs.cols[obs.joint[r]];
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    for (rows, joint, ()) in runs(obs, |r| keep(r).then_some(())) {
+        let cols = &obs.cols[joint];
+        let y = &obs.y.as_slice()[rows.clone()];
+        let column = |c: usize| &w.as_slice()[c * w.nrows() + rows.start..c * w.nrows() + rows.end];
         for (a, &i) in cols.iter().enumerate() {
-            let wi = w[(r, i)];
-            if wi == 0.0 {
-                continue;
-            }
-            h[i] += wi * obs.y[r];
+            let wi = column(i);
+            h[i] += dot(wi, y);
             for &j in &cols[a..] {
-                g[(i, j)] += wi * w[(r, j)];
+                g[(i, j)] += dot(wi, column(j));
             }
         }
     }
@@ -112,6 +128,21 @@ fn blocks(obs: &Observation) -> Vec<Option<f64>> {
 /// block is a run of consecutive rows.
 fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> Option<usize>, chi: &[DVector<f64>]) -> f64 {
     let w = obs.w.dense().expect("a dense observation");
+    // Each kept row's residual under its estimate, computed over runs of rows column by column.
+    let mut residual = vec![f64::NAN; w.nrows()];
+    for (rows, joint, k) in runs(obs, &keep) {
+        let pred = &mut residual[rows.clone()];
+        pred.fill(0.0);
+        for &c in &obs.cols[joint] {
+            let x = chi[k][c];
+            for (p, wc) in pred.iter_mut().zip(&w.as_slice()[c * w.nrows() + rows.start..c * w.nrows() + rows.end]) {
+                *p += wc * x;
+            }
+        }
+        for (p, y) in pred.iter_mut().zip(&obs.y.as_slice()[rows]) {
+            *p = y - *p;
+        }
+    }
     let block = blocks(obs);
     let (mut e, mut y) = (0.0, 0.0);
     // The block being summed: (experiment, joint, estimate, block index), residual sum, rows.
@@ -130,9 +161,8 @@ fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> 
         if run.as_ref().is_some_and(|(current, _, _)| *current != key) {
             close(run.take(), &mut e);
         }
-        let pred: f64 = obs.cols[obs.joint[r]].iter().map(|&c| w[(r, c)] * chi[k][c]).sum();
         let current = run.get_or_insert((key, 0.0, 0));
-        current.1 += obs.y[r] - pred;
+        current.1 += residual[r];
         current.2 += 1;
         y += obs.y[r] * obs.y[r];
     }
