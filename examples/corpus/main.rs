@@ -6,7 +6,9 @@
 //! noise realisations (one realisation's error is a random draw whose spread is the
 //! estimate's own standard deviation: the best of a grid on one draw is partly luck).
 //!
-//! `cargo run --release --example corpus -- [table|defaults|landscape|spectrum|candidates|rules|mujoco] [--seeds R] [FILTER...]`
+//! `cargo run --release --example corpus -- [table|defaults|dump|landscape|spectrum|candidates|rules|mujoco] [--seeds R] [FILTER...]`
+//! (`IDIM_CORPUS_DIR`: where the logs go, `target/corpus` by default; two runs side by side
+//! need two directories).
 
 mod cases;
 mod score;
@@ -87,7 +89,8 @@ struct Draw {
 
 fn draw(case: &Case, seed: u64) -> Result<Draw, String> {
     let case = Case { noise_seed: seed, ..case.clone() };
-    let dir = cases::repo().join("target/corpus");
+    // The logs' directory: `target/corpus`, or `IDIM_CORPUS_DIR` (two runs side by side).
+    let dir = std::env::var_os("IDIM_CORPUS_DIR").map_or_else(|| cases::repo().join("target/corpus"), std::path::PathBuf::from);
     std::fs::create_dir_all(&dir).unwrap();
     let (est_log, val_log) = (simulate(&case, false), simulate(&case, true));
     let (est, val) = (dir.join(format!("{}-{seed}-est.csv", case.name)), dir.join(format!("{}-{seed}-val.csv", case.name)));
@@ -132,7 +135,7 @@ fn rms(v: &[f64]) -> f64 {
 
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let mode = if matches!(args.first().map(String::as_str), Some("table" | "landscape" | "spectrum" | "candidates" | "mujoco" | "rules" | "defaults")) { args.remove(0) } else { "table".into() };
+    let mode = if matches!(args.first().map(String::as_str), Some("table" | "landscape" | "spectrum" | "candidates" | "mujoco" | "rules" | "defaults" | "dump")) { args.remove(0) } else { "table".into() };
     let mut seeds = 4;
     if let Some(i) = args.iter().position(|a| a == "--seeds") {
         seeds = args[i + 1].parse().expect("--seeds R");
@@ -152,6 +155,10 @@ fn main() {
     for case in corpus().into_iter().filter(|c| args.is_empty() || args.iter().any(|f| c.name.contains(f.as_str()))) {
         if mode == "defaults" {
             defaults_row(&case, seeds);
+            continue;
+        }
+        if mode == "dump" {
+            dump(&case, seeds);
             continue;
         }
         let draws: Vec<Draw> = match (0..seeds).map(|s| draw(&case, s)).collect::<Result<Vec<_>, _>>() {
@@ -177,6 +184,7 @@ fn main() {
                         let h = Hand { cutoff: c.lowpass_cutoff_hz[0], decimate: c.decimate[0], hold: true, dead_band: 0.02 };
                         let mut p = h.processing(&d.cfg.options.processing, &d.peaks);
                         p.min_velocity = None;
+                        p.dead_band_fraction = c.dead_band_fraction;
                         let opts = idim::identification::IdentifyOptions { processing: p, ..d.cfg.options.clone() };
                         let e = idim::identification::identify_experiments(&d.run.model, &d.run.parameters, &d.logs, &opts).map_or(f64::NAN, |id| d.truth.error_pct(id.values()));
                         line += &format!(" {} {:.1}Hz/{} score {:.4} truth {:.4} |", c.label(), c.lowpass_cutoff_hz[0], c.decimate[0], c.score, e);
@@ -224,7 +232,7 @@ fn table_row(case: &Case, draws: &[Draw]) {
     let (dv, ev) = (rms(&fresh.iter().map(Draw::defaults_validation).collect::<Vec<_>>()), rms(&fresh.iter().map(|d| d.hand_validation(&h)).collect::<Vec<_>>()));
     let st = &fresh[0].run.identification.observation.experiments[0].settled;
     let noise = st.spectra.iter().map(|s| s.noise_rms).fold(0.0, f64::max);
-    let shown = format!("{} Hz, /{}", idim::base::format_sig(st.lowpass_cutoff, 4), st.decimate);
+    let shown = shown_setting(&fresh[0]);
     println!(
         "| {} | {} | {} | {:.2} | {} | {} | {} | {:.4} | {} | {:.4} | **{:.2}** | {:.3} / {:.3} |",
         case.name,
@@ -243,6 +251,14 @@ fn table_row(case: &Case, draws: &[Draw]) {
     );
 }
 
+/// The settings a draw's defaults ran with: the cut-off, the decimation, and the dead band
+/// when the selection kept one other than the rules'.
+fn shown_setting(d: &Draw) -> String {
+    let st = &d.run.identification.observation.experiments[0].settled;
+    let db = d.run.identification.selection.as_ref().and_then(|s| s.candidates[s.chosen].dead_band_fraction).map_or(String::new(), |f| format!(", db {:.0} %", 100.0 * f));
+    format!("{} Hz, /{}{db}", idim::base::format_sig(st.lowpass_cutoff, 4), st.decimate)
+}
+
 /// The defaults alone on the table's fresh draws (seeds `R..2R`), without the hand search:
 /// a change of the rules or the selection re-measured in minutes, against the hand column of
 /// a full table run with the same `--seeds`.
@@ -251,10 +267,33 @@ fn defaults_row(case: &Case, seeds: u64) {
         Ok(d) => d,
         Err(e) => return println!("| {} | refused: {e} |", case.name),
     };
-    let st = &fresh[0].run.identification.observation.experiments[0].settled;
     let d = rms(&fresh.iter().map(Draw::defaults).collect::<Vec<_>>());
     let dv = rms(&fresh.iter().map(Draw::defaults_validation).collect::<Vec<_>>());
-    println!("| {} | {} Hz, /{} | {:.4} | {:.3} |", case.name, idim::base::format_sig(st.lowpass_cutoff, 4), st.decimate, d, dv);
+    println!("| {} | {} | {:.4} | {:.3} |", case.name, shown_setting(&fresh[0]), d, dv);
+}
+
+/// Every candidate of the selection on the table's fresh draws, one JSON line per draw: its
+/// score, its held-back errors on each processing, and its true model error, so
+/// that decision rules can be compared offline on the same draws.
+fn dump(case: &Case, seeds: u64) {
+    for s in seeds..2 * seeds {
+        let Ok(d) = draw(case, s) else { continue };
+        let Some(sel) = &d.run.identification.selection else { continue };
+        let candidates: Vec<serde_json::Value> = sel
+            .candidates
+            .iter()
+            .map(|c| {
+                let h = Hand { cutoff: c.lowpass_cutoff_hz[0], decimate: c.decimate[0], hold: true, dead_band: 0.02 };
+                let mut p = h.processing(&d.cfg.options.processing, &d.peaks);
+                p.min_velocity = None;
+                        p.dead_band_fraction = c.dead_band_fraction;
+                let opts = idim::identification::IdentifyOptions { processing: p, ..d.cfg.options.clone() };
+                let truth = idim::identification::identify_experiments(&d.run.model, &d.run.parameters, &d.logs, &opts).map_or(f64::NAN, |id| d.truth.error_pct(id.values()));
+                serde_json::json!({"label": c.label(), "cutoff": c.lowpass_cutoff_hz[0], "decimate": c.decimate[0], "score": c.score, "held": c.held_out_pct, "truth": truth})
+            })
+            .collect();
+        println!("{}", serde_json::json!({"case": case.name, "seed": s, "chosen": sel.chosen, "defaults": d.defaults(), "candidates": candidates}));
+    }
 }
 
 /// The MuJoCo logs of `../shared/data/mujoco_iiwa14` (an arm simulated by another engine, its

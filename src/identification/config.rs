@@ -72,6 +72,10 @@ pub struct Processing {
     /// (joint units per s) are left out; 0 = none. Default, when a Coulomb term is identified:
     /// 2 % of each joint's peak speed.
     pub min_velocity: Option<DeadBand>,
+    /// The derived dead band (`min_velocity` left out, a Coulomb term identified) as a share
+    /// of each joint's peak speed. Default 0.02, and the selection (`select`) scores 0.01 and
+    /// 0.05 beside it; a value given here is used as given.
+    pub dead_band_fraction: Option<f64>,
     /// Where the dead band acts: `before-decimation` (the default) zeroes a joint's samples in
     /// the band in `Y` and its rows of `W` alike at the full rate, before the parallel filter;
     /// `after-decimation` only leaves out the decimated rows in the band, after the filter has
@@ -130,6 +134,7 @@ impl Default for Processing {
             decimate_offset: DecimateOffset::Matlab,
             dt: None,
             min_velocity: None,
+            dead_band_fraction: None,
             dead_band_stage: None,
             hold_midpoint: false,
             select: true,
@@ -167,6 +172,11 @@ impl Processing {
         if let Some(TorqueDelay::Seconds(d)) = self.torque_delay {
             if !d.is_finite() {
                 return Err(Error::setting("processing.torque_delay", format!("{d}: expected seconds or \"auto\"")));
+            }
+        }
+        if let Some(f) = self.dead_band_fraction {
+            if !(f > 0.0 && f < 1.0) {
+                return Err(Error::setting("processing.dead_band_fraction", format!("{f}: expected a share of the peak speed between 0 and 1")));
             }
         }
         if self.dead_band_stage == Some(DeadBandStage::BeforeDecimation) && self.torque_delay.is_some() {

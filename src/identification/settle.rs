@@ -276,8 +276,12 @@ pub(super) fn robust_peak_speed(v: &[f64]) -> f64 {
     if k < s.len() { *s.select_nth_unstable_by(k, f64::total_cmp).1 } else { 0.0 }
 }
 
-/// The velocity dead band per joint: configured (one value for all), or 2 % of each
-/// joint's peak speed when a Coulomb term is identified (empty: none).
+/// The derived dead band's share of each joint's peak speed, unless
+/// `processing.dead_band_fraction` gives one.
+pub const DEAD_BAND_FRACTION: f64 = 0.02;
+
+/// The velocity dead band per joint: configured (one value for all), or a share of each
+/// joint's peak speed ([`DEAD_BAND_FRACTION`]) when a Coulomb term is identified (empty: none).
 fn dead_band(p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Vec<f64>, choices: &mut Vec<Choice>) -> Vec<f64> {
     match &p.min_velocity {
         Some(b) => {
@@ -289,9 +293,11 @@ fn dead_band(p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Ve
         }
         None if !coulomb => Vec::new(),
         None => {
-            let v: Vec<f64> = peaks().iter().map(|p| 0.02 * p).collect();
+            let share = p.dead_band_fraction.unwrap_or(DEAD_BAND_FRACTION);
+            let v: Vec<f64> = peaks().iter().map(|p| share * p).collect();
             let shown: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
-            choices.push(Choice { key: "min_velocity".into(), value: format!("[{}]", shown.join(", ")), derived: true, reason: "2 % of each joint's peak speed: below it sign(qd) follows the noise of the estimated velocity".into() });
+            let given = if p.dead_band_fraction.is_some() { " (processing.dead_band_fraction)" } else { "" };
+            choices.push(Choice { key: "min_velocity".into(), value: format!("[{}]", shown.join(", ")), derived: true, reason: format!("{} % of each joint's peak speed{given}: below it sign(qd) follows the noise of the estimated velocity", 100.0 * share) });
             v
         }
     }

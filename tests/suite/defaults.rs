@@ -171,3 +171,30 @@ fn the_score_within_the_motion_band_ranks_the_quantised_emps_candidates_as_their
     let (e_rules, e_half) = (w.model_error(&explicit(rules)), w.model_error(&explicit(half)));
     assert!(e_half < 0.7 * e_rules, "model error {e_half} % at half the cut-off against {e_rules} %");
 }
+
+#[test]
+fn the_selection_scores_a_wider_dead_band_and_keeps_it_where_it_predicts_better() {
+    // The quantised EMPS again: its stops are long, and at 2 % of the peak speed the dead band
+    // leaves in rows whose sign(qd) follows the quantisation steps. The 5 % candidate is scored
+    // beside the rules' 2 % at the same cut-off and decimation, and kept.
+    let mut c = Case::base("emps-quant-dead-band", "emps");
+    (c.encoder_noise, c.counts) = (0.0, 50.0);
+    let w = written(c);
+    let r = w.run("");
+    let sel = r.identification.selection.as_ref().expect("a selection: every setting derived");
+    let wide = sel.candidates.iter().position(|c| c.dead_band_fraction == Some(0.05)).unwrap_or_else(|| panic!("no 5 % dead band candidate: {sel:?}"));
+    assert_eq!(sel.candidates[wide].lowpass_cutoff_hz, sel.candidates[0].lowpass_cutoff_hz);
+    assert_eq!(sel.chosen, wide, "{sel:?}");
+    let choice = r.identification.observation.experiments[0].settled.choices.iter().find(|c| c.key == "min_velocity").expect("a derived dead band");
+    assert!(choice.reason.starts_with("5 % of each joint's peak speed") && choice.reason.contains("chosen by validation"), "{}", choice.reason);
+    // The truth agrees: the same cut-off and decimation with the default 2 % predicts the
+    // true robot's torque worse.
+    let (fc, dec) = (sel.candidates[0].lowpass_cutoff_hz[0], sel.candidates[0].decimate[0]);
+    let narrow = w.run(&format!("lowpass_cutoff = {fc}\ndecimate = {dec}"));
+    let (e_wide, e_narrow) = (w.model_error(&r), w.model_error(&narrow));
+    assert!(e_wide < 0.7 * e_narrow, "model error {e_wide} % with the 5 % dead band against {e_narrow} % with 2 %");
+    // A share given in the config is used as given, and no other is scored.
+    let given = w.run("dead_band_fraction = 0.03");
+    let sel = given.identification.selection.as_ref().expect("a selection");
+    assert!(sel.candidates.iter().all(|c| c.dead_band_fraction.is_none()), "{sel:?}");
+}

@@ -19,6 +19,14 @@ use crate::signal::PositionSpectrum;
 /// at 4 times the low-pass cut-off). Measured on the defaults corpus (NOTES.md).
 const MULTIPLES: [(f64, f64); 6] = [(1.0, 1.0), (1.0, 0.5), (2.0, 1.0), (0.5, 0.5), (0.5, 1.0), (0.25, f64::INFINITY)];
 
+/// The derived dead band's shares of the peak speed scored beside the rules' 2 % (at the rules'
+/// cut-off and decimation) when a Coulomb term is identified and the config leaves the dead
+/// band out. On the defaults corpus the best hand setting had a dead band of 5 % on 6 of 22
+/// cases and 1 % on 3; with both candidates the quantised EMPS went from 3.2 to 1.1 times the
+/// best hand setting's error. The 1 % candidate is rarely kept, but its processing is one of
+/// the score's yardsticks: without it the quantised EMPS was 2.7 times (NOTES.md).
+const DEAD_BANDS: [f64; 2] = [0.01, 0.05];
+
 /// A candidate observed: its processing of each experiment, its observations.
 pub(super) struct Observed {
     pub multiples: Option<(f64, f64)>,
@@ -59,9 +67,15 @@ fn into_motion(rules: &[(Settled, usize)], ps: &[Processing]) -> bool {
     })
 }
 
+/// Whether two candidates process every experiment alike.
+fn same_setting(a: &[Processing], b: &[Processing]) -> bool {
+    a.iter().zip(b).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.decimate == b.decimate && a.dead_band_fraction == b.dead_band_fraction)
+}
+
 /// The candidates' processings: the incumbent first, then the rules' scaled ones that differ
-/// from those before and keep out of the motion.
-fn candidates(p: &Processing, rules: &[(Settled, usize)], incumbent: Incumbent) -> Vec<(Option<(f64, f64)>, Vec<Processing>)> {
+/// from those before and keep out of the motion, then (the rules' incumbent, a dead band to
+/// derive) the rules' setting with the dead bands of [`DEAD_BANDS`].
+fn candidates(p: &Processing, rules: &[(Settled, usize)], incumbent: Incumbent, coulomb: bool) -> Vec<(Option<(f64, f64)>, Vec<Processing>)> {
     let mut out: Vec<(Option<(f64, f64)>, Vec<Processing>)> = Vec::new();
     if incumbent == Incumbent::Config {
         out.push((None, rules.iter().map(|_| p.clone()).collect()));
@@ -69,9 +83,14 @@ fn candidates(p: &Processing, rules: &[(Settled, usize)], incumbent: Incumbent) 
     let free = Processing { lowpass_cutoff: if incumbent == Incumbent::Config { None } else { p.lowpass_cutoff }, decimate: if incumbent == Incumbent::Config { None } else { p.decimate }, ..p.clone() };
     for m in MULTIPLES {
         let ps = scaled(&free, rules, m);
-        let same = |q: &Vec<Processing>| q.iter().zip(&ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.decimate == b.decimate);
-        if !out.iter().any(|(_, q)| same(q)) && (out.is_empty() || !into_motion(rules, &ps)) {
+        if !out.iter().any(|(_, q)| same_setting(q, &ps)) && (out.is_empty() || !into_motion(rules, &ps)) {
             out.push((Some(m), ps));
+        }
+    }
+    if incumbent == Incumbent::Rules && coulomb && p.min_velocity.is_none() && p.dead_band_fraction.is_none() {
+        for share in DEAD_BANDS {
+            let ps: Vec<Processing> = scaled(&free, rules, (1.0, 1.0)).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect();
+            out.push((Some((1.0, 1.0)), ps));
         }
     }
     out
@@ -115,7 +134,7 @@ pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validati
     let p = &opts.processing;
     let free = if incumbent == Incumbent::Config { Processing { lowpass_cutoff: None, decimate: None, ..p.clone() } } else { p.clone() };
     let rules = rules_of(&free, logs, pm)?;
-    let list = candidates(p, &rules, incumbent);
+    let list = candidates(p, &rules, incumbent, pm.has_coulomb());
     let spectra: Vec<Vec<PositionSpectrum>> = rules.iter().map(|(st, _)| st.spectra.clone()).collect();
     let vspectra: Vec<Vec<PositionSpectrum>> = validation.iter().map(|l| crate::identification::settle::spectra(p, l)).collect();
     let mut slots: Vec<Option<Observed>> = list.iter().map(|_| None).collect();
@@ -143,7 +162,7 @@ pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validati
 fn groups(list: &[(Option<(f64, f64)>, Vec<Processing>)]) -> Vec<Vec<usize>> {
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (c, (_, ps)) in list.iter().enumerate() {
-        match groups.iter_mut().find(|g| list[g[0]].1.iter().zip(ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.hold_midpoint == b.hold_midpoint)) {
+        match groups.iter_mut().find(|g| list[g[0]].1.iter().zip(ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.hold_midpoint == b.hold_midpoint && a.dead_band_fraction == b.dead_band_fraction)) {
             Some(g) => g.push(c),
             None => groups.push(vec![c]),
         }

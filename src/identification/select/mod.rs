@@ -53,6 +53,9 @@ pub struct Candidate {
     /// Per estimation experiment: the low-pass cut-off [Hz] and the decimation factor.
     pub lowpass_cutoff_hz: Vec<f64>,
     pub decimate: Vec<usize>,
+    /// The derived dead band's share of each joint's peak speed, when this candidate scores
+    /// one other than the default's ([`super::settle::DEAD_BAND_FRACTION`]).
+    pub dead_band_fraction: Option<f64>,
     /// Relative error [%] of its held-back predictions on each candidate's processing of the
     /// held-back rows, in candidate order.
     pub held_out_pct: Vec<f64>,
@@ -64,10 +67,14 @@ pub struct Candidate {
 impl Candidate {
     /// As shown: whose setting, and its multiples.
     pub fn label(&self) -> String {
-        match self.multiples {
+        let setting = match self.multiples {
             None => "the config's".into(),
             Some((1.0, 1.0)) => "the rules'".into(),
             Some((a, b)) => format!("{a} x cut-off, {b} x f_d"),
+        };
+        match self.dead_band_fraction {
+            Some(f) => format!("{setting}, dead band {} %", 100.0 * f),
+            None => setting,
         }
     }
 }
@@ -123,7 +130,7 @@ fn finish(p: &Processing, observed: Vec<Observed>, held: &[Vec<f64>], refused: V
     let candidates: Vec<Candidate> = observed
         .iter()
         .enumerate()
-        .map(|(c, o)| Candidate { multiples: o.multiples, lowpass_cutoff_hz: o.ps.iter().map(|p| p.lowpass_cutoff.expect("a candidate's cut-off")).collect(), decimate: o.ps.iter().map(|p| p.decimate.expect("a candidate's decimation")).collect(), held_out_pct: held[c].clone(), score: scores[c] })
+        .map(|(c, o)| Candidate { multiples: o.multiples, lowpass_cutoff_hz: o.ps.iter().map(|p| p.lowpass_cutoff.expect("a candidate's cut-off")).collect(), decimate: o.ps.iter().map(|p| p.decimate.expect("a candidate's decimation")).collect(), dead_band_fraction: o.ps[0].dead_band_fraction.filter(|_| p.dead_band_fraction.is_none()), held_out_pct: held[c].clone(), score: scores[c] })
         .collect();
     let (chosen, reason, warning) = choose(&candidates, best, incumbent);
     let held_out = if folds { format!("{FOLDS} contiguous spans of each estimation experiment in turn, the rows within a guard of each span not fitted on") } else { "the [[validate]] experiments".to_string() };
@@ -131,7 +138,7 @@ fn finish(p: &Processing, observed: Vec<Observed>, held: &[Vec<f64>], refused: V
     let Observed { mut obs, delay, .. } = observed.into_iter().nth(chosen).expect("the chosen candidate");
     if incumbent == Incumbent::Rules {
         for (x, rule) in obs.experiments.iter_mut().zip(&rules) {
-            mark_chosen(p, &mut x.settled.choices, rule, candidates[chosen].multiples.unwrap_or((1.0, 1.0)), &reason);
+            mark_chosen(p, &mut x.settled.choices, rule, &candidates[chosen], &reason);
         }
     }
     (obs, delay, Selection { incumbent, candidates, chosen, reason, held_out, refused, warning })
@@ -158,7 +165,13 @@ fn choose(c: &[Candidate], best: usize, incumbent: Incumbent) -> (usize, String,
 
 /// The cut-off and decimation the config left out, as the chosen candidate has them: derived,
 /// with the rules' reason and the selection's.
-fn mark_chosen(p: &Processing, choices: &mut [Choice], rule: &[Choice], m: (f64, f64), reason: &str) {
+fn mark_chosen(p: &Processing, choices: &mut [Choice], rule: &[Choice], chosen: &Candidate, reason: &str) {
+    let m = chosen.multiples.unwrap_or((1.0, 1.0));
+    if chosen.dead_band_fraction.is_some() {
+        if let Some(c) = choices.iter_mut().find(|c| c.key == "min_velocity") {
+            c.reason = format!("{}, chosen by validation: {reason}", c.reason);
+        }
+    }
     let left_out = |key: &str| (key == "lowpass_cutoff" && p.lowpass_cutoff.is_none()) || (key == "decimate" && p.decimate.is_none());
     for c in choices.iter_mut().filter(|c| left_out(&c.key)) {
         let Some(r) = rule.iter().find(|r| r.key == c.key) else { continue };
