@@ -156,6 +156,37 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
     let _ = write!(b, "<h1>{}</h1><p>Model <code>{}</code> ({} joints), {} base parameters (rank {}), {} rows after decimation. Relative torque error <b>{:.3} %</b>, condition number {}.</p>",
         escape(title), escape(&run.model.name), run.model.dof(), pm.len(), s.rank, id.fit.rows, id.fit.relative_error_pct, format_sig(s.condition_number, 4));
     summary_tables(&mut b, run);
+    settings_section(&mut b, id);
+    if let Some(sel) = &id.selection {
+        selection_section(&mut b, sel);
+    }
+    b.push_str("<h2>Warnings</h2>");
+    if id.warnings.is_empty() {
+        b.push_str("<p class=\"ok\">None.</p>");
+    }
+    for w in &id.warnings {
+        let _ = write!(b, "<div class=\"warn\">{}</div>", escape(w));
+    }
+    parameters_section(&mut b, run);
+    if let Some(c) = &id.consistent {
+        consistent_section(&mut b, id, c);
+    }
+    b.push_str("<h2>Regrouping relations</h2><ul>");
+    for e in &pm.rigid.expressions {
+        let _ = write!(b, "<li><code>{}</code></li>", escape(e));
+    }
+    b.push_str("</ul>");
+    torque_section(&mut b, run)?;
+    let resid: Vec<f64> = s.residual.iter().zip(&id.observation.used).filter(|(_, u)| **u).map(|(e, _)| *e).collect();
+    let _ = write!(b, "<h2>Residual</h2><p>Histogram of <code>Y - W chi</code> over the rows used (σ<sub>ρ</sub> = {}):</p>{}", format_sig(s.sigma_rho, 4), histogram(&resid, 40));
+    if let Some(d) = &id.delay {
+        delay_section(&mut b, d)?;
+    }
+    Ok(page(title, &b))
+}
+
+/// Per experiment: the settings used and why, the band, and each joint's spectrum figures.
+fn settings_section(b: &mut String, id: &crate::identification::Identification) {
     b.push_str("<h2>Settings used, and why</h2>");
     for x in &id.observation.experiments {
         let rows: Vec<Vec<String>> = x.settled.choices.iter().map(|c| vec![c.key.clone(), c.value.clone(), if c.derived { "derived".into() } else { "config".into() }, c.reason.clone()]).collect();
@@ -175,23 +206,23 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
         let spectra: Vec<Vec<String>> = x.settled.spectra.iter().enumerate().map(|(j, s)| vec![format!("{}", j + 1), format_sig(s.noise_rms, 3), format_sig(s.band_hz, 4), format_sig(s.noise_limited_hz, 4)]).collect();
         b.push_str(&table(&["joint", "noise floor (white rms)", "motion band [Hz]", "noise-limited band [Hz]"], &spectra, false));
     }
-    if let Some(sel) = &id.selection {
-        let _ = write!(b, "<h2>Settings chosen by validation</h2><p>Held back: {}. A candidate's score is the geometric mean, over the candidates' processings of the held-back rows, of its error there relative to the best candidate's (1: best whoever processes the data). Kept: {}.</p>", escape(&sel.held_out), escape(&sel.reason));
-        let rows: Vec<Vec<String>> = sel
-            .candidates
-            .iter()
-            .enumerate()
-            .map(|(i, c)| vec![format!("{}{}", c.label(), if i == sel.chosen { " (kept)" } else { "" }), format_sig(c.lowpass_cutoff_hz[0], 5), c.decimate[0].to_string(), format!("{:.4}", c.score), c.held_out_pct.get(i).map_or("-".into(), |v| format!("{v:.4}"))])
-            .collect();
-        b.push_str(&table(&["candidate", "cut-off [Hz]", "decimate", "score", "own held-back error %"], &rows, false));
-    }
-    b.push_str("<h2>Warnings</h2>");
-    if id.warnings.is_empty() {
-        b.push_str("<p class=\"ok\">None.</p>");
-    }
-    for w in &id.warnings {
-        let _ = write!(b, "<div class=\"warn\">{}</div>", escape(w));
-    }
+}
+
+/// The selection's candidates, their scores, and which was kept and why.
+fn selection_section(b: &mut String, sel: &crate::identification::select::Selection) {
+    let _ = write!(b, "<h2>Settings chosen by validation</h2><p>Held back: {}. A candidate's score is the geometric mean, over the candidates' processings of the held-back rows, of its error there relative to the best candidate's (1: best whoever processes the data). Kept: {}.</p>", escape(&sel.held_out), escape(&sel.reason));
+    let rows: Vec<Vec<String>> = sel
+        .candidates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| vec![format!("{}{}", c.label(), if i == sel.chosen { " (kept)" } else { "" }), format_sig(c.lowpass_cutoff_hz[0], 5), c.decimate[0].to_string(), format!("{:.4}", c.score), c.held_out_pct.get(i).map_or("-".into(), |v| format!("{v:.4}"))])
+        .collect();
+    b.push_str(&table(&["candidate", "cut-off [Hz]", "decimate", "score", "own held-back error %"], &rows, false));
+}
+
+/// The base parameters (value, σ, %σ) and the bar chart of %σ against the warning bound.
+fn parameters_section(b: &mut String, run: &IdentifyRun) {
+    let (id, pm, s) = (&run.identification, &run.parameters, &run.identification.solution);
     b.push_str("<h2>Base parameters</h2>");
     let rows: Vec<Vec<String>> = (0..pm.len())
         .map(|i| if s.excited[i] { vec![id.names[i].clone(), format_sig(s.values[i], 8), format_sig(s.std[i], 4), s.std_pct(i).map_or("-".into(), |p| format!("{p:.3}"))] } else { vec![id.names[i].clone(), "not excited".into(), "-".into(), "-".into()] })
@@ -199,29 +230,43 @@ pub fn identification_page(run: &IdentifyRun, title: &str) -> Result<String> {
     b.push_str(&table(&["parameter", "value", "σ", "%σ"], &rows, true));
     let pct: Vec<Option<f64>> = (0..pm.len()).map(|i| s.std_pct(i)).collect();
     let _ = write!(b, "<p>%σ of each parameter ([GJJ] eq. 10), log scale, capped at 100 %; the dashed line is the warning bound:</p>{}", bar_chart(&id.names, &pct, 100.0, id.std_pct_bound, "%"));
-    if let Some(c) = &id.consistent {
-        consistent_section(&mut b, id, c);
-    }
-    b.push_str("<h2>Regrouping relations</h2><ul>");
-    for e in &pm.rigid.expressions {
-        let _ = write!(b, "<li><code>{}</code></li>", escape(e));
-    }
-    b.push_str("</ul>");
-    torque_section(&mut b, run)?;
-    let resid: Vec<f64> = s.residual.iter().zip(&id.observation.used).filter(|(_, u)| **u).map(|(e, _)| *e).collect();
-    let _ = write!(b, "<h2>Residual</h2><p>Histogram of <code>Y - W chi</code> over the rows used (σ<sub>ρ</sub> = {}):</p>{}", format_sig(s.sigma_rho, 4), histogram(&resid, 40));
-    if let Some(d) = &id.delay {
-        let _ = write!(b, "<h2>Torque delay</h2><p>{} s ({}).</p>", format_sig(d.delay_s, 5), if d.auto { "estimated: the least residual" } else { "set in the config" });
-        if !d.scan.is_empty() {
-            let x: Vec<f64> = d.scan.iter().map(|p| 1e3 * p.0).collect();
-            let y: Vec<f64> = d.scan.iter().map(|p| p.1).collect();
-            b.push_str(&panels_svg(&x, &[Panel { title: "relative error against the torque delay [ms]".into(), y_label: "error [%]".into(), series: vec![("relative error", &y[..], BLUE)] }], 900)?);
-        }
-    }
-    Ok(page(title, &b))
 }
 
-/// Errors per joint, per experiment, and the validation.
+/// The torque delay used, and its scan when one ran.
+fn delay_section(b: &mut String, d: &crate::identification::DelayScan) -> Result<()> {
+    let _ = write!(b, "<h2>Torque delay</h2><p>{} s ({}).</p>", format_sig(d.delay_s, 5), if d.auto { "estimated: the least residual" } else { "set in the config" });
+    if !d.scan.is_empty() {
+        let x: Vec<f64> = d.scan.iter().map(|p| 1e3 * p.0).collect();
+        let y: Vec<f64> = d.scan.iter().map(|p| p.1).collect();
+        b.push_str(&panels_svg(&x, &[Panel { title: "relative error against the torque delay [ms]".into(), y_label: "error [%]".into(), series: vec![("relative error", &y[..], BLUE)] }], 900)?);
+    }
+    Ok(())
+}
+
+/// One period of a designed trajectory: each joint's position and velocity.
+fn trajectory_section(b: &mut String, d: &crate::excite::Design, model: &crate::model::Model) -> Result<()> {
+    use crate::trajectory::Trajectory;
+    b.push_str("<h2>Trajectory</h2>");
+    let n = d.series.dof();
+    let samples = 1000;
+    let t: Vec<f64> = (0..samples).map(|s| d.series.period() * s as f64 / samples as f64).collect();
+    let mut q = vec![vec![0.0; samples]; n];
+    let mut qd = vec![vec![0.0; samples]; n];
+    let (mut a, mut v, mut acc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for (s, ts) in t.iter().enumerate() {
+        d.trajectory.eval(*ts, &mut a, &mut v, &mut acc);
+        for j in 0..n {
+            q[j][s] = a[j];
+            qd[j][s] = v[j];
+        }
+    }
+    let panels: Vec<Panel> = (0..n)
+        .map(|j| Panel { title: format!("{}: position and velocity", model.joint(j).name), y_label: "rad, rad/s".into(), series: vec![("q", &q[j][..], BLUE), ("qd", &qd[j][..], RED)] })
+        .collect();
+    b.push_str(&panels_svg(&t, &panels, 1000)?);
+    Ok(())
+}
+
 /// The physically consistent estimate beside the LS one, its bodies and what the prior set.
 fn consistent_section(b: &mut String, id: &crate::identification::Identification, c: &crate::consistency::ConsistentSolution) {
     let _ = write!(
@@ -253,6 +298,7 @@ fn consistent_section(b: &mut String, id: &crate::identification::Identification
     }
 }
 
+/// Errors per joint, per experiment, and the validation.
 fn summary_tables(b: &mut String, run: &IdentifyRun) {
     let id = &run.identification;
     let joints: Vec<Vec<String>> = id.fit.per_joint.iter().map(|j| vec![format!("joint {}", j.joint), format!("{:.3}", j.relative_error_pct), format_sig(j.rms, 4)]).collect();
@@ -345,7 +391,6 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
 /// against the random baseline, the predicted `%sigma` per base parameter, the limits' use
 /// and the trajectory per joint.
 pub fn excite_page(d: &crate::excite::Design, model: &crate::model::Model) -> Result<String> {
-    use crate::trajectory::Trajectory;
     let title = format!("Exciting trajectory for {}", model.name);
     let mut b = format!("<h1>{}</h1>", escape(&title));
     let _ = write!(
@@ -393,23 +438,6 @@ pub fn excite_page(d: &crate::excite::Design, model: &crate::model::Model) -> Re
         })
         .collect();
     b.push_str(&table(&["joint", "position [%]", "velocity [%]", "acceleration [%]", "torque [%]"], &rows, false));
-    b.push_str("<h2>Trajectory</h2>");
-    let n = d.series.dof();
-    let samples = 1000;
-    let t: Vec<f64> = (0..samples).map(|s| d.series.period() * s as f64 / samples as f64).collect();
-    let mut q = vec![vec![0.0; samples]; n];
-    let mut qd = vec![vec![0.0; samples]; n];
-    let (mut a, mut v, mut acc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    for (s, ts) in t.iter().enumerate() {
-        d.trajectory.eval(*ts, &mut a, &mut v, &mut acc);
-        for j in 0..n {
-            q[j][s] = a[j];
-            qd[j][s] = v[j];
-        }
-    }
-    let panels: Vec<Panel> = (0..n)
-        .map(|j| Panel { title: format!("{}: position and velocity", model.joint(j).name), y_label: "rad, rad/s".into(), series: vec![("q", &q[j][..], BLUE), ("qd", &qd[j][..], RED)] })
-        .collect();
-    b.push_str(&panels_svg(&t, &panels, 1000)?);
+    trajectory_section(&mut b, d, model)?;
     Ok(page(&title, &b))
 }
