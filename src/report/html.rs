@@ -3,6 +3,7 @@
 //! script make tables sortable and mark the page as rendered (`data-ready`) and whether it
 //! scrolls sideways (`data-overflow`), which the browser test checks.
 
+use super::interactive::{self, chart, Chart};
 use super::{panels_svg, Panel};
 use crate::base::format_sig;
 use crate::error::Result;
@@ -20,8 +21,11 @@ const STYLE: &str = "body{font-family:sans-serif;margin:2em auto;max-width:1100p
 
 const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(h,i){h.addEventListener('click',function(){var t=h.closest('table'),rows=Array.from(t.querySelectorAll('tr')).slice(1),asc=h.dataset.asc!=='1';h.dataset.asc=asc?'1':'0';rows.sort(function(a,b){var x=a.children[i].textContent,y=b.children[i].textContent,nx=parseFloat(x),ny=parseFloat(y);var c=(isNaN(nx)||isNaN(ny))?x.localeCompare(y):nx-ny;return asc?c:-c;});rows.forEach(function(r){t.appendChild(r);});});});document.body.dataset.overflow=document.documentElement.scrollWidth>window.innerWidth?'1':'0';document.body.dataset.ready='1';";
 
+/// A page: its interactive figures' library inlined only when it has one
+/// ([`super::interactive`]); the page's own script last, marking it ready.
 fn page(title: &str, body: &str) -> String {
-    format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body data-ready=\"0\">\n{body}\n<script>{SCRIPT}</script></body></html>\n", escape(title))
+    let (css, js) = if body.contains("data-chart=") { (interactive::UPLOT_CSS, format!("<script>{}</script><script>{}</script>", interactive::UPLOT_JS, interactive::CHART_SCRIPT)) } else { ("", String::new()) };
+    format!("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style><style>{css}</style></head><body data-ready=\"0\">\n{body}\n{js}<script>{SCRIPT}</script></body></html>\n", escape(title))
 }
 
 /// A vertical bar chart of `values` (capped at `cap`) labelled by `names`, inline SVG, on a
@@ -317,19 +321,25 @@ fn torque_section(b: &mut String, run: &IdentifyRun) -> Result<()> {
     let id = &run.identification;
     let obs = &id.observation;
     let y: Vec<f64> = obs.y.iter().copied().collect();
-    b.push_str("<h2>Measured and predicted torque</h2>");
+    b.push_str("<h2>Measured and predicted torque</h2><p>Per joint: the measured torque <code>Y</code> and the prediction <code>W chi</code>, then the residual on its own axis. Drag across a figure to zoom in time, double-click to zoom out; the values under the cursor are in the legend. The static figures are below.</p>");
+    let mut svg = String::new();
     for (e, x) in obs.experiments.iter().enumerate() {
-        let t = thin(&x.t, 1500);
         let mut series = Vec::new();
         for j in 0..run.model.dof() {
             let r = obs.rows_of(e, j);
-            let (m, p): (Vec<f64>, Vec<f64>) = (thin(&y[r.clone()], 1500), thin(&id.estimate[r.clone()], 1500));
-            let res: Vec<f64> = m.iter().zip(&p).map(|(a, b)| a - b).collect();
-            series.push((m, p, res));
+            let res: Vec<f64> = y[r.clone()].iter().zip(&id.estimate[r.clone()]).map(|(a, b)| a - b).collect();
+            let unit = if run.model.joint(j).kind == crate::model::JointType::Prismatic { "N" } else { "N m" };
+            let torque = Chart { title: format!("{}: joint {} torque", x.name, j + 1), x_label: "time [s]".into(), y_label: format!("torque [{unit}]"), log: false, x: &x.t, series: vec![("measured Y", &y[r.clone()], BLUE), ("predicted W chi", &id.estimate[r.clone()], RED)] };
+            b.push_str(&chart(&format!("torque-{e}-{j}"), &torque));
+            let residual = Chart { title: format!("{}: joint {} residual Y - W chi", x.name, j + 1), x_label: "time [s]".into(), y_label: format!("residual [{unit}]"), log: false, x: &x.t, series: vec![("residual", &res, BLACK)] };
+            b.push_str(&chart(&format!("residual-{e}-{j}"), &residual));
+            series.push((thin(&y[r.clone()], 1500), thin(&id.estimate[r.clone()], 1500), thin(&res, 1500)));
         }
+        let t = thin(&x.t, 1500);
         let panels: Vec<Panel> = series.iter().enumerate().map(|(j, (m, p, r))| Panel { title: format!("{}: joint {}", x.name, j + 1), y_label: "torque".into(), series: vec![("measured Y", &m[..], BLUE), ("predicted W chi", &p[..], RED), ("residual", &r[..], BLACK)] }).collect();
-        b.push_str(&panels_svg(&t, &panels, 1000)?);
+        svg.push_str(&panels_svg(&t, &panels, 1000)?);
     }
+    let _ = write!(b, "<details><summary>Static figures</summary>{svg}</details>");
     Ok(())
 }
 
@@ -380,9 +390,18 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
         let _ = write!(b, "<p>Below: the {} of {} parameters furthest from the truth after the last window (relative error); every parameter is in the tables above.</p>", shown.len(), r.names.len());
         let rel: Vec<Vec<f64>> = shown.iter().map(|&i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { rel_err(i, w) } else { 0.0 }).collect()).collect();
         let panels: Vec<Panel> = rel.iter().zip(&shown).map(|(v, &i)| Panel { title: format!("{}: chi_hat - truth [% of truth]", r.names[i]), y_label: "%".into(), series: vec![("IDIM-ILIC", &v[..], RED)] }).collect();
-        b.push_str(&panels_svg(&t, &panels, 1000)?);
-        let track: Vec<f64> = r.windows.iter().map(|w| w.tracking_error_rel.max(1e-300).log10()).collect();
-        b.push_str(&panels_svg(&t, &[Panel { title: "log10 tracking error ||e|| / ||q - mean(q)|| per window".into(), y_label: "log10".into(), series: vec![("tracking", &track[..], BLACK)] }], 1000)?);
+        let f = format!("{:?}", r.formulation).to_lowercase();
+        for (k, (v, &i)) in rel.iter().zip(&shown).enumerate() {
+            let c = Chart { title: format!("{}: chi_hat - truth after each window", r.names[i]), x_label: "time [s]".into(), y_label: "error [% of truth]".into(), log: false, x: &t, series: vec![("IDIM-ILIC", &v[..], RED)] };
+            b.push_str(&chart(&format!("ilic-{f}-param-{k}"), &c));
+        }
+        let track: Vec<f64> = r.windows.iter().map(|w| w.tracking_error_rel).collect();
+        let c = Chart { title: "tracking error ||e|| / ||q - mean(q)|| per window (log scale)".into(), x_label: "time [s]".into(), y_label: "relative tracking error [-]".into(), log: true, x: &t, series: vec![("tracking", &track[..], BLACK)] };
+        b.push_str(&chart(&format!("ilic-{f}-tracking"), &c));
+        let log_track: Vec<f64> = track.iter().map(|e| e.max(1e-300).log10()).collect();
+        let mut svg = panels_svg(&t, &panels, 1000)?;
+        svg.push_str(&panels_svg(&t, &[Panel { title: "log10 tracking error ||e|| / ||q - mean(q)|| per window".into(), y_label: "log10".into(), series: vec![("tracking", &log_track[..], BLACK)] }], 1000)?);
+        let _ = write!(b, "<details><summary>Static figures</summary>{svg}</details>");
     }
     Ok(page(title, &b))
 }

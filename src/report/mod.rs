@@ -4,6 +4,7 @@
 
 pub mod folded;
 pub mod html;
+mod interactive;
 mod study;
 
 pub use study::plot_study;

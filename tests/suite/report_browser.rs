@@ -31,6 +31,13 @@ fn check_page(bin: &Path, page: &Path, name: &str) {
     assert!(out.contains("data-ready=\"1\""), "{name}: the page's script did not finish (a JavaScript error?): {err}");
     assert!(out.contains("data-overflow=\"0\""), "{name}: the page scrolls sideways at 1400 px");
     assert!(!err.contains("Uncaught"), "{name}: JavaScript error: {err}");
+    // Every interactive figure drawn (uPlot, inlined: the page needs no network).
+    let html = std::fs::read_to_string(page).unwrap();
+    let figures = html.matches("data-chart=\"").count();
+    if figures > 0 {
+        assert!(out.contains(&format!("data-charts=\"{figures}\"")), "{name}: {figures} interactive figures in the page, not all drawn");
+        assert!(!html.contains("src=\"http") && !html.contains("href=\"http"), "{name}: the page loads something from the network");
+    }
     // Kept as the test's artefact, beside the build (target/tmp/browser/NAME.png).
     let artefacts = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser");
     std::fs::create_dir_all(&artefacts).unwrap();
