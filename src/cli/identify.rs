@@ -198,7 +198,7 @@ fn write_outputs(args: &IdentifyArgs, run: &idim::identification::IdentifyRun) -
         say!("report written to {}", path.display());
     }
     if let Some(p) = &args.plot {
-        idim::report::plot_identification(p, &run.identification, run.model.dof())?;
+        idim::report::plot_identification(p, &run.identification, &run.model)?;
         say!("plot written to {}", p.display());
     }
     Ok(())

@@ -38,6 +38,10 @@ pub struct IlicArgs {
     /// Tables as wide as they are (default: folded into blocks of windows within 100 columns).
     #[arg(long)]
     pub wide: bool,
+    /// The parameters the report's small multiples show, by name, comma-separated (default: the
+    /// six furthest from the truth after the last window).
+    #[arg(long, value_delimiter = ',')]
+    pub show: Vec<String>,
 }
 
 fn run_json(r: &IlicRun) -> serde_json::Value {
@@ -163,7 +167,7 @@ pub fn run(args: IlicArgs) -> Result<()> {
     super::write_json(Some(&dir.join("windows.json")), &doc)?;
     figures(dir, &scenario, &main)?;
     let runs: Vec<&IlicRun> = std::iter::once(&main).chain(other.as_ref()).collect();
-    let page = idim::report::html::ilic_page(&runs, "IDIM-ILIC")?;
+    let page = idim::report::html::ilic_page(&runs, "IDIM-ILIC", &args.show)?;
     std::fs::write(dir.join("index.html"), page).map_err(|e| Error::io(dir.join("index.html"), e))?;
     println!("report written to {}", dir.display());
     Ok(())

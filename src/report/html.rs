@@ -328,7 +328,7 @@ fn torque_section(b: &mut String, run: &IdentifyRun) -> Result<()> {
         for j in 0..run.model.dof() {
             let r = obs.rows_of(e, j);
             let res: Vec<f64> = y[r.clone()].iter().zip(&id.estimate[r.clone()]).map(|(a, b)| a - b).collect();
-            let unit = if run.model.joint(j).kind == crate::model::JointType::Prismatic { "N" } else { "N m" };
+            let unit = super::force_unit(&run.model, j);
             let torque = Chart { title: format!("{}: joint {} torque", x.name, j + 1), x_label: "time [s]".into(), y_label: format!("torque [{unit}]"), log: false, x: &x.t, series: vec![("measured Y", &y[r.clone()], BLUE), ("predicted W chi", &id.estimate[r.clone()], RED)] };
             b.push_str(&chart(&format!("torque-{e}-{j}"), &torque));
             let residual = Chart { title: format!("{}: joint {} residual Y - W chi", x.name, j + 1), x_label: "time [s]".into(), y_label: format!("residual [{unit}]"), log: false, x: &x.t, series: vec![("residual", &res, BLACK)] };
@@ -336,7 +336,7 @@ fn torque_section(b: &mut String, run: &IdentifyRun) -> Result<()> {
             series.push((thin(&y[r.clone()], 1500), thin(&id.estimate[r.clone()], 1500), thin(&res, 1500)));
         }
         let t = thin(&x.t, 1500);
-        let panels: Vec<Panel> = series.iter().enumerate().map(|(j, (m, p, r))| Panel { title: format!("{}: joint {}", x.name, j + 1), y_label: "torque".into(), series: vec![("measured Y", &m[..], BLUE), ("predicted W chi", &p[..], RED), ("residual", &r[..], BLACK)] }).collect();
+        let panels: Vec<Panel> = series.iter().enumerate().map(|(j, (m, p, r))| Panel { title: format!("{}: joint {}", x.name, j + 1), y_label: format!("torque [{}]", super::force_unit(&run.model, j)), series: vec![("measured Y", &m[..], BLUE), ("predicted W chi", &p[..], RED), ("residual", &r[..], BLACK)] }).collect();
         svg.push_str(&panels_svg(&t, &panels, 1000)?);
     }
     let _ = write!(b, "<details><summary>Static figures</summary>{svg}</details>");
@@ -345,7 +345,9 @@ fn torque_section(b: &mut String, run: &IdentifyRun) -> Result<()> {
 
 /// The IDIM-ILIC report: the windows' table, the parameters per window against the truth,
 /// the tracking error.
-pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
+/// `show`: the parameters the small multiples plot, by name (empty: the six furthest from the
+/// truth); a name the run does not have is an error naming it and the names there are.
+pub fn ilic_page(runs: &[&IlicRun], title: &str, show: &[String]) -> Result<String> {
     let mut b = format!("<h1>{}</h1>", escape(title));
     for r in runs {
         let _ = write!(b, "<h2>{:?} formulation</h2><p>{} windows, {:.2} s of computation.</p>", r.formulation, r.windows.len(), r.elapsed_s);
@@ -379,16 +381,10 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
         let labels: Vec<String> = r.windows.iter().map(|w| format!("k={}", w.k)).collect();
         let _ = write!(b, "<p>Convergence of every parameter: |chi_hat - truth| / |truth| after each window (log colour scale, 0.0001 % blue to 100 % red; against the final estimate where the truth is zero; grey: not defined). Hover a cell for its value.</p>{}", heat_map(&r.names, &labels, &errors));
         let t: Vec<f64> = r.windows.iter().map(|w| w.t_end).collect();
-        // The six parameters furthest from the truth at the end (of those with a non-zero
-        // truth), said so: every parameter is in the tables.
+        let (shown, note) = shown_parameters(r, show)?;
+        let _ = write!(b, "<p>Below: {note}; every parameter is in the tables and the heat map above.</p>");
         let rel_err = |i: usize, w: &crate::ilic::WindowReport| 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs();
-        let mut shown: Vec<usize> = (0..r.names.len()).filter(|&i| r.windows.last().is_some_and(|w| w.truth[i] != 0.0)).collect();
-        if let Some(last) = r.windows.last() {
-            shown.sort_by(|&a, &c| rel_err(c, last).abs().total_cmp(&rel_err(a, last).abs()));
-        }
-        shown.truncate(6);
-        let _ = write!(b, "<p>Below: the {} of {} parameters furthest from the truth after the last window (relative error); every parameter is in the tables above.</p>", shown.len(), r.names.len());
-        let rel: Vec<Vec<f64>> = shown.iter().map(|&i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { rel_err(i, w) } else { 0.0 }).collect()).collect();
+        let rel: Vec<Vec<f64>> = shown.iter().map(|&i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { rel_err(i, w) } else { f64::NAN }).collect()).collect();
         let panels: Vec<Panel> = rel.iter().zip(&shown).map(|(v, &i)| Panel { title: format!("{}: chi_hat - truth [% of truth]", r.names[i]), y_label: "%".into(), series: vec![("IDIM-ILIC", &v[..], RED)] }).collect();
         let f = format!("{:?}", r.formulation).to_lowercase();
         for (k, (v, &i)) in rel.iter().zip(&shown).enumerate() {
@@ -404,6 +400,27 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str) -> Result<String> {
         let _ = write!(b, "<details><summary>Static figures</summary>{svg}</details>");
     }
     Ok(page(title, &b))
+}
+
+/// The parameters the small multiples show and the note saying which: those named (checked
+/// against the run's), else the six furthest from the truth after the last window (of those
+/// with a non-zero truth).
+fn shown_parameters(r: &IlicRun, show: &[String]) -> Result<(Vec<usize>, String)> {
+    if !show.is_empty() {
+        let shown = show
+            .iter()
+            .map(|name| r.names.iter().position(|n| n == name).ok_or_else(|| crate::error::Error::setting("--show", format!("`{name}` is not a parameter of this run (its parameters: {})", r.names.join(", ")))))
+            .collect::<Result<Vec<usize>>>()?;
+        return Ok((shown, format!("the {} parameters named by --show, of {}", show.len(), r.names.len())));
+    }
+    let rel_err = |i: usize, w: &crate::ilic::WindowReport| 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs();
+    let mut shown: Vec<usize> = (0..r.names.len()).filter(|&i| r.windows.last().is_some_and(|w| w.truth[i] != 0.0)).collect();
+    if let Some(last) = r.windows.last() {
+        shown.sort_by(|&a, &c| rel_err(c, last).abs().total_cmp(&rel_err(a, last).abs()));
+    }
+    shown.truncate(6);
+    let note = format!("the {} of {} parameters furthest from the truth after the last window (relative error; --show names others)", shown.len(), r.names.len());
+    Ok((shown, note))
 }
 
 /// The page of an exciting-trajectory design (`idim excite --report DIR`): the figures

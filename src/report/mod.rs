@@ -30,6 +30,8 @@ where
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let areas = root.split_evenly((panels.len(), 1));
     for (area, panel) in areas.iter().zip(panels) {
+        // The legend in a strip beside the plot, never over the data.
+        let (plot, legend) = area.split_horizontally(area.dim_in_pixel().0.saturating_sub(LEGEND_WIDTH));
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (_, s, _) in &panel.series {
             for v in s.iter().filter(|v| v.is_finite()) {
@@ -43,7 +45,7 @@ where
         }
         let pad = ((hi - lo) * 0.05).max(1e-12);
         let (t0, t1) = (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0));
-        let mut chart = ChartBuilder::on(area)
+        let mut chart = ChartBuilder::on(&plot)
             .caption(&panel.title, ("sans-serif", 18))
             .margin(8)
             .x_label_area_size(30)
@@ -56,31 +58,34 @@ where
             .y_desc(panel.y_label.as_str())
             .draw()
             .map_err(|e| err(&e))?;
-        for (name, s, color) in &panel.series {
-            let color = *color;
+        for (_, s, color) in &panel.series {
             // Gaps where the series is not finite (a value not defined there): drawn as gaps.
             let points: Vec<(f64, f64)> = t.iter().copied().zip(s.iter().copied()).collect();
-            let mut runs = points.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()).peekable();
-            if runs.peek().is_none() {
-                continue;
-            }
-            let mut first = true;
-            for run in runs {
-                let drawn = chart.draw_series(LineSeries::new(run.iter().copied(), color)).map_err(|e| err(&e))?;
-                if first {
-                    drawn.label(*name).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
-                    first = false;
-                }
+            for run in points.split(|p| !p.1.is_finite()).filter(|r| !r.is_empty()) {
+                chart.draw_series(LineSeries::new(run.iter().copied(), *color)).map_err(|e| err(&e))?;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        draw_legend(&legend, panel).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// A joint's unit of force: N m, or N for a prismatic joint.
+pub(crate) fn force_unit(model: &crate::model::Model, j: usize) -> &'static str {
+    if model.joint(j).kind == crate::model::JointType::Prismatic { "N" } else { "N m" }
+}
+
+/// The width [px] of the strip beside each panel that holds its legend.
+const LEGEND_WIDTH: u32 = 170;
+
+/// A panel's legend: a stroke of each series' colour and its name, top down.
+fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    for (k, (name, _, color)) in panel.series.iter().enumerate() {
+        let y = 40 + 22 * k as i32;
+        area.draw(&PathElement::new(vec![(6, y), (30, y)], color.stroke_width(2)))?;
+        area.draw(&Text::new(name.to_string(), (36, y - 7), ("sans-serif", 14)))?;
+    }
     Ok(())
 }
 
@@ -118,8 +123,9 @@ pub fn plot_tracking(path: &Path, log: &crate::simulation::SimLog, plant: &crate
 }
 
 /// Measured and estimated torque and their difference, one panel per joint (of the first
-/// experiment).
-pub fn plot_identification(path: &Path, id: &Identification, n: usize) -> Result<()> {
+/// experiment), in each joint's unit of force (N m, or N for a prismatic joint).
+pub fn plot_identification(path: &Path, id: &Identification, model: &crate::model::Model) -> Result<()> {
+    let n = model.dof();
     let obs = &id.observation;
     let y: Vec<f64> = obs.y.iter().copied().collect();
     let err: Vec<f64> = y.iter().zip(&id.estimate).map(|(a, b)| a - b).collect();
@@ -128,7 +134,7 @@ pub fn plot_identification(path: &Path, id: &Identification, n: usize) -> Result
             let r = obs.rows_of(0, j);
             Panel {
                 title: format!("joint {}: measured and estimated torque (IDIM-LS)", j + 1),
-                y_label: "torque".into(),
+                y_label: format!("torque [{}]", force_unit(model, j)),
                 series: vec![("measured Y", &y[r.clone()], BLUE), ("estimated W chi", &id.estimate[r.clone()], RED), ("error", &err[r], BLACK)],
             }
         })

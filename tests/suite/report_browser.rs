@@ -101,6 +101,24 @@ fn reports_render_in_a_real_browser() {
 }
 
 #[test]
+fn the_ilic_page_plots_the_parameters_named_by_show() {
+    let dir = std::env::temp_dir().join(format!("idim-report-show-{}", std::process::id()));
+    let d = dir.display().to_string();
+    let (code, _, err) = idim_cli(&["ilic", "--report", &d, "--show", "Fv1,Fc1"]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(html.contains("the 2 parameters named by --show, of 3"), "the note saying which are shown");
+    for name in ["Fv1", "Fc1"] {
+        assert!(html.contains(&format!("\"title\":\"{name}: chi_hat - truth after each window\"")), "{name}'s figure");
+    }
+    assert!(!html.contains("\"title\":\"M1R: chi_hat - truth"), "M1R was not named");
+    // A name the run does not have: refused by name, with the names there are.
+    let (code, _, err) = idim_cli(&["ilic", "--report", &d, "--show", "M9"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--show") && err.contains("`M9`") && err.contains("M1R, Fv1, Fc1"), "{err}");
+}
+
+#[test]
 fn reports_are_self_contained() {
     let dir = std::env::temp_dir().join(format!("idim-report-sc-{}", std::process::id()));
     let (code, _, err) = idim_cli(&["identify", &example("emps/identify.toml").display().to_string(), "--report", &dir.display().to_string()]);
