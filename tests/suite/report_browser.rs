@@ -81,6 +81,12 @@ fn reports_render_in_a_real_browser() {
     let (code, _, err) = idim_cli(&["ilic", "--report", &dir.display().to_string()]);
     assert_eq!(code, 0, "{err}");
     check_page(&bin, &dir.join("index.html"), "ilic");
+    // The exciting trajectory's page (the README's `idim excite tx40 ... --report`).
+    let dir = root.join("excite");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (code, _, err) = idim_cli(&["excite", "tx40", "-o", &dir.join("traj.toml").display().to_string(), "--report", &dir.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    check_page(&bin, &dir.join("index.html"), "excite");
     // The TX40's 52 parameters: every one in the page, which does not scroll sideways.
     let dir = root.join("ilic-tx40");
     let (code, _, err) = idim_cli(&["ilic", &example("tx40/ilic.toml").display().to_string(), "--report", &dir.display().to_string()]);
