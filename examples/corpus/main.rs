@@ -123,6 +123,16 @@ impl Draw {
         let Ok(id) = idim::identification::identify_experiments(&self.run.model, &self.run.parameters, &self.logs, &opts) else { return f64::NAN };
         idim::identification::cross_validate_experiments(&self.run.model, &self.run.parameters, id.values(), &self.vlogs, &p).map_or(f64::NAN, |f| f.relative_error_pct)
     }
+    /// A selection's candidate's true model error: its cut-off, decimation and dead band given,
+    /// the rest as the defaults derive it.
+    fn candidate_truth(&self, c: &idim::identification::select::Candidate) -> f64 {
+        let h = Hand { cutoff: c.lowpass_cutoff_hz[0], decimate: c.decimate[0], hold: true, dead_band: 0.02 };
+        let mut p = h.processing(&self.cfg.options.processing, &self.peaks);
+        p.min_velocity = None;
+        p.dead_band_fraction = c.dead_band_fraction;
+        let opts = idim::identification::IdentifyOptions { processing: p, ..self.cfg.options.clone() };
+        idim::identification::identify_experiments(&self.run.model, &self.run.parameters, &self.logs, &opts).map_or(f64::NAN, |id| self.truth.error_pct(id.values()))
+    }
     fn band(&self) -> f64 {
         self.logs[0].q.iter().map(|q| idim::signal::position_spectrum(q, self.logs[0].dt).band_hz).fold(0.0, f64::max)
     }
@@ -181,12 +191,7 @@ fn main() {
                     let Some(sel) = &d.run.identification.selection else { println!("{}: no selection", case.name); continue };
                     let mut line = format!("{}: chose {} |", case.name, sel.chosen);
                     for c in &sel.candidates {
-                        let h = Hand { cutoff: c.lowpass_cutoff_hz[0], decimate: c.decimate[0], hold: true, dead_band: 0.02 };
-                        let mut p = h.processing(&d.cfg.options.processing, &d.peaks);
-                        p.min_velocity = None;
-                        p.dead_band_fraction = c.dead_band_fraction;
-                        let opts = idim::identification::IdentifyOptions { processing: p, ..d.cfg.options.clone() };
-                        let e = idim::identification::identify_experiments(&d.run.model, &d.run.parameters, &d.logs, &opts).map_or(f64::NAN, |id| d.truth.error_pct(id.values()));
+                        let e = d.candidate_truth(c);
                         line += &format!(" {} {:.1}Hz/{} score {:.4} truth {:.4} |", c.label(), c.lowpass_cutoff_hz[0], c.decimate[0], c.score, e);
                     }
                     println!("{line}");
@@ -283,12 +288,7 @@ fn dump(case: &Case, seeds: u64) {
             .candidates
             .iter()
             .map(|c| {
-                let h = Hand { cutoff: c.lowpass_cutoff_hz[0], decimate: c.decimate[0], hold: true, dead_band: 0.02 };
-                let mut p = h.processing(&d.cfg.options.processing, &d.peaks);
-                p.min_velocity = None;
-                        p.dead_band_fraction = c.dead_band_fraction;
-                let opts = idim::identification::IdentifyOptions { processing: p, ..d.cfg.options.clone() };
-                let truth = idim::identification::identify_experiments(&d.run.model, &d.run.parameters, &d.logs, &opts).map_or(f64::NAN, |id| d.truth.error_pct(id.values()));
+                let truth = d.candidate_truth(c);
                 serde_json::json!({"label": c.label(), "cutoff": c.lowpass_cutoff_hz[0], "decimate": c.decimate[0], "score": c.score, "held": c.held_out_pct, "truth": truth})
             })
             .collect();
