@@ -227,7 +227,16 @@ fn selection_section(b: &mut String, sel: &crate::identification::select::Select
 /// The base parameters (value, σ, %σ) and the bar chart of %σ against the warning bound.
 fn parameters_section(b: &mut String, run: &IdentifyRun) {
     let (id, pm, s) = (&run.identification, &run.parameters, &run.identification.solution);
-    b.push_str("<h2>Base parameters</h2>");
+    // Which estimate the table holds: the solver's (IDIM-LS, -WLS, -IV or DIDIM), the
+    // consistent one having its own section.
+    let method = match (&id.refined, id.weighting) {
+        (Some(r), _) if r.method == crate::identification::refine::Method::Iv => "IDIM-IV",
+        (Some(_), _) => "DIDIM",
+        (None, crate::identification::Weighting::Wls) => "IDIM-WLS",
+        (None, _) => "IDIM-LS",
+    };
+    let which = if id.consistent.is_some() { format!("the {method} estimate, unconstrained; the physically consistent one, which the JSON's <code>parameters</code> holds, is in its section below") } else { format!("the {method} estimate") };
+    let _ = write!(b, "<h2>Base parameters</h2><p>Values, σ and %σ of {which}.</p>");
     let rows: Vec<Vec<String>> = (0..pm.len())
         .map(|i| if s.excited[i] { vec![id.names[i].clone(), format_sig(s.values[i], 8), format_sig(s.std[i], 4), s.std_pct(i).map_or("-".into(), |p| format!("{p:.3}"))] } else { vec![id.names[i].clone(), "not excited".into(), "-".into(), "-".into()] })
         .collect();

@@ -75,6 +75,7 @@ fn reports_render_in_a_real_browser() {
         if name == "tx40-consistent" {
             let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
             assert!(html.contains("Physically consistent estimate") && html.contains("divergence from prior"), "the consistent section is missing");
+            assert!(html.contains("the IDIM-LS estimate, unconstrained; the physically consistent one"), "the base parameters' table does not say which estimate it holds");
         }
     }
     let dir = root.join("ilic");
