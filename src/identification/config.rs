@@ -176,7 +176,7 @@ impl Processing {
         }
         if let Some(f) = self.dead_band_fraction {
             if !(f > 0.0 && f < 1.0) {
-                return Err(Error::setting("processing.dead_band_fraction", format!("{f}: expected a share of the peak speed between 0 and 1")));
+                return Err(Error::setting("processing.dead_band_fraction", format!("{f:?}: expected a share of the peak speed between 0 and 1")));
             }
         }
         if self.dead_band_stage == Some(DeadBandStage::BeforeDecimation) && self.torque_delay.is_some() {

@@ -193,6 +193,12 @@ fn the_selection_scores_a_wider_dead_band_and_keeps_it_where_it_predicts_better(
     let narrow = w.run(&format!("lowpass_cutoff = {fc}\ndecimate = {dec}"));
     let (e_wide, e_narrow) = (w.model_error(&r), w.model_error(&narrow));
     assert!(e_wide < 0.7 * e_narrow, "model error {e_wide} % with the 5 % dead band against {e_narrow} % with 2 %");
+    // A share outside (0, 1) is refused by name.
+    for bad in ["nan", "-0.1", "0", "1e300"] {
+        let text = config_text(&w.case, &w.est_path, &w.val_path, &format!("dead_band_fraction = {bad}"));
+        let e = IdentifyConfig::parse(&text, &cases::repo()).unwrap_err().to_string();
+        assert!(e.contains("processing.dead_band_fraction") && e.len() < 300, "{bad}: {e}");
+    }
     // A share given in the config is used as given, and no other is scored.
     let given = w.run("dead_band_fraction = 0.03");
     let sel = given.identification.selection.as_ref().expect("a selection");
