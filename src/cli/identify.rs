@@ -75,12 +75,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     let data = run.experiments.iter().map(|e| e.display()).collect::<Vec<_>>().join(", ");
     let id = &run.identification;
-    let method = match id.refined.as_ref().map(|r| r.method) {
-        Some(idim::identification::refine::Method::Iv) => "IDIM-IV",
-        Some(idim::identification::refine::Method::Didim) => "DIDIM",
-        _ if id.weighting == idim::identification::Weighting::Wls => "IDIM-WLS",
-        _ => "IDIM-LS",
-    };
+    let method = id.method_name();
     say!("{method} on {data} ({} rows after decimation, {} parameters, rank {})", id.fit.rows, run.parameters.len(), id.solution.rank);
     if let Some(r) = &id.refined {
         let last = r.steps.last().map_or(f64::NAN, |s| s.parameter_change);

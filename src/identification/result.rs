@@ -54,6 +54,17 @@ impl Identification {
         }
     }
 
+    /// The method that produced `solution`, as the console and the report name it: IDIM-IV,
+    /// DIDIM, IDIM-WLS or IDIM-LS.
+    pub fn method_name(&self) -> &'static str {
+        match self.refined.as_ref().map(|r| r.method) {
+            Some(refine::Method::Iv) => "IDIM-IV",
+            Some(refine::Method::Didim) => "DIDIM",
+            _ if self.weighting == Weighting::Wls => "IDIM-WLS",
+            _ => "IDIM-LS",
+        }
+    }
+
     /// Which set [`values`](Self::values) holds: `"lmi"` (the physically consistent one) or
     /// `"ls"` (IDIM-LS, weighted or not).
     /// With IDIM-IV or DIDIM: `"iv"`, `"didim"`, `"iv-lmi"`, `"didim-lmi"`.

@@ -4,7 +4,7 @@
 //! scrolls sideways (`data-overflow`), which the browser test checks.
 
 use super::interactive::{self, chart, Chart};
-use super::{panels_svg, Panel};
+use super::{panels_svg, thin, Panel};
 use crate::base::format_sig;
 use crate::error::Result;
 use crate::identification::IdentifyRun;
@@ -130,12 +130,6 @@ fn histogram(x: &[f64], bins: usize) -> String {
     s
 }
 
-/// At most `max` evenly spaced samples of `x` (for plots of long logs).
-fn thin(x: &[f64], max: usize) -> Vec<f64> {
-    let step = x.len().div_ceil(max).max(1);
-    x.iter().step_by(step).copied().collect()
-}
-
 fn table(head: &[&str], rows: &[Vec<String>], sortable: bool) -> String {
     let mut s = format!("<table{}><tr>", if sortable { " class=\"sortable\"" } else { "" });
     for (i, h) in head.iter().enumerate() {
@@ -227,14 +221,8 @@ fn selection_section(b: &mut String, sel: &crate::identification::select::Select
 /// The base parameters (value, σ, %σ) and the bar chart of %σ against the warning bound.
 fn parameters_section(b: &mut String, run: &IdentifyRun) {
     let (id, pm, s) = (&run.identification, &run.parameters, &run.identification.solution);
-    // Which estimate the table holds: the solver's (IDIM-LS, -WLS, -IV or DIDIM), the
-    // consistent one having its own section.
-    let method = match (&id.refined, id.weighting) {
-        (Some(r), _) if r.method == crate::identification::refine::Method::Iv => "IDIM-IV",
-        (Some(_), _) => "DIDIM",
-        (None, crate::identification::Weighting::Wls) => "IDIM-WLS",
-        (None, _) => "IDIM-LS",
-    };
+    // Which estimate the table holds: the solver's, the consistent one having its own section.
+    let method = id.method_name();
     let which = if id.consistent.is_some() { format!("the {method} estimate, unconstrained; the physically consistent one, which the JSON's <code>parameters</code> holds, is in its section below") } else { format!("the {method} estimate") };
     let _ = write!(b, "<h2>Base parameters</h2><p>Values, σ and %σ of {which}.</p>");
     let rows: Vec<Vec<String>> = (0..pm.len())

@@ -44,18 +44,19 @@ fn number(v: f64, log: bool) -> String {
     }
 }
 
-fn array(v: &[f64], step: usize, log: bool) -> String {
-    let items: Vec<String> = v.iter().step_by(step).map(|x| number(*x, log)).collect();
+/// A curve's values, at most [`MAX_POINTS`] of them ([`super::thin`]: the same samples for
+/// every curve of as many values).
+fn array(v: &[f64], log: bool) -> String {
+    let items: Vec<String> = super::thin(v, MAX_POINTS).iter().map(|x| number(*x, log)).collect();
     format!("[{}]", items.join(","))
 }
 
 /// The figure's element and its data, `id` unique within the page.
 pub(super) fn chart(id: &str, c: &Chart) -> String {
-    let step = c.x.len().div_ceil(MAX_POINTS).max(1);
     let mut series = Vec::new();
     for (label, values, color) in &c.series {
         let color = format!("#{:02x}{:02x}{:02x}", color.0, color.1, color.2);
-        series.push(format!("{{\"label\":{},\"color\":\"{color}\",\"values\":{}}}", json_string(label), array(values, step, c.log)));
+        series.push(format!("{{\"label\":{},\"color\":\"{color}\",\"values\":{}}}", json_string(label), array(values, c.log)));
     }
     let mut s = String::new();
     let _ = write!(
@@ -65,7 +66,7 @@ pub(super) fn chart(id: &str, c: &Chart) -> String {
         json_string(&c.x_label),
         json_string(&c.y_label),
         c.log,
-        array(c.x, step, false),
+        array(c.x, false),
         series.join(",")
     );
     s

@@ -71,6 +71,12 @@ where
     Ok(())
 }
 
+/// At most `max` evenly spaced samples of `x` (for plots of long logs).
+pub(crate) fn thin(x: &[f64], max: usize) -> Vec<f64> {
+    let step = x.len().div_ceil(max).max(1);
+    x.iter().step_by(step).copied().collect()
+}
+
 /// A joint's unit of force: N m, or N for a prismatic joint.
 pub(crate) fn force_unit(model: &crate::model::Model, j: usize) -> &'static str {
     if model.joint(j).kind == crate::model::JointType::Prismatic { "N" } else { "N m" }
