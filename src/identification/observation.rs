@@ -423,7 +423,7 @@ fn observe_factored(pass: &Pass, st: &Settled, nout: usize, cols: &[Vec<usize>],
         let joint = |j: usize, acc: &mut BlockAccumulator, y: &mut [f64], used: &mut [bool]| {
             let mut row = vec![0.0; series[j].len() + 1];
             for (i, k) in at.clone().enumerate() {
-                if pass.dead_band && part[n + ns + j][i].abs() < v_min[j] {
+                if st.is_edge_row(k, nout) || (pass.dead_band && part[n + ns + j][i].abs() < v_min[j]) {
                     used[k] = false;
                     continue;
                 }
@@ -600,6 +600,10 @@ impl Shape {
         if rows_total <= np {
             return Err(Error::data(&log.source, format!("{rows_total} rows after decimation by {r} for {np} parameters: need more rows than parameters")));
         }
+        let edges = st.edge_start + st.edge_end;
+        if n * nout.saturating_sub(edges) <= np {
+            return Err(Error::data(&log.source, format!("{nout} samples a joint after decimation by {r}, {edges} of them in the decimation filter's transient at the ends: need more rows than the {np} parameters (a longer log, or a smaller processing.decimate)")));
+        }
         let dead_band = st.min_velocity.iter().any(|v| *v > 0.0) || p.min_velocity.is_some();
         let cols: Vec<Vec<usize>> = (0..n).map(|j| pm.structure.iter().filter(|e| e.row == j).map(|e| e.col).collect()).collect();
         let w_bytes = rows_total.saturating_mul(np).saturating_mul(8);
@@ -652,6 +656,7 @@ impl Shape {
                 obs.y[j * nout + k] = outputs[j][k];
             }
         }
+        obs.leave_out_edges(st);
         if *dead_band {
             obs.apply_dead_band(&outputs[n + pm.structure.len()..], &st.min_velocity);
             check_dead_band_rows(&obs, log, st, np)?;
@@ -716,6 +721,21 @@ fn experiment_warnings(log: &Log, pm: &ParameterModel, st: &Settled, js: &JointS
 }
 
 impl Observation {
+    /// The rows of one experiment's observation in its decimation filter's transient at the
+    /// ends ([`Settled::is_edge_row`]) left out: zeroed, and not counted in the statistics.
+    fn leave_out_edges(&mut self, st: &Settled) {
+        let nout = self.experiments[0].t.len();
+        for r in 0..self.y.len() {
+            if st.is_edge_row(r % nout, nout) {
+                self.used[r] = false;
+                self.y[r] = 0.0;
+                if let ObservationMatrix::Dense(w) = &mut self.w {
+                    w.row_mut(r).fill(0.0);
+                }
+            }
+        }
+    }
+
     /// Velocity dead band: near rest the Coulomb column sign(qd) is decided by the noise of
     /// the estimated velocity, while the joint's friction is a static force anywhere in
     /// +-Fc; rows whose (decimated) velocity `qd[j]` is below `v_min` are left out (zeroed,

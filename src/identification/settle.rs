@@ -51,6 +51,10 @@ pub struct Settled {
     pub decimate: usize,
     pub drop_start: usize,
     pub drop_end: usize,
+    /// Decimated rows left out at the start and the end: the decimation filter's transient,
+    /// when that border is derived (0 beside a `drop_start`/`drop_end` the config gives).
+    pub edge_start: usize,
+    pub edge_end: usize,
     /// Per joint; 0 = no dead band.
     pub min_velocity: Vec<f64>,
     /// The band the motion excites [Hz]: the widest joint's.
@@ -211,8 +215,8 @@ pub fn settle_with(p: &Processing, log: &Log, coulomb: bool, params: usize, spec
     if filtered && !(lowpass_cutoff < nyquist) {
         return Err(Error::setting("processing.lowpass_cutoff", format!("{lowpass_cutoff} Hz is not below the Nyquist frequency {nyquist} Hz")));
     }
-    let (drop_start, drop_end) = borders(p, filtered, lowpass_cutoff, dt, decimate, &mut choices)?;
-    Ok(Settled { dt, lowpass_cutoff, decimate, drop_start, drop_end, min_velocity: vec![0.0; n], excitation_hz: f_exc, noise_limited_hz: f_noise, spectra, choices })
+    let b = borders(p, filtered, lowpass_cutoff, dt, decimate, &mut choices)?;
+    Ok(Settled { dt, lowpass_cutoff, decimate, drop_start: b.drop_start, drop_end: b.drop_end, edge_start: b.edge_start, edge_end: b.edge_end, min_velocity: vec![0.0; n], excitation_hz: f_exc, noise_limited_hz: f_noise, spectra, choices })
 }
 
 impl Settled {
@@ -234,6 +238,12 @@ impl Settled {
         }
     }
 
+    /// Whether decimated row `k` of `nout` lies in the decimation filter's transient at an end
+    /// ([`Settled::edge_start`], [`Settled::edge_end`]).
+    pub fn is_edge_row(&self, k: usize, nout: usize) -> bool {
+        k < self.edge_start || k + self.edge_end >= nout
+    }
+
     /// Whether the dead band zeroes the rest samples before the parallel filter.
     pub fn masks_before_decimation(&self, p: &Processing) -> bool {
         let stage = p.dead_band_stage.unwrap_or(if p.torque_delay.is_some() { DeadBandStage::AfterDecimation } else { DeadBandStage::BeforeDecimation });
@@ -241,31 +251,53 @@ impl Settled {
     }
 }
 
-/// Border samples dropped at each end: configured, or the filters' transients.
-fn borders(p: &Processing, filtered: bool, fc: f64, dt: f64, decimate: usize, choices: &mut Vec<Choice>) -> Result<(usize, usize)> {
+/// What is left out at each end of an experiment: samples before the filters, rows after.
+struct Borders {
+    drop_start: usize,
+    drop_end: usize,
+    edge_start: usize,
+    edge_end: usize,
+}
+
+/// Border samples dropped at each end (configured, or the low-pass filter's transient and the
+/// central differences' sample), and where a border is derived, the decimation filter's
+/// transient as rows left out after it. The decimation filter starts on the kept range's edge
+/// samples, whose noise (the acceleration's, in `W`; not in `Y`) its slow response carries
+/// over that many rows: dropping input samples instead only moves the edge.
+fn borders(p: &Processing, filtered: bool, fc: f64, dt: f64, decimate: usize, choices: &mut Vec<Choice>) -> Result<Borders> {
     // The transients only when a border is left to derive (their impulse responses cost
     // milliseconds).
-    let mut transient = 2;
+    let (mut transient, mut edge) = (2, 0);
     if p.drop_start.is_none() || p.drop_end.is_none() {
         if filtered {
             let wn = 2.0 * fc * dt;
             transient += transient_len(&crate::signal::butter(p.lowpass_order, wn)?);
         }
         if decimate > 1 {
-            transient += decimation_transient(decimate)?;
+            edge = decimation_transient(decimate)?.div_ceil(decimate);
         }
     }
     let mut side = |key: &str, given: Option<usize>| match given {
         Some(v) => {
             choices.push(Choice { key: key.into(), value: v.to_string(), derived: false, reason: "set in the config".into() });
-            v
+            (v, 0)
         }
         None => {
-            choices.push(Choice { key: key.into(), value: transient.to_string(), derived: true, reason: "the transients of the low-pass and decimation filters (impulse responses to 1e-3)".into() });
-            transient
+            let why = if filtered { "the low-pass filter's transient (its impulse response to 1e-3) and the central differences' sample" } else { "the central differences' sample" };
+            choices.push(Choice { key: key.into(), value: transient.to_string(), derived: true, reason: why.into() });
+            (transient, edge)
         }
     };
-    Ok((side("drop_start", p.drop_start), side("drop_end", p.drop_end)))
+    let ((drop_start, edge_start), (drop_end, edge_end)) = (side("drop_start", p.drop_start), side("drop_end", p.drop_end));
+    if edge > 0 {
+        let ends = match (edge_start > 0, edge_end > 0) {
+            (true, true) => "each end",
+            (true, false) => "the start",
+            _ => "the end",
+        };
+        choices.push(Choice { key: "edge_rows".into(), value: edge.to_string(), derived: true, reason: format!("decimated rows left out at {ends}: the decimation filter's transient (its impulse response to 1e-3 over {edge} rows of {decimate} samples), which carries the edge samples' noise into W and not into Y") });
+    }
+    Ok(Borders { drop_start, drop_end, edge_start, edge_end })
 }
 
 /// A robust peak of a velocity: the 99.5th percentile of its magnitude (the value a sort

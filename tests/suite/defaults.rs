@@ -116,6 +116,36 @@ fn held_back_spans_choose_without_a_validation_log() {
 }
 
 #[test]
+fn the_decimation_filters_transient_is_left_out_after_the_filter_not_before_it() {
+    // The 2-joint arm logged at 10 kHz with 1e-4 rad of encoder noise (the corpus's draw 5).
+    // The decimation filter starts on the first kept sample, whose acceleration noise (in W,
+    // not in Y) its response carries over a second of rows: dropping that second as input
+    // samples before the filter only moved the edge (9 % model error at this setting, against
+    // 0.04-0.4 % for its neighbours).
+    let mut c = Case::base("planar2-10kHz-edge", "planar2");
+    (c.rate, c.duration, c.noise_seed) = (10_000.0, 20.0, 5);
+    let w = written(c);
+    let setting = "lowpass_cutoff = 107.02341137123746\ndecimate = 299";
+    let r = w.run(setting);
+    let st = &r.identification.observation.experiments[0].settled;
+    assert!(st.edge_start > 20 && st.edge_start == st.edge_end, "{} and {} rows", st.edge_start, st.edge_end);
+    assert!(st.choices.iter().any(|c| c.key == "edge_rows" && c.derived && c.reason.contains("decimation filter's transient")), "{:?}", st.choices);
+    let nout = r.identification.observation.experiments[0].t.len();
+    let used = &r.identification.observation.used;
+    assert!(used.iter().enumerate().all(|(k, u)| !(*u && st.is_edge_row(k % nout, nout))) && used.iter().filter(|u| **u).count() > nout, "the edge rows are left out, the others kept");
+    let e = w.model_error(&r);
+    assert!(e < 0.2, "model error {e} %");
+    // The same data dropped before the filter instead (borders given: nothing left out after).
+    let before = st.drop_start + st.edge_start * 299;
+    let old = w.run(&format!("{setting}\ndrop_start = {before}\ndrop_end = {before}"));
+    let ost = &old.identification.observation.experiments[0].settled;
+    assert_eq!((ost.edge_start, ost.edge_end), (0, 0));
+    let e_old = w.model_error(&old);
+    eprintln!("10 kHz: model error {e:.4} % with the edge rows left out after the filter, {e_old:.4} % with the samples dropped before it");
+    assert!(e_old > 5.0 * e, "model error {e_old} % with the transient dropped before the filter, {e} % after");
+}
+
+#[test]
 fn a_robot_log_with_jittered_stamps_and_dropped_packets_resamples_at_its_nominal_rate() {
     // A 2 % chance of dropping a burst of up to 8 packets: a mean step near 1.04 ms while the
     // controller ran at 1 kHz; the median step is the controller's period.
@@ -175,21 +205,24 @@ fn the_score_within_the_motion_band_ranks_the_quantised_emps_candidates_as_their
 #[test]
 fn the_selection_scores_a_wider_dead_band_and_keeps_it_where_it_predicts_better() {
     // The quantised EMPS again: its stops are long, and at 2 % of the peak speed the dead band
-    // leaves in rows whose sign(qd) follows the quantisation steps. The 5 % candidate is scored
-    // beside the rules' 2 % at the same cut-off and decimation, and kept.
+    // leaves in rows whose sign(qd) follows the quantisation steps. The first round keeps half
+    // the rules' cut-off (the test above); the 5 % candidate is scored at that setting in a
+    // second round, beside the rules' 2 %, and kept.
     let mut c = Case::base("emps-quant-dead-band", "emps");
     (c.encoder_noise, c.counts) = (0.0, 50.0);
     let w = written(c);
     let r = w.run("");
     let sel = r.identification.selection.as_ref().expect("a selection: every setting derived");
     let wide = sel.candidates.iter().position(|c| c.dead_band_fraction == Some(0.05)).unwrap_or_else(|| panic!("no 5 % dead band candidate: {sel:?}"));
-    assert_eq!(sel.candidates[wide].lowpass_cutoff_hz, sel.candidates[0].lowpass_cutoff_hz);
+    let first_round = sel.candidates.iter().find(|c| c.dead_band_fraction.is_none() && c.multiples == sel.candidates[wide].multiples).expect("the first round's setting");
+    assert_eq!((&sel.candidates[wide].lowpass_cutoff_hz, &sel.candidates[wide].decimate), (&first_round.lowpass_cutoff_hz, &first_round.decimate));
+    assert_eq!(sel.candidates[wide].multiples, Some((0.5, 1.0)), "{sel:?}");
     assert_eq!(sel.chosen, wide, "{sel:?}");
     let choice = r.identification.observation.experiments[0].settled.choices.iter().find(|c| c.key == "min_velocity").expect("a derived dead band");
     assert!(choice.reason.starts_with("5 % of each joint's peak speed") && choice.reason.contains("chosen by validation"), "{}", choice.reason);
     // The truth agrees: the same cut-off and decimation with the default 2 % predicts the
     // true robot's torque worse.
-    let (fc, dec) = (sel.candidates[0].lowpass_cutoff_hz[0], sel.candidates[0].decimate[0]);
+    let (fc, dec) = (first_round.lowpass_cutoff_hz[0], first_round.decimate[0]);
     let narrow = w.run(&format!("lowpass_cutoff = {fc}\ndecimate = {dec}"));
     let (e_wide, e_narrow) = (w.model_error(&r), w.model_error(&narrow));
     assert!(e_wide < 0.7 * e_narrow, "model error {e_wide} % with the 5 % dead band against {e_narrow} % with 2 %");

@@ -19,12 +19,13 @@ use crate::signal::PositionSpectrum;
 /// at 4 times the low-pass cut-off). Measured on the defaults corpus (NOTES.md).
 const MULTIPLES: [(f64, f64); 6] = [(1.0, 1.0), (1.0, 0.5), (2.0, 1.0), (0.5, 0.5), (0.5, 1.0), (0.25, f64::INFINITY)];
 
-/// The derived dead band's shares of the peak speed scored beside the rules' 2 % (at the rules'
-/// cut-off and decimation) when a Coulomb term is identified and the config leaves the dead
-/// band out. On the defaults corpus the best hand setting had a dead band of 5 % on 6 of 22
-/// cases and 1 % on 3; with both candidates the quantised EMPS went from 3.2 to 1.1 times the
-/// best hand setting's error. The 1 % candidate is rarely kept, but its processing is one of
-/// the score's yardsticks: without it the quantised EMPS was 2.7 times (NOTES.md).
+/// The derived dead band's shares of the peak speed scored beside the rules' 2 % when a
+/// Coulomb term is identified and the config leaves the dead band out, at the cut-off and
+/// decimation the first round keeps ([`dead_bands`]). On the defaults corpus the best hand
+/// setting had a dead band of 5 % on 6 of 22 cases and 1 % on 3; with both candidates the
+/// quantised EMPS went from 3.2 to 1.1 times the best hand setting's error. The 1 % candidate
+/// is rarely kept, but its processing is one of the score's yardsticks: without it the
+/// quantised EMPS was 2.7 times (NOTES.md).
 const DEAD_BANDS: [f64; 2] = [0.01, 0.05];
 
 /// A candidate observed: its processing of each experiment, its observations.
@@ -72,28 +73,56 @@ fn same_setting(a: &[Processing], b: &[Processing]) -> bool {
     a.iter().zip(b).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.decimate == b.decimate && a.dead_band_fraction == b.dead_band_fraction)
 }
 
-/// The candidates' processings: the incumbent first, then the rules' scaled ones that differ
-/// from those before and keep out of the motion, then (the rules' incumbent, a dead band to
-/// derive) the rules' setting with the dead bands of [`DEAD_BANDS`].
-fn candidates(p: &Processing, rules: &[(Settled, usize)], incumbent: Incumbent, coulomb: bool) -> Vec<(Option<(f64, f64)>, Vec<Processing>)> {
-    let mut out: Vec<(Option<(f64, f64)>, Vec<Processing>)> = Vec::new();
-    if incumbent == Incumbent::Config {
-        out.push((None, rules.iter().map(|_| p.clone()).collect()));
+/// What every candidate is derived from: the rules' settings of each experiment, the
+/// processing with the settings to derive left out, the experiments' spectra.
+pub(super) struct Context {
+    free: Processing,
+    rules: Vec<(Settled, usize)>,
+    spectra: Vec<Vec<PositionSpectrum>>,
+    vspectra: Vec<Vec<PositionSpectrum>>,
+}
+
+impl Context {
+    pub fn new(pm: &ParameterModel, logs: &[Log], validation: &[Log], p: &Processing, incumbent: Incumbent) -> Result<Context> {
+        let unset = Processing { lowpass_cutoff: None, decimate: None, ..p.clone() };
+        let rules = rules_of(if incumbent == Incumbent::Config { &unset } else { p }, logs, pm)?;
+        let free = if incumbent == Incumbent::Config { unset } else { p.clone() };
+        let spectra = rules.iter().map(|(st, _)| st.spectra.clone()).collect();
+        let vspectra = validation.iter().map(|l| crate::identification::settle::spectra(p, l)).collect();
+        Ok(Context { free, rules, spectra, vspectra })
     }
-    let free = Processing { lowpass_cutoff: if incumbent == Incumbent::Config { None } else { p.lowpass_cutoff }, decimate: if incumbent == Incumbent::Config { None } else { p.decimate }, ..p.clone() };
+}
+
+/// A candidate: its multiples of the rules' settings (none: the config's), its processing of
+/// each experiment.
+pub(super) type Listed = (Option<(f64, f64)>, Vec<Processing>);
+
+/// The first round's processings: the incumbent first, then the rules' scaled ones that
+/// differ from those before and keep out of the motion.
+pub(super) fn settings(ctx: &Context, p: &Processing, incumbent: Incumbent) -> Vec<Listed> {
+    let mut out: Vec<Listed> = Vec::new();
+    if incumbent == Incumbent::Config {
+        out.push((None, ctx.rules.iter().map(|_| p.clone()).collect()));
+    }
     for m in MULTIPLES {
-        let ps = scaled(&free, rules, m);
-        if !out.iter().any(|(_, q)| same_setting(q, &ps)) && (out.is_empty() || !into_motion(rules, &ps)) {
+        let ps = scaled(&ctx.free, &ctx.rules, m);
+        if !out.iter().any(|(_, q)| same_setting(q, &ps)) && (out.is_empty() || !into_motion(&ctx.rules, &ps)) {
             out.push((Some(m), ps));
         }
     }
-    if incumbent == Incumbent::Rules && coulomb && p.min_velocity.is_none() && p.dead_band_fraction.is_none() {
-        for share in DEAD_BANDS {
-            let ps: Vec<Processing> = scaled(&free, rules, (1.0, 1.0)).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect();
-            out.push((Some((1.0, 1.0)), ps));
-        }
-    }
     out
+}
+
+/// Whether a second round scores the dead bands: the rules' incumbent, a Coulomb term, and
+/// the dead band left to derive.
+pub(super) fn scores_dead_bands(p: &Processing, incumbent: Incumbent, coulomb: bool) -> bool {
+    incumbent == Incumbent::Rules && coulomb && p.min_velocity.is_none() && p.dead_band_fraction.is_none()
+}
+
+/// The second round's processings: the setting the first round keeps (multiples `at`) with
+/// the dead bands of [`DEAD_BANDS`].
+pub(super) fn dead_bands(ctx: &Context, at: (f64, f64)) -> Vec<Listed> {
+    DEAD_BANDS.iter().map(|&share| (Some(at), scaled(&ctx.free, &ctx.rules, at).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect())).collect()
 }
 
 /// Several candidates' observations of `logs` (one processing per log and candidate; all with
@@ -128,26 +157,20 @@ fn validation_processing(ps: &[&Vec<Processing>], experiments: usize) -> Vec<Vec
     ps.iter().map(|p| vec![Processing { torque_delay: None, ..p[0].clone() }; experiments]).collect()
 }
 
-/// Every candidate observed (the incumbent first), and the candidates that could not be and
-/// why; none when the incumbent's `W` is too large to hold.
-pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions, incumbent: Incumbent) -> Result<Option<(Vec<Observed>, Vec<String>)>> {
-    let p = &opts.processing;
-    let free = if incumbent == Incumbent::Config { Processing { lowpass_cutoff: None, decimate: None, ..p.clone() } } else { p.clone() };
-    let rules = rules_of(&free, logs, pm)?;
-    let list = candidates(p, &rules, incumbent, pm.has_coulomb());
-    let spectra: Vec<Vec<PositionSpectrum>> = rules.iter().map(|(st, _)| st.spectra.clone()).collect();
-    let vspectra: Vec<Vec<PositionSpectrum>> = validation.iter().map(|l| crate::identification::settle::spectra(p, l)).collect();
+/// The candidates of `list` observed, and those that could not be and why; none when the
+/// incumbent (`list`'s first, when `incumbent_first`) has a `W` too large to hold.
+pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions, ctx: &Context, list: &[Listed], incumbent_first: bool) -> Result<Option<(Vec<Observed>, Vec<String>)>> {
     let mut slots: Vec<Option<Observed>> = list.iter().map(|_| None).collect();
     let mut refused = Vec::new();
-    for group in groups(&list) {
+    for group in groups(list) {
         let ps: Vec<&Vec<Processing>> = group.iter().map(|&c| &list[c].1).collect();
-        let est = observe_group(model, pm, logs, &spectra, &ps, opts)?;
+        let est = observe_group(model, pm, logs, &ctx.spectra, &ps, opts)?;
         let val: Vec<Option<Result<(Observation, Option<DelayScan>)>>> =
-            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts)?.into_iter().map(Some).collect() };
+            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &ctx.vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts)?.into_iter().map(Some).collect() };
         for ((r, v), &c) in est.into_iter().zip(val).zip(&group) {
             match (r, v.transpose()) {
-                (Ok((obs, delay)), Ok(v)) => slots[c] = Some(Observed { multiples: list[c].0, ps: list[c].1.clone(), obs, delay, validation: v.map(|(o, _)| o), rules: rules.iter().map(|(st, _)| st.choices.clone()).collect() }),
-                (Err(e), _) | (_, Err(e)) if c == 0 => {
+                (Ok((obs, delay)), Ok(v)) => slots[c] = Some(Observed { multiples: list[c].0, ps: list[c].1.clone(), obs, delay, validation: v.map(|(o, _)| o), rules: ctx.rules.iter().map(|(st, _)| st.choices.clone()).collect() }),
+                (Err(e), _) | (_, Err(e)) if c == 0 && incumbent_first => {
                     // The incumbent: W too large to hold (no selection), or its error.
                     return if matches!(&e, Error::Setting { key, .. } if key == "processing.select") { Ok(None) } else { Err(e) };
                 }
@@ -159,7 +182,7 @@ pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validati
 }
 
 /// The candidates that share their low-pass cut-off in every experiment.
-fn groups(list: &[(Option<(f64, f64)>, Vec<Processing>)]) -> Vec<Vec<usize>> {
+fn groups(list: &[Listed]) -> Vec<Vec<usize>> {
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (c, (_, ps)) in list.iter().enumerate() {
         match groups.iter_mut().find(|g| list[g[0]].1.iter().zip(ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.hold_midpoint == b.hold_midpoint && a.dead_band_fraction == b.dead_band_fraction)) {

@@ -104,9 +104,27 @@ pub fn applies(p: &Processing) -> bool {
 /// applied) and the selection; none when `W` is too large to hold (the rules' settings
 /// then stand). `validation`: experiments to score on instead of held-back spans.
 pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions, incumbent: Incumbent) -> Result<Option<(Observation, Option<DelayScan>, Selection)>> {
-    let Some((observed, refused)) = candidates::observe(model, pm, logs, validation, opts, incumbent)? else { return Ok(None) };
-    let held = if validation.is_empty() { score::held_out(&observed) } else { score::on_validation(&observed) };
-    Ok(Some(finish(&opts.processing, observed, &held, refused, validation.is_empty(), incumbent)))
+    let p = &opts.processing;
+    let ctx = candidates::Context::new(pm, logs, validation, p, incumbent)?;
+    let Some((mut observed, mut refused)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &candidates::settings(&ctx, p, incumbent), true)? else { return Ok(None) };
+    let held_of = |o: &[Observed]| if validation.is_empty() { score::held_out(o) } else { score::on_validation(o) };
+    if candidates::scores_dead_bands(p, incumbent, pm.has_coulomb()) {
+        // The second round: the dead bands at the cut-off and decimation the first keeps.
+        let at = observed[keeps(&consensus(&held_of(&observed)))].multiples.unwrap_or((1.0, 1.0));
+        if let Some((more, why)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &candidates::dead_bands(&ctx, at), false)? {
+            observed.extend(more);
+            refused.extend(why);
+        }
+    }
+    let held = held_of(&observed);
+    Ok(Some(finish(p, observed, &held, refused, validation.is_empty(), incumbent)))
+}
+
+/// The candidate the rules' incumbent (the first) gives way to: the best-scoring one when it
+/// scores below `1 / KEEP` of the incumbent's, else the incumbent.
+fn keeps(scores: &[f64]) -> usize {
+    let best = (0..scores.len()).min_by(|a, b| scores[*a].total_cmp(&scores[*b])).expect("the incumbent");
+    if scores[0] <= KEEP * scores[best] { 0 } else { best }
 }
 
 /// Each candidate's score: the geometric mean over the processings of its error relative to
