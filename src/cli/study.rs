@@ -71,11 +71,14 @@ fn table(l: &LevelSummary) -> String {
     s += "|--------------|-------:|---------:|---------:|------------:|--------:|--------:|------:|-----:|-----:|\n";
     for m in &l.methods {
         s += &format!(
-            "| {:<12} | {:>6.1} | {:>8.3} | {:>8.4} | {:>11.4} | {:>7.4} | {:>7.4} | {:>5.3} | {:>4.1} | {:>4.1} |\n",
-            m.method, m.converged_pct, m.d_beta_pct, m.e_beta_pct, m.e_beta_of_mean_pct, m.d_tau_pct, m.d_q_pct, m.seconds_per_estimate, m.iterations, m.simulations
+            "| {:<12} | {:>6.1} | {:>8.3} | {:>8.4} | {:>11.4} | {:>7.4} | {:>7} | {:>5.3} | {:>4.1} | {:>4.1} |\n",
+            m.method, m.converged_pct, m.d_beta_pct, m.e_beta_pct, m.e_beta_of_mean_pct, m.d_tau_pct, if m.d_q_pct.is_finite() { format!("{:.4}", m.d_q_pct) } else { "n/a".into() }, m.seconds_per_estimate, m.iterations, m.simulations
         );
+        if let Some(why) = &m.d_q_unavailable {
+            s += &format!("{}\n", super::wrap(&format!("  {}: d_q n/a, {why}", m.method)));
+        }
         if let Some(f) = &m.first_failure {
-            s += &format!("  {} of {} runs failed, the first: {f}\n", m.failures, m.runs);
+            s += &format!("{}\n", super::wrap(&format!("  {} of {} runs failed, the first: {f}", m.failures, m.runs)));
         }
         if m.budget_stops > 0 {
             s += &format!("  {}: {} runs stopped by the iteration budget, not by the tolerance\n", m.method, m.budget_stops);

@@ -38,6 +38,9 @@ pub struct MethodSummary {
     /// `||q(beta_mean) - q*|| / ||q*||`: the closed loop simulated with the mean estimate
     /// against the noise-free one, in %.
     pub d_q_pct: f64,
+    /// Why `d_q_pct` is absent (null): the mean estimate is no robot that can be simulated
+    /// (an unconstrained mean whose inertia matrix is indefinite on the path, for instance).
+    pub d_q_unavailable: Option<String>,
     pub seconds_per_estimate: f64,
     pub iterations: f64,
     pub simulations: f64,
@@ -93,6 +96,7 @@ pub fn summarise(method: &str, runs: &[RunResult], truth: &[f64], scale: &[f64])
         e_beta_of_mean_pct: nan_if_none(100.0 * e_beta(&mean, truth, scale)),
         d_tau_pct: f64::NAN,
         d_q_pct: f64::NAN,
+        d_q_unavailable: None,
         seconds_per_estimate: mean_of(&|r| r.seconds),
         iterations: mean_of(&|r| r.iterations as f64),
         simulations: mean_of(&|r| r.simulations as f64),

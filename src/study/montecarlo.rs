@@ -340,23 +340,19 @@ fn regressor_at(study: &Study, s: &crate::simulation::SimulatedStates) -> nalgeb
     w
 }
 
-/// `d_tau` and `d_q` of a mean estimate against the noise-free closed loop.
-fn mean_errors(study: &Study, cl: &ClosedLoop, r: &Reference, truth: &[f64], mean: &[f64]) -> (f64, f64) {
+/// `d_tau` and `d_q` of a mean estimate against the noise-free closed loop; `d_q` an error
+/// when the mean estimate is no robot that can be simulated.
+fn mean_errors(study: &Study, cl: &ClosedLoop, r: &Reference, truth: &[f64], mean: &[f64]) -> (f64, Result<f64>) {
     let (b, bt) = (nalgebra::DVector::from_column_slice(mean), nalgebra::DVector::from_column_slice(truth));
     let d_tau = 100.0 * (&r.w * (&b - &bt)).norm() / (&r.w * &bt).norm();
-    let d_q = study
-        .parameters
-        .to_model_with_prior(&study.truth, mean)
-        .and_then(|m| cl.states_at(&m, 0.0, &r.t))
-        .map(|s| {
-            let (mut e, mut q) = (0.0, 0.0);
-            for (a, b) in s.q.iter().flatten().zip(r.q.iter().flatten()) {
-                e += (a - b).powi(2);
-                q += b * b;
-            }
-            100.0 * (e / q).sqrt()
-        })
-        .unwrap_or(f64::NAN);
+    let d_q = study.parameters.to_model_with_prior(&study.truth, mean).and_then(|m| cl.states_at(&m, 0.0, &r.t)).map(|s| {
+        let (mut e, mut q) = (0.0, 0.0);
+        for (a, b) in s.q.iter().flatten().zip(r.q.iter().flatten()) {
+            e += (a - b).powi(2);
+            q += b * b;
+        }
+        100.0 * (e / q).sqrt()
+    });
     (d_tau, d_q)
 }
 
@@ -381,7 +377,12 @@ pub fn run(study: &Study, runs: Option<usize>, levels: &[usize], progress: impl 
                 let per: Vec<RunResult> = results.iter().map(|r| r[mi].clone()).collect();
                 let mut s = merit::summarise(m.name(), &per, &truth, &reference.scale);
                 if s.converged_pct > 0.0 {
-                    (s.d_tau_pct, s.d_q_pct) = mean_errors(study, &cl, &reference, &truth, &s.mean);
+                    let (d_tau, d_q) = mean_errors(study, &cl, &reference, &truth, &s.mean);
+                    s.d_tau_pct = d_tau;
+                    match d_q {
+                        Ok(v) => s.d_q_pct = v,
+                        Err(e) => s.d_q_unavailable = Some(format!("the mean estimate cannot be simulated: {e}")),
+                    }
                 }
                 s
             })

@@ -161,6 +161,8 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
     for m in &l.methods {
         eprintln!("{}: converged {} %, e_beta {:.3} %, d_beta {:.2} %, {:.3} s", m.method, m.converged_pct, m.e_beta_pct, m.d_beta_pct, m.seconds_per_estimate);
         assert!(m.seconds_per_estimate > 0.0);
+        // d_q is a number, or absent with the reason (a mean estimate that is no robot).
+        assert!(m.d_q_pct.is_finite() != m.d_q_unavailable.is_some(), "{}: d_q {} ({:?})", m.method, m.d_q_pct, m.d_q_unavailable);
     }
     // Measured on 100 datasets: OLS 49 %, IV-LMI 15.5 %, DIDIM-LMI 12.2 % (README).
     let (ols, iv_lmi) = (get("ols"), get("iv-lmi"));
