@@ -28,7 +28,13 @@ pub(super) fn observe_aligned(model: &Model, pm: &ParameterModel, logs: &[Log], 
         return Err(Error::setting("data", "no experiment to identify from"));
     }
     let p = &opts.processing;
-    let incumbent = if select::applies(p) {
+    // The selection scores IDIM-LS estimates by their held-back predictions; IDIM-IV and
+    // DIDIM's estimates are others (on BIRDy's protocol IDIM-IV kept the rules' settings, or
+    // did as well on them, at 1.6 times the cost): the rules' settings stand for them.
+    let least_squares = opts.refinement.method == super::refine::Method::Ls;
+    let incumbent = if !least_squares {
+        None
+    } else if select::applies(p) {
         Some(select::Incumbent::Rules)
     } else if p.select && p.derivatives != Derivatives::Logged && has_concerns(pm, logs, p)? {
         // Settings the config gives that the rules doubt: audited by the same scores.

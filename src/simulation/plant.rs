@@ -55,6 +55,10 @@ pub struct Plant {
     tmp_qd: Vec<f64>,
     tau_eff: Vec<f64>,
     sign: Vec<f64>,
+    /// The `(q, qd, tau)` at which [`Plant::acceleration`] left `k[0]` (and the stiction
+    /// state), when nothing has moved since: the next step starts from them instead of
+    /// computing them again (a replay asks for the acceleration at every logged sample).
+    started: Option<Vec<f64>>,
 }
 
 impl Plant {
@@ -83,6 +87,7 @@ impl Plant {
             tmp_qd: vec![0.0; n],
             tau_eff: vec![0.0; n],
             sign: vec![0.0; n],
+            started: None,
         };
         p.set_model(model)?;
         Ok(p)
@@ -97,6 +102,7 @@ impl Plant {
         }
         self.rigid = model.with_standard_parameters(&chi)?;
         self.data = Data::new(&self.rigid);
+        self.started = None;
         Ok(())
     }
 
@@ -129,14 +135,17 @@ impl Plant {
     pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<()> {
         let n = self.dof();
         let h = dt / self.substeps as f64;
+        let mut started = self.started.take().is_some_and(|key| self.is_at(&key, tau));
         for _ in 0..self.substeps {
-            if self.friction == PlantFriction::Sign {
+            if self.friction == PlantFriction::Sign && !started {
                 self.update_stiction(tau)?;
             }
             match self.integrator {
-                Integrator::Rk4 => self.rk4(tau, h)?,
+                Integrator::Rk4 => self.rk4(tau, h, started)?,
                 Integrator::Euler => {
-                    self.accel(0, false, tau)?;
+                    if !started {
+                        self.accel(0, false, tau)?;
+                    }
                     for j in 0..n {
                         self.qd[j] += h * self.k[0][j];
                         self.q[j] += h * self.qd[j];
@@ -152,8 +161,15 @@ impl Plant {
             if let Some(j) = (0..n).find(|&j| !self.q[j].is_finite() || !self.qd[j].is_finite()) {
                 return Err(Error::numerical(format!("the plant state of joint {} became non-finite", j + 1)));
             }
+            started = false;
         }
         Ok(())
+    }
+
+    /// Whether the state and the torque are `key`'s (`q`, `qd`, `tau`), bit for bit.
+    fn is_at(&self, key: &[f64], tau: &[f64]) -> bool {
+        let n = self.dof();
+        key.len() == 3 * n && key[..n] == self.q[..] && key[n..2 * n] == self.qd[..] && key[2 * n..] == *tau
     }
 
     /// The accelerations at the current state under the held torque `tau` (stuck joints at
@@ -164,15 +180,21 @@ impl Plant {
         }
         self.accel(0, false, tau)?;
         qdd.copy_from_slice(&self.k[0]);
+        let mut key = self.started.take().unwrap_or_default();
+        key.clear();
+        key.extend(self.q.iter().chain(&self.qd).chain(tau));
+        self.started = Some(key);
         Ok(())
     }
 
     /// One RK4 sub-step of length `h`.
-    fn rk4(&mut self, tau: &[f64], h: f64) -> Result<()> {
+    fn rk4(&mut self, tau: &[f64], h: f64, started: bool) -> Result<()> {
         let n = self.dof();
         // k[0..4]: accelerations, k[4..8]: velocities at the RK4 stages.
         self.k[4].copy_from_slice(&self.qd);
-        self.accel(0, false, tau)?;
+        if !started {
+            self.accel(0, false, tau)?;
+        }
         for stage in 1..4 {
             let c = if stage == 3 { h } else { 0.5 * h };
             for j in 0..n {
