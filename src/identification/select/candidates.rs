@@ -16,8 +16,11 @@ use crate::signal::PositionSpectrum;
 
 /// The rules' candidates as multiples of their `(low-pass cut-off, decimation filter
 /// cut-off)`; an infinite second multiple: a decimation that only thins the rows (its filter
-/// at 4 times the low-pass cut-off). Measured on the defaults corpus (NOTES.md).
-const MULTIPLES: [(f64, f64); 6] = [(1.0, 1.0), (1.0, 0.5), (2.0, 1.0), (0.5, 0.5), (0.5, 1.0), (0.25, f64::INFINITY)];
+/// at 4 times the low-pass cut-off). Measured on the defaults corpus (NOTES.md). `(1/2, 1/4)`
+/// came with the decimation filter's transient left out as rows after it: heavy decimations
+/// then gained most (the 2-joint arm at 0.1 Hz went from 2.28 to 1.09 times the best hand
+/// setting's error, whose decimation filter sat at a quarter of the rules').
+const MULTIPLES: [(f64, f64); 7] = [(1.0, 1.0), (1.0, 0.5), (2.0, 1.0), (0.5, 0.5), (0.5, 1.0), (0.25, f64::INFINITY), (0.5, 0.25)];
 
 /// The derived dead band's shares of the peak speed scored beside the rules' 2 % when a
 /// Coulomb term is identified and the config leaves the dead band out, at the cut-off and
