@@ -206,25 +206,25 @@ fn the_score_within_the_motion_band_ranks_the_quantised_emps_candidates_as_their
 fn the_selection_scores_a_wider_dead_band_and_keeps_it_where_it_predicts_better() {
     // The quantised EMPS again: its stops are long, and at 2 % of the peak speed the dead band
     // leaves in rows whose sign(qd) follows the quantisation steps. The first round keeps half
-    // the rules' cut-off (the test above); the 5 % candidate is scored at that setting in a
-    // second round, beside the rules' 2 %, and kept.
+    // the rules' cut-off (the test above); the second scores the 1 % and 5 % dead bands at the
+    // rules' setting and at that one, and keeps a 5 % one.
     let mut c = Case::base("emps-quant-dead-band", "emps");
     (c.encoder_noise, c.counts) = (0.0, 50.0);
     let w = written(c);
     let r = w.run("");
     let sel = r.identification.selection.as_ref().expect("a selection: every setting derived");
-    let wide = sel.candidates.iter().position(|c| c.dead_band_fraction == Some(0.05)).unwrap_or_else(|| panic!("no 5 % dead band candidate: {sel:?}"));
-    let first_round = sel.candidates.iter().find(|c| c.dead_band_fraction.is_none() && c.multiples == sel.candidates[wide].multiples).expect("the first round's setting");
-    assert_eq!((&sel.candidates[wide].lowpass_cutoff_hz, &sel.candidates[wide].decimate), (&first_round.lowpass_cutoff_hz, &first_round.decimate));
-    assert_eq!(sel.candidates[wide].multiples, Some((0.5, 1.0)), "{sel:?}");
-    assert_eq!(sel.chosen, wide, "{sel:?}");
+    let wide: Vec<_> = sel.candidates.iter().filter(|c| c.dead_band_fraction == Some(0.05)).map(|c| c.multiples).collect();
+    assert!(wide.contains(&Some((1.0, 1.0))) && wide.contains(&Some((0.5, 1.0))), "{sel:?}");
+    let chosen = &sel.candidates[sel.chosen];
+    assert_eq!(chosen.dead_band_fraction, Some(0.05), "{sel:?}");
+    let narrow = sel.candidates.iter().find(|c| c.dead_band_fraction.is_none() && c.multiples == chosen.multiples).expect("the same setting at 2 %");
+    assert_eq!((&chosen.lowpass_cutoff_hz, &chosen.decimate), (&narrow.lowpass_cutoff_hz, &narrow.decimate));
     let choice = r.identification.observation.experiments[0].settled.choices.iter().find(|c| c.key == "min_velocity").expect("a derived dead band");
     assert!(choice.reason.starts_with("5 % of each joint's peak speed") && choice.reason.contains("chosen by validation"), "{}", choice.reason);
     // The truth agrees: the same cut-off and decimation with the default 2 % predicts the
     // true robot's torque worse.
-    let (fc, dec) = (first_round.lowpass_cutoff_hz[0], first_round.decimate[0]);
-    let narrow = w.run(&format!("lowpass_cutoff = {fc}\ndecimate = {dec}"));
-    let (e_wide, e_narrow) = (w.model_error(&r), w.model_error(&narrow));
+    let two = w.run(&format!("lowpass_cutoff = {}\ndecimate = {}", narrow.lowpass_cutoff_hz[0], narrow.decimate[0]));
+    let (e_wide, e_narrow) = (w.model_error(&r), w.model_error(&two));
     assert!(e_wide < 0.7 * e_narrow, "model error {e_wide} % with the 5 % dead band against {e_narrow} % with 2 %");
     // A share outside (0, 1) is refused by name.
     for bad in ["nan", "-0.1", "0", "1e300"] {

@@ -23,8 +23,8 @@ use crate::signal::PositionSpectrum;
 const MULTIPLES: [(f64, f64); 7] = [(1.0, 1.0), (1.0, 0.5), (2.0, 1.0), (0.5, 0.5), (0.5, 1.0), (0.25, f64::INFINITY), (0.5, 0.25)];
 
 /// The derived dead band's shares of the peak speed scored beside the rules' 2 % when a
-/// Coulomb term is identified and the config leaves the dead band out, at the cut-off and
-/// decimation the first round keeps ([`dead_bands`]). On the defaults corpus the best hand
+/// Coulomb term is identified and the config leaves the dead band out, at the rules' cut-off
+/// and decimation and at the ones the first round keeps ([`dead_bands`]). On the defaults corpus the best hand
 /// setting had a dead band of 5 % on 6 of 22 cases and 1 % on 3; with both candidates the
 /// quantised EMPS went from 3.2 to 1.1 times the best hand setting's error. The 1 % candidate
 /// is rarely kept, but its processing is one of the score's yardsticks: without it the
@@ -122,8 +122,8 @@ pub(super) fn scores_dead_bands(p: &Processing, incumbent: Incumbent, coulomb: b
     incumbent == Incumbent::Rules && coulomb && p.min_velocity.is_none() && p.dead_band_fraction.is_none()
 }
 
-/// The second round's processings: the setting the first round keeps (multiples `at`) with
-/// the dead bands of [`DEAD_BANDS`].
+/// Second-round processings: the setting of multiples `at` (the rules', and the one the first
+/// round keeps) with the dead bands of [`DEAD_BANDS`].
 pub(super) fn dead_bands(ctx: &Context, at: (f64, f64)) -> Vec<Listed> {
     DEAD_BANDS.iter().map(|&share| (Some(at), scaled(&ctx.free, &ctx.rules, at).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect())).collect()
 }

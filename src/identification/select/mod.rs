@@ -109,9 +109,14 @@ pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Lo
     let Some((mut observed, mut refused)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &candidates::settings(&ctx, p, incumbent), true)? else { return Ok(None) };
     let held_of = |o: &[Observed]| if validation.is_empty() { score::held_out(o) } else { score::on_validation(o) };
     if candidates::scores_dead_bands(p, incumbent, pm.has_coulomb()) {
-        // The second round: the dead bands at the cut-off and decimation the first keeps.
-        let at = observed[keeps(&consensus(&held_of(&observed)))].multiples.unwrap_or((1.0, 1.0));
-        if let Some((more, why)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &candidates::dead_bands(&ctx, at), false)? {
+        // The second round: the dead bands at the rules' cut-off and decimation, and at the
+        // ones the first round keeps.
+        let at = observed[keeps(&consensus(&held_of(&observed), &dead_band_weights(&observed)))].multiples.unwrap_or((1.0, 1.0));
+        let mut list = candidates::dead_bands(&ctx, (1.0, 1.0));
+        if at != (1.0, 1.0) {
+            list.extend(candidates::dead_bands(&ctx, at));
+        }
+        if let Some((more, why)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &list, false)? {
             observed.extend(more);
             refused.extend(why);
         }
@@ -128,22 +133,33 @@ fn keeps(scores: &[f64]) -> usize {
 }
 
 /// Each candidate's score: the geometric mean over the processings of its error relative to
-/// the best candidate's there.
-fn consensus(held: &[Vec<f64>]) -> Vec<f64> {
+/// the best candidate's there, each dead band's processings weighing as much in all as
+/// another's (`weights`, [`dead_band_weights`]).
+fn consensus(held: &[Vec<f64>], weights: &[f64]) -> Vec<f64> {
     let n = held.len();
     let best_on: Vec<f64> = (0..n).map(|y| (0..n).map(|c| held[c][y]).filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min)).collect();
     (0..n)
         .map(|c| {
-            let logs: Vec<f64> = (0..n).filter(|&y| held[c][y].is_finite() && best_on[y] > 0.0).map(|y| (held[c][y] / best_on[y]).ln()).collect();
-            if logs.is_empty() { f64::INFINITY } else { (logs.iter().sum::<f64>() / logs.len() as f64).exp() }
+            let on: Vec<usize> = (0..n).filter(|&y| held[c][y].is_finite() && best_on[y] > 0.0).collect();
+            let total: f64 = on.iter().map(|&y| weights[y]).sum();
+            if on.is_empty() { f64::INFINITY } else { (on.iter().map(|&y| weights[y] * (held[c][y] / best_on[y]).ln()).sum::<f64>() / total).exp() }
         })
         .collect()
+}
+
+/// The weight of each candidate's processing in the scores: one over the number of candidates
+/// with its dead band. Most candidates have the rules' dead band, and with equal weights their
+/// processings outvoted the others' (on the corpus: 20 of 22 within 1.25x of the best hand
+/// setting with equal weights, 21 with these; NOTES.md, "The decimation filter's edge").
+fn dead_band_weights(observed: &[Observed]) -> Vec<f64> {
+    let band = |o: &Observed| o.ps[0].dead_band_fraction.map(f64::to_bits);
+    observed.iter().map(|o| 1.0 / observed.iter().filter(|x| band(x) == band(o)).count() as f64).collect()
 }
 
 /// The scores, the choice and why; the kept candidate's observation with its settings'
 /// reasons recorded.
 fn finish(p: &Processing, observed: Vec<Observed>, held: &[Vec<f64>], refused: Vec<String>, folds: bool, incumbent: Incumbent) -> (Observation, Option<DelayScan>, Selection) {
-    let scores = consensus(held);
+    let scores = consensus(held, &dead_band_weights(&observed));
     let best = (0..scores.len()).min_by(|a, b| scores[*a].total_cmp(&scores[*b])).expect("the incumbent");
     let candidates: Vec<Candidate> = observed
         .iter()
