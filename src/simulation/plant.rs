@@ -58,7 +58,9 @@ pub struct Plant {
     /// The `(q, qd, tau)` at which [`Plant::acceleration`] left `k[0]` (and the stiction
     /// state), when nothing has moved since: the next step starts from them instead of
     /// computing them again (a replay asks for the acceleration at every logged sample).
-    started: Option<Vec<f64>>,
+    started: Vec<f64>,
+    /// Whether `started` holds such a key.
+    has_started: bool,
 }
 
 impl Plant {
@@ -87,7 +89,8 @@ impl Plant {
             tmp_qd: vec![0.0; n],
             tau_eff: vec![0.0; n],
             sign: vec![0.0; n],
-            started: None,
+            started: Vec::with_capacity(3 * n),
+            has_started: false,
         };
         p.set_model(model)?;
         Ok(p)
@@ -102,7 +105,7 @@ impl Plant {
         }
         self.rigid = model.with_standard_parameters(&chi)?;
         self.data = Data::new(&self.rigid);
-        self.started = None;
+        self.has_started = false;
         Ok(())
     }
 
@@ -135,7 +138,7 @@ impl Plant {
     pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<()> {
         let n = self.dof();
         let h = dt / self.substeps as f64;
-        let mut started = self.started.take().is_some_and(|key| self.is_at(&key, tau));
+        let mut started = std::mem::take(&mut self.has_started) && self.is_at(&self.started, tau);
         for _ in 0..self.substeps {
             if self.friction == PlantFriction::Sign && !started {
                 self.update_stiction(tau)?;
@@ -180,10 +183,9 @@ impl Plant {
         }
         self.accel(0, false, tau)?;
         qdd.copy_from_slice(&self.k[0]);
-        let mut key = self.started.take().unwrap_or_default();
-        key.clear();
-        key.extend(self.q.iter().chain(&self.qd).chain(tau));
-        self.started = Some(key);
+        self.started.clear();
+        self.started.extend(self.q.iter().chain(&self.qd).chain(tau));
+        self.has_started = true;
         Ok(())
     }
 
