@@ -125,11 +125,21 @@ pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Lo
     Ok(Some(finish(p, observed, &held, refused, validation.is_empty(), incumbent)))
 }
 
-/// The candidate the rules' incumbent (the first) gives way to: the best-scoring one when it
-/// scores below `1 / KEEP` of the incumbent's, else the incumbent.
+/// The best-scoring candidate.
+fn best_of(scores: &[f64]) -> usize {
+    (0..scores.len()).min_by(|a, b| scores[*a].total_cmp(&scores[*b])).expect("the incumbent")
+}
+
+/// Whether the rules' incumbent, scoring `s0`, stands against the best score `sb`: unless the
+/// best scores below `1 / KEEP` of it.
+fn incumbent_stands(s0: f64, sb: f64) -> bool {
+    s0 <= KEEP * sb
+}
+
+/// The candidate the rules' incumbent (the first) gives way to, or the incumbent.
 fn keeps(scores: &[f64]) -> usize {
-    let best = (0..scores.len()).min_by(|a, b| scores[*a].total_cmp(&scores[*b])).expect("the incumbent");
-    if scores[0] <= KEEP * scores[best] { 0 } else { best }
+    let best = best_of(scores);
+    if incumbent_stands(scores[0], scores[best]) { 0 } else { best }
 }
 
 /// Each candidate's score: the geometric mean over the processings of its error relative to
@@ -160,7 +170,7 @@ fn dead_band_weights(observed: &[Observed]) -> Vec<f64> {
 /// reasons recorded.
 fn finish(p: &Processing, observed: Vec<Observed>, held: &[Vec<f64>], refused: Vec<String>, folds: bool, incumbent: Incumbent) -> (Observation, Option<DelayScan>, Selection) {
     let scores = consensus(held, &dead_band_weights(&observed));
-    let best = (0..scores.len()).min_by(|a, b| scores[*a].total_cmp(&scores[*b])).expect("the incumbent");
+    let best = best_of(&scores);
     let candidates: Vec<Candidate> = observed
         .iter()
         .enumerate()
@@ -182,7 +192,7 @@ fn finish(p: &Processing, observed: Vec<Observed>, held: &[Vec<f64>], refused: V
 fn choose(c: &[Candidate], best: usize, incumbent: Incumbent) -> (usize, String, Option<String>) {
     let (s0, sb) = (c[0].score, c[best].score);
     match incumbent {
-        Incumbent::Rules if s0 <= KEEP * sb => {
+        Incumbent::Rules if incumbent_stands(s0, sb) => {
             let why = if c.len() == 1 { "the only candidate that could be observed".to_string() } else { format!("no candidate predicts the held-back data better by more than {:.0} % (the rules' score {s0:.4}, the best {sb:.4})", 100.0 * (KEEP - 1.0)) };
             (0, why, None)
         }
