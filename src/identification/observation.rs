@@ -727,12 +727,17 @@ impl Observation {
         let nout = self.experiments[0].t.len();
         for r in 0..self.y.len() {
             if st.is_edge_row(r % nout, nout) {
-                self.used[r] = false;
-                self.y[r] = 0.0;
-                if let ObservationMatrix::Dense(w) = &mut self.w {
-                    w.row_mut(r).fill(0.0);
-                }
+                self.leave_out_row(r);
             }
+        }
+    }
+
+    /// Row `r` left out: zeroed in `Y` (and `W` when held), not counted in the statistics.
+    fn leave_out_row(&mut self, r: usize) {
+        self.used[r] = false;
+        self.y[r] = 0.0;
+        if let ObservationMatrix::Dense(w) = &mut self.w {
+            w.row_mut(r).fill(0.0);
         }
     }
 
@@ -745,12 +750,7 @@ impl Observation {
         for (j, v) in qd.iter().enumerate() {
             for k in 0..nout {
                 if v[k].abs() < v_min[j] {
-                    let r = j * nout + k;
-                    self.used[r] = false;
-                    self.y[r] = 0.0;
-                    if let ObservationMatrix::Dense(w) = &mut self.w {
-                        w.row_mut(r).fill(0.0);
-                    }
+                    self.leave_out_row(j * nout + k);
                 }
             }
         }
