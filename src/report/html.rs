@@ -380,8 +380,7 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str, show: &[String]) -> Result<Stri
         let t: Vec<f64> = r.windows.iter().map(|w| w.t_end).collect();
         let (shown, note) = shown_parameters(r, show)?;
         let _ = write!(b, "<p>Below: {note}; every parameter is in the tables and the heat map above.</p>");
-        let rel_err = |i: usize, w: &crate::ilic::WindowReport| 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs();
-        let rel: Vec<Vec<f64>> = shown.iter().map(|&i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { rel_err(i, w) } else { f64::NAN }).collect()).collect();
+        let rel: Vec<Vec<f64>> = shown.iter().map(|&i| r.windows.iter().map(|w| if w.truth[i] != 0.0 { parameter_error_pct(i, w) } else { f64::NAN }).collect()).collect();
         let panels: Vec<Panel> = rel.iter().zip(&shown).map(|(v, &i)| Panel { title: format!("{}: chi_hat - truth [% of truth]", r.names[i]), y_label: "%".into(), series: vec![("IDIM-ILIC", &v[..], RED)] }).collect();
         let f = format!("{:?}", r.formulation).to_lowercase();
         for (k, (v, &i)) in rel.iter().zip(&shown).enumerate() {
@@ -399,6 +398,11 @@ pub fn ilic_page(runs: &[&IlicRun], title: &str, show: &[String]) -> Result<Stri
     Ok(page(title, &b))
 }
 
+/// Parameter `i`'s error after window `w`, in % of its true value (which must not be 0).
+fn parameter_error_pct(i: usize, w: &crate::ilic::WindowReport) -> f64 {
+    100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs()
+}
+
 /// The parameters the small multiples show and the note saying which: those named (checked
 /// against the run's), else the six furthest from the truth after the last window (of those
 /// with a non-zero truth).
@@ -410,10 +414,9 @@ fn shown_parameters(r: &IlicRun, show: &[String]) -> Result<(Vec<usize>, String)
             .collect::<Result<Vec<usize>>>()?;
         return Ok((shown, format!("the {} parameters named by --show, of {}", show.len(), r.names.len())));
     }
-    let rel_err = |i: usize, w: &crate::ilic::WindowReport| 100.0 * (w.chi[i] - w.truth[i]) / w.truth[i].abs();
     let mut shown: Vec<usize> = (0..r.names.len()).filter(|&i| r.windows.last().is_some_and(|w| w.truth[i] != 0.0)).collect();
     if let Some(last) = r.windows.last() {
-        shown.sort_by(|&a, &c| rel_err(c, last).abs().total_cmp(&rel_err(a, last).abs()));
+        shown.sort_by(|&a, &c| parameter_error_pct(c, last).abs().total_cmp(&parameter_error_pct(a, last).abs()));
     }
     shown.truncate(6);
     let note = format!("the {} of {} parameters furthest from the truth after the last window (relative error; --show names others)", shown.len(), r.names.len());

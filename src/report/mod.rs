@@ -139,7 +139,7 @@ pub fn plot_identification(path: &Path, id: &Identification, model: &crate::mode
         .map(|j| {
             let r = obs.rows_of(0, j);
             Panel {
-                title: format!("joint {}: measured and estimated torque (IDIM-LS)", j + 1),
+                title: format!("joint {}: measured and estimated torque ({})", j + 1, id.method_name()),
                 y_label: format!("torque [{}]", force_unit(model, j)),
                 series: vec![("measured Y", &y[r.clone()], BLUE), ("estimated W chi", &id.estimate[r.clone()], RED), ("error", &err[r], BLACK)],
             }
