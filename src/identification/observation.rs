@@ -264,8 +264,9 @@ fn series_part(model: &Model, pm: &ParameterModel, states: &States, start: usize
 }
 
 /// The full-rate inputs of the decimation over a range of samples held in memory: `Y` (the
-/// torque less the known parameters') and every series of `W`, the rest samples zeroed when
-/// the dead band acts before the filter; and the known parameters' torque.
+/// torque less the known parameters') and every series of `W`; and the known parameters'
+/// torque. Held as computed, so that observations with different dead bands share them: each
+/// zeroes its rest samples at the decimation's input ([`FullRate::decimate`]).
 struct FullRate {
     range: std::ops::Range<usize>,
     tau: Vec<Vec<f64>>,
@@ -274,39 +275,48 @@ struct FullRate {
 }
 
 impl FullRate {
-    fn new(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, mask: Option<&[f64]>) -> FullRate {
+    fn new(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>) -> FullRate {
         let n = model.dof();
         let whole = js.whole();
         let states = States { range: range.clone(), ..whole.states() };
-        let (mut series, known) = observation_series(model, pm, &states, p.threads);
+        let (series, known) = observation_series(model, pm, &states, p.threads);
         // Known parameters: their torque is not to be explained by the identified ones.
-        let mut tau: Vec<Vec<f64>> = (0..n)
+        let tau: Vec<Vec<f64>> = (0..n)
             .map(|j| {
                 let mut t = vec![0.0; range.len()];
                 torque_less_known(&log.tau[j][range.clone()], known.get(j).map(|k| k.as_slice()), &mut t);
                 t
             })
             .collect();
-        if let Some(v_min) = mask {
-            let mut t: Vec<&mut [f64]> = tau.iter_mut().map(|x| x.as_mut_slice()).collect();
-            let mut s: Vec<&mut [f64]> = series.chunks_mut(range.len().max(1)).collect();
-            mask_rest(pm, &states.qd, range.clone(), v_min, &mut t, &mut s);
-        }
         FullRate { range, tau, series, known }
     }
 
     /// The decimated inputs `[Y, every series of W, |qd| (with a dead band)]` of the samples
-    /// `sub` (within the range), and the known parameters' torque over them.
-    fn decimate(&self, js: &JointStates, sub: std::ops::Range<usize>, dead_band: bool, r: usize, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    /// `sub` (within the range), and the known parameters' torque over them; with `mask` (the
+    /// dead band before the filter, per joint), the samples where a joint's speed is below
+    /// it taken as zeros in its torque and in every series of its rows, as [`mask_rest`] does.
+    #[allow(clippy::too_many_arguments)]
+    fn decimate(&self, pm: &ParameterModel, js: &JointStates, sub: std::ops::Range<usize>, dead_band: bool, mask: Option<&[f64]>, r: usize, p: &Processing) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
         let (len, off) = (self.range.len(), sub.start - self.range.start);
         let part = off..off + sub.len();
         let mut inputs: Vec<&[f64]> = self.tau.iter().map(|t| &t[part.clone()]).collect();
         inputs.extend(self.series.chunks(len.max(1)).map(|x| &x[part.clone()]));
-        let whole = js.whole();
+        // The velocities only (the whole states' accelerations are not needed here).
+        let qd: Vec<std::borrow::Cow<[f64]>> = if dead_band || mask.is_some() { (0..self.tau.len()).map(|j| js.qd(j)).collect() } else { Vec::new() };
         if dead_band {
-            inputs.extend((0..self.tau.len()).map(|j| &whole.qd[j][sub.clone()]));
+            inputs.extend(qd.iter().map(|v| &v[sub.clone()]));
         }
-        let outputs = crate::signal::decimate_many_on(&inputs, r, p.padding, p.decimate_offset, p.threads)?;
+        let rest: Vec<Option<Vec<bool>>> = match mask {
+            None => Vec::new(),
+            Some(v_min) => v_min.iter().enumerate().map(|(j, &v)| (v > 0.0).then(|| qd[j][sub.clone()].iter().map(|x| x.abs() < v).collect())).collect(),
+        };
+        let zero: Vec<Option<&[bool]>> = if rest.is_empty() {
+            Vec::new()
+        } else {
+            let of = |j: usize| rest[j].as_deref();
+            (0..self.tau.len()).map(of).chain(pm.structure.iter().map(|e| of(e.row))).chain(inputs.iter().skip(self.tau.len() + pm.structure.len()).map(|_| None)).collect()
+        };
+        let outputs = crate::signal::decimate_many_zeroed_on(&inputs, &zero, r, p.padding, p.decimate_offset, p.threads)?;
         Ok((outputs, self.known.iter().map(|k| k[part.clone()].to_vec()).collect()))
     }
 }
@@ -547,35 +557,63 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
 /// derived one): the states, the dead band and the full-rate series are computed once for
 /// all of them when they fit in memory. An error of one decimation is its own.
 pub fn build_observations(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, decimations: &[Option<usize>], spectra: &[crate::signal::PositionSpectrum]) -> Result<Vec<Result<Observation>>> {
-    let n = model.dof();
-    super::config::check_min_velocity("processing.min_velocity", p.min_velocity.as_ref())?;
-    if let Some(b) = &p.min_velocity {
-        b.per_joint(n, "processing.min_velocity")?;
+    let ps: Vec<Processing> = decimations.iter().map(|r| Processing { decimate: r.or(p.decimate), ..p.clone() }).collect();
+    observe_prepared(model, pm, log, &ps, spectra, &mut None)
+}
+
+/// One log's states under one low-pass, with the full-rate series once computed: what every
+/// decimation and dead band observed under that low-pass shares ([`observe_prepared`]).
+pub struct Prepared<'l> {
+    js: JointStates<'l>,
+    peaks: std::cell::OnceCell<Vec<f64>>,
+    full: Option<FullRate>,
+}
+
+impl Prepared<'_> {
+    /// Its full-rate series let go (the next observation computes them again).
+    pub fn drop_series(&mut self) {
+        self.full = None;
     }
-    let settled = decimations
-        .iter()
-        .map(|r| settle_with(&Processing { decimate: r.or(p.decimate), ..p.clone() }, log, pm.has_coulomb(), pm.len(), Some(spectra)))
-        .collect::<Result<Vec<_>>>()?;
-    // One low-pass for all (the decimation does not change the derived cut-off when it is given).
-    let fc = settled[0].lowpass_cutoff;
-    let js = JointStates::new(log, p, settled[0].dt, fc)?;
-    let peaks = std::cell::OnceCell::new();
-    let peaks = || peaks.get_or_init(|| (0..n).map(|j| super::settle::robust_peak_speed(&js.qd(j))).collect::<Vec<f64>>()).clone();
+}
+
+/// The observations of one log under several processings `ps` that share the low-pass (its
+/// cut-off, order, `hold_midpoint`, derivatives) but not the decimation or the dead band:
+/// the states and the full-rate series (when they fit in `processing.series_memory_mib`) come
+/// from `prepared`, computed into it when it is empty or does not cover the samples. An error
+/// of one processing is its own.
+pub fn observe_prepared<'l>(model: &Model, pm: &ParameterModel, log: &'l Log, ps: &[Processing], spectra: &[crate::signal::PositionSpectrum], prepared: &mut Option<Prepared<'l>>) -> Result<Vec<Result<Observation>>> {
+    let n = model.dof();
+    for p in ps {
+        super::config::check_min_velocity("processing.min_velocity", p.min_velocity.as_ref())?;
+        if let Some(b) = &p.min_velocity {
+            b.per_joint(n, "processing.min_velocity")?;
+        }
+    }
+    let settled = ps.iter().map(|p| settle_with(p, log, pm.has_coulomb(), pm.len(), Some(spectra))).collect::<Result<Vec<_>>>()?;
+    let Some(first) = settled.first() else { return Ok(Vec::new()) };
+    if prepared.is_none() {
+        // One low-pass for all (the decimation does not change the derived cut-off when it is given).
+        *prepared = Some(Prepared { js: JointStates::new(log, &ps[0], first.dt, first.lowpass_cutoff)?, peaks: std::cell::OnceCell::new(), full: None });
+    }
+    let pr = prepared.as_mut().expect("prepared");
     let mut shapes = Vec::with_capacity(settled.len());
-    for mut st in settled {
-        st.settle_dead_band(p, n, pm.has_coulomb(), peaks);
-        let shape = Shape::new(model, pm, log, p, st);
-        shapes.push(shape);
+    for (mut st, p) in settled.into_iter().zip(ps) {
+        let (js, peaks) = (&pr.js, &pr.peaks);
+        st.settle_dead_band(p, n, pm.has_coulomb(), || peaks.get_or_init(|| (0..n).map(|j| super::settle::robust_peak_speed(&js.qd(j))).collect()).clone());
+        shapes.push(Shape::new(model, pm, log, p, st));
     }
     // The full-rate series over the union of the dense shapes' ranges, once.
-    let dense: Vec<&Shape> = shapes.iter().filter_map(|s| s.as_ref().ok()).filter(|s| !s.factored(p)).collect();
+    let p = &ps[0];
+    let dense: Vec<&Shape> = shapes.iter().zip(ps).filter_map(|(s, p)| s.as_ref().ok().filter(|s| !s.factored(p))).collect();
     let union = dense.iter().map(|s| s.range.clone()).reduce(|a, b| a.start.min(b.start)..a.end.max(b.end));
     let series_bytes = union.as_ref().map_or(0, |u| u.len().saturating_mul(pm.structure.len()).saturating_mul(8));
-    let full = match (&union, dense.first()) {
-        (Some(u), Some(first)) if series_bytes <= p.series_memory_mib << 20 => Some(FullRate::new(model, pm, log, p, &js, u.clone(), first.mask(p))),
-        _ => None,
-    };
-    Ok(shapes.into_iter().map(|s| s.and_then(|s| s.observe(model, pm, log, p, &js, full.as_ref()))).collect())
+    let covered = |f: &FullRate, u: &std::ops::Range<usize>| f.range.start <= u.start && u.end <= f.range.end;
+    if let Some(u) = &union {
+        if series_bytes <= p.series_memory_mib << 20 && !pr.full.as_ref().is_some_and(|f| covered(f, u)) {
+            pr.full = Some(FullRate::new(model, pm, log, p, &pr.js, u.clone()));
+        }
+    }
+    Ok(shapes.into_iter().zip(ps).map(|(s, p)| s.and_then(|s| s.observe(model, pm, log, p, &pr.js, pr.full.as_ref()))).collect())
 }
 
 /// One decimation's settled processing and the size of its observation.
@@ -640,7 +678,7 @@ impl Shape {
             return Ok(obs);
         }
         let (outputs, known) = match full {
-            Some(f) if f.range.start <= range.start && range.end <= f.range.end => f.decimate(js, range.clone(), *dead_band, r, p)?,
+            Some(f) if f.range.start <= range.start && range.end <= f.range.end => f.decimate(pm, js, range.clone(), *dead_band, mask, r, p)?,
             _ => decimate_in_blocks(&pass(false), r)?,
         };
         let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, range, st, p)).transpose()?;

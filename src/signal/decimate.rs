@@ -3,7 +3,7 @@
 
 use super::blocks::{filtfilt_blocks, filtfilt_blocks_into, Fill, Sink};
 use super::filtfilt::{check_length, check_lengths, prepare_sos, prepare_tf};
-use super::lanes::{filtfilt_lanes, Prepared};
+use super::lanes::{filtfilt_lanes, Prepared, Zero};
 use super::{cheby1, cheby1_sos, Keep, Padding};
 use crate::error::{Error, Result};
 
@@ -53,14 +53,31 @@ pub fn decimate_many(xs: &[&[f64]], r: usize, padding: Padding, offset: Decimate
 
 /// [`decimate_many`] on `threads` threads (0: one per core), the same result bit for bit.
 pub fn decimate_many_on(xs: &[&[f64]], r: usize, padding: Padding, offset: DecimateOffset, threads: usize) -> Result<Vec<Vec<f64>>> {
+    decimate_many_zeroed_on(xs, &[], r, padding, offset, threads)
+}
+
+/// [`decimate_many_on`] of the signals with the samples `zero[s]` marks taken as zeros (a
+/// velocity dead band applied at the decimation's input: the same result bit for bit as the
+/// signals with those samples set to zero, without a masked copy of each). `zero`: empty, or
+/// one optional mask per signal, as long as it.
+pub fn decimate_many_zeroed_on(xs: &[&[f64]], zero: Zero, r: usize, padding: Padding, offset: DecimateOffset, threads: usize) -> Result<Vec<Vec<f64>>> {
     if r == 0 {
         return Err(Error::setting("decimate", "the factor must be at least 1"));
     }
+    if !zero.is_empty() && (zero.len() != xs.len() || zero.iter().zip(xs).any(|(z, x)| z.is_some_and(|z| z.len() != x.len()))) {
+        return Err(Error::setting("decimate", "one mask per signal, as long as it"));
+    }
     if r == 1 {
-        return Ok(xs.iter().map(|x| x.to_vec()).collect());
+        let kept = |s: usize, x: &[f64]| -> Vec<f64> {
+            match zero.get(s).copied().flatten() {
+                Some(z) => x.iter().zip(z).map(|(&v, &z)| if z { 0.0 } else { v }).collect(),
+                None => x.to_vec(),
+            }
+        };
+        return Ok(xs.iter().enumerate().map(|(s, x)| kept(s, x)).collect());
     }
     let (start, _) = decimate_len(xs.first().map_or(0, |x| x.len()), r, offset);
-    decimation_filtfilt_kept(xs, r, padding, Keep { start, step: r }, threads)
+    decimation_filtfilt_kept(xs, zero, r, padding, Keep { start, step: r }, threads)
 }
 
 /// [`decimate_many`] of `count` signals of `n` samples that are never held whole: `fill(range,
@@ -114,14 +131,14 @@ fn blocked_filter(n: usize, r: usize, padding: Padding, offset: DecimateOffset) 
 /// The anti-aliasing filter of `decimate(x, r)` applied zero-phase (MATLAB's transfer
 /// function up to [`SOS_ABOVE`], second-order sections above).
 pub fn decimation_filtfilt(xs: &[&[f64]], r: usize, padding: Padding) -> Result<Vec<Vec<f64>>> {
-    decimation_filtfilt_kept(xs, r, padding, Keep::ALL, 1)
+    decimation_filtfilt_kept(xs, &[], r, padding, Keep::ALL, 1)
 }
 
 /// [`decimation_filtfilt`] returning only the samples `keep` names.
-fn decimation_filtfilt_kept(xs: &[&[f64]], r: usize, padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
+fn decimation_filtfilt_kept(xs: &[&[f64]], zero: Zero, r: usize, padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
     let (f, pad) = decimation_filter(r, padding)?;
     check_lengths(xs, pad, keep)?;
-    Ok(filtfilt_lanes(&f, xs, pad, keep, threads))
+    Ok(filtfilt_lanes(&f, xs, zero, pad, keep, threads))
 }
 
 /// The anti-aliasing filter of `decimate(x, r)`, prepared for the lanes (the transfer

@@ -98,7 +98,7 @@ pub fn filtfilt_many(tf: &TransferFunction, xs: &[&[f64]], padding: Padding) -> 
 pub fn filtfilt_many_kept(tf: &TransferFunction, xs: &[&[f64]], padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
     let pad = padding.len(tf);
     check_lengths(xs, pad, keep)?;
-    Ok(filtfilt_lanes(&prepare_tf(tf)?, xs, pad, keep, threads))
+    Ok(filtfilt_lanes(&prepare_tf(tf)?, xs, &[], pad, keep, threads))
 }
 
 /// Equal lengths, longer than the padding; a step of at least one.
@@ -161,6 +161,6 @@ pub fn sosfiltfilt_many(sections: &[Biquad], xs: &[&[f64]], padding: Padding) ->
 pub fn sosfiltfilt_many_kept(sections: &[Biquad], xs: &[&[f64]], padding: Padding, keep: Keep, threads: usize) -> Result<Vec<Vec<f64>>> {
     let pad = padding.len_sos(sections);
     check_lengths(xs, pad, keep)?;
-    Ok(filtfilt_lanes(&prepare_sos(sections), xs, pad, keep, threads))
+    Ok(filtfilt_lanes(&prepare_sos(sections), xs, &[], pad, keep, threads))
 }
 

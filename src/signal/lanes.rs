@@ -41,49 +41,60 @@ pub(super) enum Prepared {
     Sos { sections: Vec<Biquad>, zi: Vec<[f64; 2]>, level: Vec<f64> },
 }
 
+/// Which samples of each signal are taken as zero before the filter (a dead band applied at
+/// the filter's input without a masked copy of each signal): none, or one optional mask per
+/// signal, as long as it.
+pub type Zero<'a> = &'a [Option<&'a [bool]>];
+
+/// The masks of `xs[range]` (none when `zero` is empty).
+fn zero_part<'a>(zero: Zero<'a>, range: std::ops::Range<usize>) -> Zero<'a> {
+    if zero.is_empty() { zero } else { &zero[range] }
+}
+
 /// Filter every signal (each of length `n`, extended by `pad` at both ends) forward then
 /// backward, and return the kept samples, at the widest lane count the machine runs, the
-/// signals shared among `threads` threads (0: one per core) in whole groups of lanes.
-pub(super) fn filtfilt_lanes(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep, threads: usize) -> Vec<Vec<f64>> {
+/// signals shared among `threads` threads (0: one per core) in whole groups of lanes. The
+/// samples `zero` marks are filtered as zeros.
+pub(super) fn filtfilt_lanes(f: &Prepared, xs: &[&[f64]], zero: Zero, pad: usize, keep: Keep, threads: usize) -> Vec<Vec<f64>> {
     const GROUP: usize = 8;
     let groups = xs.len().div_ceil(GROUP);
     let threads = crate::parallel::thread_count(threads, groups);
     if threads <= 1 {
-        return filtfilt_widest(f, xs, pad, keep);
+        return filtfilt_widest(f, xs, zero, pad, keep);
     }
     let per = groups.div_ceil(threads) * GROUP;
     std::thread::scope(|scope| {
-        let handles: Vec<_> = xs.chunks(per).map(|part| scope.spawn(move || filtfilt_widest(f, part, pad, keep))).collect();
+        let handles: Vec<_> = xs.chunks(per).enumerate().map(|(i, part)| scope.spawn(move || filtfilt_widest(f, part, zero_part(zero, i * per..i * per + part.len()), pad, keep))).collect();
         handles.into_iter().flat_map(|h| h.join().expect("a filtering thread panicked")).collect()
     })
 }
 
 /// [`filtfilt_lanes`] on the calling thread.
-fn filtfilt_widest(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+fn filtfilt_widest(f: &Prepared, xs: &[&[f64]], zero: Zero, pad: usize, keep: Keep) -> Vec<Vec<f64>> {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has just been found to support AVX-512F.
-            return unsafe { run_avx512(f, xs, pad, keep) };
+            return unsafe { run_avx512(f, xs, zero, pad, keep) };
         }
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has just been found to support AVX2.
-            return unsafe { run_avx2(f, xs, pad, keep) };
+            return unsafe { run_avx2(f, xs, zero, pad, keep) };
         }
     }
-    run::<4, Portable<4>>(f, xs, pad, keep)
+    run::<4, Portable<4>>(f, xs, zero, pad, keep)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn run_avx512(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
-    run::<8, x86::Avx512>(f, xs, pad, keep)
+unsafe fn run_avx512(f: &Prepared, xs: &[&[f64]], zero: Zero, pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+    run::<8, x86::Avx512>(f, xs, zero, pad, keep)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_avx2(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
-    run::<4, x86::Avx2>(f, xs, pad, keep)
+unsafe fn run_avx2(f: &Prepared, xs: &[&[f64]], zero: Zero, pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+    run::<4, x86::Avx2>(f, xs, zero, pad, keep)
 }
 
 /// `L` lanes in a register: the four operations the recursions use. Implementations must
@@ -205,17 +216,22 @@ const BLOCK: usize = 256;
 /// [`filtfilt_lanes`] at `L` lanes in registers `V`, compiled for whatever features its
 /// caller enables.
 #[inline(always)]
-pub(super) fn run<const L: usize, V: Lanes<L>>(f: &Prepared, xs: &[&[f64]], pad: usize, keep: Keep) -> Vec<Vec<f64>> {
+pub(super) fn run<const L: usize, V: Lanes<L>>(f: &Prepared, xs: &[&[f64]], zero: Zero, pad: usize, keep: Keep) -> Vec<Vec<f64>> {
     let n = xs.first().map_or(0, |x| x.len());
     let len = n + 2 * pad;
     let kept = keep.count(n);
     let mut out = Vec::with_capacity(xs.len());
     let mut ext = vec![[0.0f64; L]; len];
-    for chunk in xs.chunks(L) {
+    for (c, chunk) in xs.chunks(L).enumerate() {
+        let zeros = zero_part(zero, c * L..c * L + chunk.len());
         let mut state = None;
         for b0 in (0..len).step_by(BLOCK) {
             let block = b0..(b0 + BLOCK).min(len);
-            extend_lanes(&mut ext, chunk, pad, block.clone());
+            if zeros.iter().any(Option::is_some) {
+                extend_lanes_zeroed(&mut ext, chunk, zeros, pad, block.clone());
+            } else {
+                extend_lanes(&mut ext, chunk, pad, block.clone());
+            }
             let st = state.get_or_insert_with(|| State::initial(f, ext[0]));
             st.advance::<V>(f, &mut ext[block], false);
         }
@@ -314,6 +330,28 @@ fn extend_lanes<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], pad: usi
         let i = k - pad - n;
         for (lane, x) in chunk.iter().enumerate() {
             ext[k][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
+        }
+    }
+}
+
+/// [`extend_lanes`] of the signals with the samples `zero` marks taken as zeros.
+fn extend_lanes_zeroed<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], zero: Zero, pad: usize, range: std::ops::Range<usize>) {
+    let n = chunk[0].len();
+    let at = |lane: usize, i: usize| if zero[lane].is_some_and(|z| z[i]) { 0.0 } else { chunk[lane][i] };
+    for k in range.start..range.end.min(pad) {
+        for lane in 0..chunk.len() {
+            ext[k][lane] = 2.0 * at(lane, 0) - at(lane, pad - k);
+        }
+    }
+    for k in range.start.max(pad)..range.end.min(pad + n) {
+        for lane in 0..chunk.len() {
+            ext[k][lane] = at(lane, k - pad);
+        }
+    }
+    for k in range.start.max(pad + n)..range.end {
+        let i = k - pad - n;
+        for lane in 0..chunk.len() {
+            ext[k][lane] = 2.0 * at(lane, n - 1) - at(lane, n - 2 - i);
         }
     }
 }
@@ -436,12 +474,12 @@ mod tests {
         // The portable code at every width, whatever the dispatch chose.
         let prepared = crate::signal::filtfilt::prepare_tf(&tf).unwrap();
         let pad = Padding::Matlab.len(&tf);
-        assert_eq!(run::<1, Portable<1>>(&prepared, &refs, pad, Keep::ALL), dispatched);
-        assert_eq!(run::<4, Portable<4>>(&prepared, &refs, pad, Keep::ALL), dispatched);
-        assert_eq!(run::<8, Portable<8>>(&prepared, &refs, pad, Keep::ALL), dispatched);
+        assert_eq!(run::<1, Portable<1>>(&prepared, &refs, &[], pad, Keep::ALL), dispatched);
+        assert_eq!(run::<4, Portable<4>>(&prepared, &refs, &[], pad, Keep::ALL), dispatched);
+        assert_eq!(run::<8, Portable<8>>(&prepared, &refs, &[], pad, Keep::ALL), dispatched);
         // The kept samples are the full result's.
         let keep = Keep { start: 3, step: 10 };
-        let picked = run::<8, Portable<8>>(&prepared, &refs, pad, keep);
+        let picked = run::<8, Portable<8>>(&prepared, &refs, &[], pad, keep);
         for (p, d) in picked.iter().zip(&dispatched) {
             assert_eq!(p, &d[3..].iter().step_by(10).copied().collect::<Vec<_>>());
         }
@@ -463,7 +501,7 @@ mod tests {
             }
             assert_eq!(&e[pad..pad + x.len()].iter().map(|v| v[0]).collect::<Vec<_>>(), d);
         }
-        assert_eq!(run::<1, Portable<1>>(&prepared, &refs, pad, Keep::ALL), all);
-        assert_eq!(run::<8, Portable<8>>(&prepared, &refs, pad, Keep::ALL), all);
+        assert_eq!(run::<1, Portable<1>>(&prepared, &refs, &[], pad, Keep::ALL), all);
+        assert_eq!(run::<8, Portable<8>>(&prepared, &refs, &[], pad, Keep::ALL), all);
     }
 }

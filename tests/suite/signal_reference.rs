@@ -118,3 +118,36 @@ fn batched_filtering_is_identical_to_one_signal_at_a_time() {
     let many = decimate_many(&refs, 10, Padding::Matlab, DecimateOffset::Matlab).unwrap();
     assert_eq!(many[3], decimate(refs[3], 10, Padding::Matlab, DecimateOffset::Matlab).unwrap());
 }
+
+/// A dead band applied at the decimation's input: the samples a mask marks are filtered as
+/// zeros, the same bits as decimating copies with those samples set to zero, on one thread
+/// or two, through the transfer function (r = 10) and the sections (r = 38), at the edges
+/// (the padding reflects the masked values) and without decimation (r = 1).
+#[test]
+fn masked_samples_decimate_as_zeros_bit_for_bit() {
+    let r = json(data("signal/reference.json"));
+    let x = vec_of(&r["x"]);
+    let signals: Vec<Vec<f64>> = (0..19).map(|s| x.iter().map(|v| v * (1.0 + s as f64) - s as f64).collect()).collect();
+    let refs: Vec<&[f64]> = signals.iter().map(|v| v.as_slice()).collect();
+    // Every third signal unmasked; the others at rest on a band of samples and at both ends.
+    let masks: Vec<Vec<bool>> = (0..19).map(|s| (0..x.len()).map(|k| k < 3 + s || k + 2 >= x.len() || (k / 40) % 3 == s % 3).collect()).collect();
+    let zero: Vec<Option<&[bool]>> = (0..19).map(|s| (s % 3 != 0).then(|| masks[s].as_slice())).collect();
+    let zeroed: Vec<Vec<f64>> = signals.iter().zip(&zero).map(|(v, z)| v.iter().enumerate().map(|(k, &a)| if z.is_some_and(|z| z[k]) { 0.0 } else { a }).collect()).collect();
+    let zrefs: Vec<&[f64]> = zeroed.iter().map(|v| v.as_slice()).collect();
+    for factor in [1, 10, 38] {
+        for threads in [1, 2] {
+            let masked = decimate_many_zeroed_on(&refs, &zero, factor, Padding::Matlab, DecimateOffset::Matlab, threads).unwrap();
+            let copies = decimate_many_on(&zrefs, factor, Padding::Matlab, DecimateOffset::Matlab, threads).unwrap();
+            for (a, b) in masked.iter().zip(&copies) {
+                assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()) && a.len() == b.len(), "r = {factor}, {threads} threads");
+            }
+            // And the masks matter: an unmasked decimation differs where they act.
+            let plain = decimate_many_on(&refs, factor, Padding::Matlab, DecimateOffset::Matlab, threads).unwrap();
+            assert_ne!(plain[1], masked[1]);
+            assert_eq!(plain[0], masked[0]);
+        }
+    }
+    let short = [Some(&masks[0][..10])];
+    let e = decimate_many_zeroed_on(&refs[..1], &short, 10, Padding::Matlab, DecimateOffset::Matlab, 1).unwrap_err().to_string();
+    assert!(e.contains("as long as it"), "{e}");
+}

@@ -1,14 +1,14 @@
 //! The candidates of a selection: the incumbent (the rules' setting, or the config's), the
 //! rules' settings scaled, each observed on the estimation (and validation) experiments; the
-//! candidates that share a low-pass observed together (their states and full-rate series
-//! computed once, [`build_observations`]).
+//! candidates that share a low-pass observed from the same states and full-rate series,
+//! computed once for the whole selection ([`Prepared`]).
 
 use super::Incumbent;
 use crate::error::{Error, Result};
 use crate::identification::config::{IdentifyOptions, Processing};
 use crate::identification::delay::{self, DelayScan};
 use crate::identification::log::Log;
-use crate::identification::observation::{build_observations, Observation};
+use crate::identification::observation::{observe_prepared, Observation, Prepared as PreparedLog};
 use crate::identification::settle::{decimation_target, settle, Choice, Settled};
 use crate::model::Model;
 use crate::parameters::ParameterModel;
@@ -128,14 +128,54 @@ pub(super) fn dead_bands(ctx: &Context, at: (f64, f64)) -> Vec<Listed> {
     DEAD_BANDS.iter().map(|&share| (Some(at), scaled(&ctx.free, &ctx.rules, at).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect())).collect()
 }
 
+/// The states of each low-pass observed so far, per estimation and validation experiment, and
+/// the full-rate series of the first (the incumbent's): the second round's dead bands at the
+/// incumbent's cut-off share them (about three quarters of a candidate's cost). Other
+/// low-passes let their series go once observed: holding every low-pass's series made the
+/// next ones' slower to compute (on the real TX40 log, 0.10-0.15 s against 0.037 s for the
+/// third and fourth, fresh pages), and the second round needs one of them only when the
+/// first round keeps another cut-off.
+#[derive(Default)]
+pub(super) struct Prepared<'l> {
+    /// Per low-pass: its key (each experiment's cut-off and `hold_midpoint`), its experiments'.
+    lowpasses: Vec<(Vec<(Option<f64>, bool)>, Vec<Option<PreparedLog<'l>>>, Vec<Option<PreparedLog<'l>>>)>,
+}
+
+impl<'l> Prepared<'l> {
+    /// The entry of a candidate's low-pass, made empty when new.
+    fn entry(&mut self, ps: &[Processing], experiments: usize, validations: usize) -> usize {
+        let key = lowpass_key(ps);
+        match self.lowpasses.iter().position(|(k, _, _)| *k == key) {
+            Some(i) => i,
+            None => {
+                self.lowpasses.push((key, (0..experiments).map(|_| None).collect(), (0..validations).map(|_| None).collect()));
+                self.lowpasses.len() - 1
+            }
+        }
+    }
+    /// Lets go of entry `i`'s series unless it is the first.
+    fn trim(&mut self, i: usize) {
+        if i > 0 {
+            let (_, e, v) = &mut self.lowpasses[i];
+            e.iter_mut().chain(v.iter_mut()).flatten().for_each(PreparedLog::drop_series);
+        }
+    }
+}
+
+/// What the states and full-rate series of a processing depend on beyond the log: each
+/// experiment's low-pass cut-off and `hold_midpoint` (the rest is shared by all candidates).
+fn lowpass_key(ps: &[Processing]) -> Vec<(Option<f64>, bool)> {
+    ps.iter().map(|p| (p.lowpass_cutoff, p.hold_midpoint)).collect()
+}
+
 /// Several candidates' observations of `logs` (one processing per log and candidate; all with
-/// the same low-pass), each stack with its torque delay applied.
-fn observe_group(model: &Model, pm: &ParameterModel, logs: &[Log], spectra: &[Vec<PositionSpectrum>], ps: &[&Vec<Processing>], opts: &IdentifyOptions) -> Result<Vec<Result<(Observation, Option<DelayScan>)>>> {
+/// the same low-pass, whose states and series `prepared` holds per log), each stack with its
+/// torque delay applied.
+fn observe_group<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], spectra: &[Vec<PositionSpectrum>], ps: &[&Vec<Processing>], opts: &IdentifyOptions, prepared: &mut [Option<PreparedLog<'l>>]) -> Result<Vec<Result<(Observation, Option<DelayScan>)>>> {
     let mut parts: Vec<Vec<Result<Observation>>> = ps.iter().map(|_| Vec::new()).collect();
     for (e, log) in logs.iter().enumerate() {
-        let rs: Vec<Option<usize>> = ps.iter().map(|p| p[e].decimate).collect();
-        let base = Processing { decimate: None, ..ps[0][e].clone() };
-        for (c, o) in build_observations(model, pm, log, &base, &rs, &spectra[e])?.into_iter().enumerate() {
+        let each: Vec<Processing> = ps.iter().map(|p| p[e].clone()).collect();
+        for (c, o) in observe_prepared(model, pm, log, &each, &spectra[e], &mut prepared[e])?.into_iter().enumerate() {
             parts[c].push(o);
         }
     }
@@ -162,14 +202,17 @@ fn validation_processing(ps: &[&Vec<Processing>], experiments: usize) -> Vec<Vec
 
 /// The candidates of `list` observed, and those that could not be and why; none when the
 /// incumbent (`list`'s first, when `incumbent_first`) has a `W` too large to hold.
-pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions, ctx: &Context, list: &[Listed], incumbent_first: bool) -> Result<Option<(Vec<Observed>, Vec<String>)>> {
+#[allow(clippy::too_many_arguments)]
+pub(super) fn observe<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], validation: &'l [Log], opts: &IdentifyOptions, ctx: &Context, prepared: &mut Prepared<'l>, list: &[Listed], incumbent_first: bool) -> Result<Option<(Vec<Observed>, Vec<String>)>> {
     let mut slots: Vec<Option<Observed>> = list.iter().map(|_| None).collect();
     let mut refused = Vec::new();
     for group in groups(list) {
         let ps: Vec<&Vec<Processing>> = group.iter().map(|&c| &list[c].1).collect();
-        let est = observe_group(model, pm, logs, &ctx.spectra, &ps, opts)?;
+        let i = prepared.entry(&list[group[0]].1, logs.len(), validation.len());
+        let est = observe_group(model, pm, logs, &ctx.spectra, &ps, opts, &mut prepared.lowpasses[i].1)?;
         let val: Vec<Option<Result<(Observation, Option<DelayScan>)>>> =
-            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &ctx.vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts)?.into_iter().map(Some).collect() };
+            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &ctx.vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts, &mut prepared.lowpasses[i].2)?.into_iter().map(Some).collect() };
+        prepared.trim(i);
         for ((r, v), &c) in est.into_iter().zip(val).zip(&group) {
             match (r, v.transpose()) {
                 (Ok((obs, delay)), Ok(v)) => slots[c] = Some(Observed { multiples: list[c].0, ps: list[c].1.clone(), obs, delay, validation: v.map(|(o, _)| o), rules: ctx.rules.iter().map(|(st, _)| st.choices.clone()).collect() }),
@@ -184,11 +227,11 @@ pub(super) fn observe(model: &Model, pm: &ParameterModel, logs: &[Log], validati
     Ok(Some((slots.into_iter().flatten().collect(), refused)))
 }
 
-/// The candidates that share their low-pass cut-off in every experiment.
+/// The candidates that share their low-pass in every experiment ([`lowpass_key`]).
 fn groups(list: &[Listed]) -> Vec<Vec<usize>> {
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (c, (_, ps)) in list.iter().enumerate() {
-        match groups.iter_mut().find(|g| list[g[0]].1.iter().zip(ps).all(|(a, b)| a.lowpass_cutoff == b.lowpass_cutoff && a.hold_midpoint == b.hold_midpoint && a.dead_band_fraction == b.dead_band_fraction)) {
+        match groups.iter_mut().find(|g| lowpass_key(&list[g[0]].1) == lowpass_key(ps)) {
             Some(g) => g.push(c),
             None => groups.push(vec![c]),
         }

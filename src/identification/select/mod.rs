@@ -106,23 +106,24 @@ pub fn applies(p: &Processing) -> bool {
 pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Log], opts: &IdentifyOptions, incumbent: Incumbent) -> Result<Option<(Observation, Option<DelayScan>, Selection)>> {
     let p = &opts.processing;
     let ctx = candidates::Context::new(pm, logs, validation, p, incumbent)?;
-    let Some((mut observed, mut refused)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &candidates::settings(&ctx, p, incumbent), true)? else { return Ok(None) };
-    let held_of = |o: &[Observed]| if validation.is_empty() { score::held_out(o) } else { score::on_validation(o) };
+    let mut prepared = candidates::Prepared::default();
+    let Some((mut observed, mut refused)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &mut prepared, &candidates::settings(&ctx, p, incumbent), true)? else { return Ok(None) };
+    let mut scores = score::Scores::new(&observed, validation.is_empty());
     if candidates::scores_dead_bands(p, incumbent, pm.has_coulomb()) {
         // The second round: the dead bands at the rules' cut-off and decimation, and at the
         // ones the first round keeps.
-        let at = observed[keeps(&consensus(&held_of(&observed), &dead_band_weights(&observed)))].multiples.unwrap_or((1.0, 1.0));
+        let at = observed[keeps(&consensus(&scores.held, &dead_band_weights(&observed)))].multiples.unwrap_or((1.0, 1.0));
         let mut list = candidates::dead_bands(&ctx, (1.0, 1.0));
         if at != (1.0, 1.0) {
             list.extend(candidates::dead_bands(&ctx, at));
         }
-        if let Some((more, why)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &list, false)? {
+        if let Some((more, why)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &mut prepared, &list, false)? {
             observed.extend(more);
             refused.extend(why);
+            scores.extend(&observed);
         }
     }
-    let held = held_of(&observed);
-    Ok(Some(finish(p, observed, &held, refused, validation.is_empty(), incumbent)))
+    Ok(Some(finish(p, observed, &scores.held, refused, validation.is_empty(), incumbent)))
 }
 
 /// The best-scoring candidate.

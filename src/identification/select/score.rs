@@ -30,6 +30,15 @@ struct Folds {
 }
 
 impl Folds {
+    /// The spans of the candidates' observations; the guard is three time constants of the
+    /// slowest filter among them.
+    fn of(observed: &[Observed]) -> Folds {
+        let slowest = observed
+            .iter()
+            .flat_map(|o| o.obs.experiments.iter().map(|x| x.settled.lowpass_cutoff.min(if x.settled.decimate > 1 { 0.4 / (x.settled.dt * x.settled.decimate as f64) } else { f64::INFINITY })))
+            .fold(f64::INFINITY, f64::min);
+        Folds::new(&observed.iter().map(|o| &o.obs).collect::<Vec<_>>(), 3.0 / slowest)
+    }
     fn new(observations: &[&Observation], guard: f64) -> Folds {
         let experiments = observations[0].experiments.len();
         let spans = (0..experiments)
@@ -75,7 +84,7 @@ fn gram(obs: &Observation, keep: impl Fn(usize) -> bool) -> (DMatrix<f64>, DVect
     let w = obs.w.dense().expect("a dense observation");
     let p = w.ncols();
     let (mut g, mut h) = (DMatrix::zeros(p, p), DVector::zeros(p));
-    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let dot = crate::linalg::dot;
     for (rows, joint, ()) in runs(obs, |r| keep(r).then_some(())) {
         let cols = &obs.cols[joint];
         let y = &obs.y.as_slice()[rows.clone()];
@@ -95,11 +104,24 @@ fn gram(obs: &Observation, keep: impl Fn(usize) -> bool) -> (DMatrix<f64>, DVect
 /// The least-squares estimate from normal equations, the columns scaled to unit norm and the
 /// directions the rows do not excite (below 1e-10 of the largest) left at zero. A score needs
 /// no more: the identification itself solves by QR.
+///
+/// By Cholesky when the scaled matrix is certainly conditioned below 1e10, so that no
+/// direction falls below the threshold (its largest eigenvalue is at most its trace, `p`;
+/// its smallest at least `1 / ||L^-1||_F^2`): the same estimate as the truncated SVD's to
+/// round-off, at a twentieth of the cost (the SVDs were half of the scores' time on the
+/// real TX40 log). Else by the SVD.
 fn solve_normal(g: &DMatrix<f64>, h: &DVector<f64>) -> DVector<f64> {
     let p = g.nrows();
     let d: Vec<f64> = (0..p).map(|i| if g[(i, i)] > 0.0 { 1.0 / g[(i, i)].sqrt() } else { 0.0 }).collect();
     let gs = DMatrix::from_fn(p, p, |i, j| g[(i, j)] * d[i] * d[j]);
     let hs = DVector::from_fn(p, |i, _| h[i] * d[i]);
+    if let Some(ch) = gs.clone().cholesky() {
+        let inverse_norm = ch.l().solve_lower_triangular(&DMatrix::identity(p, p)).map(|l| l.norm_squared());
+        if inverse_norm.is_some_and(|n| p as f64 * n < 1e10) {
+            let x = ch.solve(&hs);
+            return DVector::from_fn(p, |i, _| x[i] * d[i]);
+        }
+    }
     let svd = gs.svd(true, true);
     let tol = svd.singular_values.max() * 1e-10;
     let x = svd.solve(&hs, tol).unwrap_or_else(|_| DVector::zeros(p));
@@ -118,31 +140,51 @@ fn blocks(obs: &Observation) -> Vec<Option<f64>> {
     obs.experiments.iter().map(|x| (x.settled.excitation_hz > 0.0 && x.settled.excitation_hz.is_finite()).then(|| 1.0 / (BLOCKS_PER_PERIOD * x.settled.excitation_hz))).collect()
 }
 
-/// The relative error [%] over the used rows `keep` assigns an estimate to, of the residual
-/// averaged over blocks of [`blocks`] (per experiment, joint and held-back span): the part
-/// of it within the motion band. Every candidate's residual holds the same white torque
-/// noise, which the plain mean square adds to each of them alike, so that their true
-/// differences (the quantised EMPS: 2.6x in model error) became differences of 0.35 % in
-/// the score; over a block the noise averages out and the model's error, which moves with
-/// the motion, stays. Rows are joint-major within an experiment and in time order, so a
-/// block is a run of consecutive rows.
-fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> Option<usize>, chi: &[DVector<f64>]) -> f64 {
+/// Rows of a run whose residuals are computed together: each column's part is read once for
+/// every estimate while it is in the first-level cache.
+const CHUNK: usize = 256;
+
+/// The relative error [%] of each estimate `chis[e]` (one per held-back span, picked by
+/// `keep`) over the used rows `keep` assigns a span to, of the residual averaged over blocks
+/// of [`blocks`] (per experiment, joint and held-back span): the part of it within the motion
+/// band. Every candidate's residual holds the same white torque noise, which the plain mean
+/// square adds to each of them alike, so that their true differences (the quantised EMPS:
+/// 2.6x in model error) became differences of 0.35 % in the score; over a block the noise
+/// averages out and the model's error, which moves with the motion, stays.
+fn errors_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> Option<usize>, chis: &[&[DVector<f64>]]) -> Vec<f64> {
     let w = obs.w.dense().expect("a dense observation");
-    // Each kept row's residual under its estimate, computed over runs of rows column by column.
-    let mut residual = vec![f64::NAN; w.nrows()];
+    let m = w.nrows();
+    // Each kept row's residual under each estimate (estimate-major), over runs of rows a chunk
+    // at a time and column by column (the sum in the columns' order, as a row's product).
+    let mut residual = vec![f64::NAN; m * chis.len()];
     for (rows, joint, k) in runs(obs, &keep) {
-        let pred = &mut residual[rows.clone()];
-        pred.fill(0.0);
-        for &c in &obs.cols[joint] {
-            let x = chi[k][c];
-            for (p, wc) in pred.iter_mut().zip(&w.as_slice()[c * w.nrows() + rows.start..c * w.nrows() + rows.end]) {
-                *p += wc * x;
+        for c0 in rows.clone().step_by(CHUNK) {
+            let chunk = c0..(c0 + CHUNK).min(rows.end);
+            for e in 0..chis.len() {
+                residual[e * m + chunk.start..e * m + chunk.end].fill(0.0);
+            }
+            for &c in &obs.cols[joint] {
+                let wc = &w.as_slice()[c * m + chunk.start..c * m + chunk.end];
+                for (e, chi) in chis.iter().enumerate() {
+                    let x = chi[k][c];
+                    for (p, v) in residual[e * m + chunk.start..e * m + chunk.end].iter_mut().zip(wc) {
+                        *p += v * x;
+                    }
+                }
+            }
+            for e in 0..chis.len() {
+                for (p, y) in residual[e * m + chunk.start..e * m + chunk.end].iter_mut().zip(&obs.y.as_slice()[chunk.clone()]) {
+                    *p = y - *p;
+                }
             }
         }
-        for (p, y) in pred.iter_mut().zip(&obs.y.as_slice()[rows]) {
-            *p = y - *p;
-        }
     }
+    residual.chunks(m.max(1)).take(chis.len()).map(|r| in_band_pct(obs, times, &keep, r)).collect()
+}
+
+/// [`errors_pct`] of one estimate's residual on each row. Rows are joint-major within an
+/// experiment and in time order, so a block is a run of consecutive rows.
+fn in_band_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> Option<usize>, residual: &[f64]) -> f64 {
     let block = blocks(obs);
     let (mut e, mut y) = (0.0, 0.0);
     // The block being summed: (experiment, joint, estimate, block index), residual sum, rows.
@@ -153,7 +195,7 @@ fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> 
             *e += sum * sum / rows as f64;
         }
     };
-    for r in 0..w.nrows() {
+    for r in 0..residual.len() {
         let Some(k) = keep(r).filter(|_| obs.used[r]) else { continue };
         let (x, t) = times[r];
         let index = block[x].map_or(r as i64, |b| (t / b).floor() as i64);
@@ -170,41 +212,76 @@ fn error_pct(obs: &Observation, times: &[(usize, f64)], keep: impl Fn(usize) -> 
     if y > 0.0 { 100.0 * (e / y).sqrt() } else { f64::NAN }
 }
 
-/// `held[c][y]` with contiguous spans of the estimation experiments held back in turn; the
-/// guard is three time constants of the slowest filter among the candidates.
-pub(super) fn held_out(observed: &[Observed]) -> Vec<Vec<f64>> {
-    let slowest = observed
-        .iter()
-        .flat_map(|o| o.obs.experiments.iter().map(|x| x.settled.lowpass_cutoff.min(if x.settled.decimate > 1 { 0.4 / (x.settled.dt * x.settled.decimate as f64) } else { f64::INFINITY })))
-        .fold(f64::INFINITY, f64::min);
-    let folds = Folds::new(&observed.iter().map(|o| &o.obs).collect::<Vec<_>>(), 3.0 / slowest);
-    let times: Vec<Vec<(usize, f64)>> = observed.iter().map(|o| row_times(&o.obs)).collect();
-    let estimates: Vec<Vec<DVector<f64>>> = observed
-        .iter()
-        .zip(&times)
-        .map(|(o, t)| {
-            let (g, h) = gram(&o.obs, |_| true);
-            (0..FOLDS)
-                .map(|k| {
-                    let (gk, hk) = gram(&o.obs, |r| folds.excluded(k, t[r]));
-                    solve_normal(&(&g - gk), &(&h - hk))
-                })
-                .collect()
-        })
-        .collect();
-    estimates.iter().map(|chi| observed.iter().zip(&times).map(|(y, t)| error_pct(&y.obs, t, |r| folds.held(t[r]), chi)).collect()).collect()
+/// The scores of the candidates observed so far: each one's estimates, fitted once, and
+/// `held[c][y]` for every pair. Candidates of a later round are fitted and scored against the
+/// earlier ones' processings (and these against theirs); nothing is fitted or scored twice.
+pub(super) struct Scores {
+    /// The held-back spans; none: scored on the `[[validate]]` experiments.
+    folds: Option<Folds>,
+    /// Per candidate, the time of each row it is scored on.
+    times: Vec<Vec<(usize, f64)>>,
+    /// Per candidate, its estimate without each span (or on all the estimation rows).
+    estimates: Vec<Vec<DVector<f64>>>,
+    /// `held[c][y]`: candidate `c`'s relative error [%] on candidate `y`'s processing.
+    pub held: Vec<Vec<f64>>,
 }
 
-/// `held[c][y]`: candidate `c`'s estimate on all the estimation rows, on candidate `y`'s
-/// processing of the validation experiments.
-pub(super) fn on_validation(observed: &[Observed]) -> Vec<Vec<f64>> {
-    let estimates: Vec<Vec<DVector<f64>>> = observed
-        .iter()
-        .map(|o| {
-            let (g, h) = gram(&o.obs, |_| true);
-            vec![solve_normal(&g, &h)]
-        })
-        .collect();
-    let rows: Vec<(&Observation, Vec<(usize, f64)>)> = observed.iter().map(|y| y.validation.as_ref().expect("validation rows")).map(|v| (v, row_times(v))).collect();
-    estimates.iter().map(|chi| rows.iter().map(|(v, t)| error_pct(v, t, |_| Some(0), chi)).collect()).collect()
+impl Scores {
+    /// The scores of `observed`: with `folds`, contiguous spans of the estimation experiments
+    /// held back in turn (the spans and their guard from these candidates), else on the
+    /// validation experiments.
+    pub fn new(observed: &[Observed], folds: bool) -> Scores {
+        let folds = folds.then(|| Folds::of(observed));
+        let mut scores = Scores { folds, times: Vec::new(), estimates: Vec::new(), held: Vec::new() };
+        scores.extend(observed);
+        scores
+    }
+
+    /// The candidates of `observed` beyond those scored (the same first ones) fitted, and
+    /// every pair with one of them scored.
+    pub fn extend(&mut self, observed: &[Observed]) {
+        let (old, n) = (self.estimates.len(), observed.len());
+        for o in &observed[old..] {
+            let times = row_times(self.scored_on(o));
+            self.estimates.push(self.fit(o, &times));
+            self.times.push(times);
+        }
+        for row in &mut self.held {
+            row.resize(n, f64::NAN);
+        }
+        self.held.resize(n, vec![f64::NAN; n]);
+        for (y, o) in observed.iter().enumerate() {
+            let by: Vec<usize> = if y < old { (old..n).collect() } else { (0..n).collect() };
+            let errors = {
+                let chis: Vec<&[DVector<f64>]> = by.iter().map(|&c| self.estimates[c].as_slice()).collect();
+                let times = &self.times[y];
+                match &self.folds {
+                    Some(folds) => errors_pct(&o.obs, times, |r| folds.held(times[r]), &chis),
+                    None => errors_pct(self.scored_on(o), times, |_| Some(0), &chis),
+                }
+            };
+            for (&c, e) in by.iter().zip(errors) {
+                self.held[c][y] = e;
+            }
+        }
+    }
+
+    /// The rows a candidate's processing is scored on.
+    fn scored_on<'o>(&self, o: &'o Observed) -> &'o Observation {
+        if self.folds.is_some() { &o.obs } else { o.validation.as_ref().expect("validation rows") }
+    }
+
+    /// A candidate's estimates: without each held-back span, or on all the estimation rows.
+    fn fit(&self, o: &Observed, times: &[(usize, f64)]) -> Vec<DVector<f64>> {
+        let (g, h) = gram(&o.obs, |_| true);
+        match &self.folds {
+            Some(folds) => (0..FOLDS)
+                .map(|k| {
+                    let (gk, hk) = gram(&o.obs, |r| folds.excluded(k, times[r]));
+                    solve_normal(&(&g - gk), &(&h - hk))
+                })
+                .collect(),
+            None => vec![solve_normal(&g, &h)],
+        }
+    }
 }
