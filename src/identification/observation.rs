@@ -570,6 +570,10 @@ pub struct Prepared<'l> {
 }
 
 impl Prepared<'_> {
+    /// The memory its full-rate series hold [bytes].
+    pub fn series_bytes(&self) -> usize {
+        self.full.as_ref().map_or(0, |f| 8 * (f.series.len() + f.tau.iter().chain(&f.known).map(Vec::len).sum::<usize>()))
+    }
     /// Its full-rate series let go (the next observation computes them again).
     pub fn drop_series(&mut self) {
         self.full = None;

@@ -128,13 +128,12 @@ pub(super) fn dead_bands(ctx: &Context, at: (f64, f64)) -> Vec<Listed> {
     DEAD_BANDS.iter().map(|&share| (Some(at), scaled(&ctx.free, &ctx.rules, at).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect())).collect()
 }
 
-/// The states of each low-pass observed so far, per estimation and validation experiment, and
-/// the full-rate series of the first (the incumbent's): the second round's dead bands at the
-/// incumbent's cut-off share them (about three quarters of a candidate's cost). Other
-/// low-passes let their series go once observed: holding every low-pass's series made the
-/// next ones' slower to compute (on the real TX40 log, 0.10-0.15 s against 0.037 s for the
-/// third and fourth, fresh pages), and the second round needs one of them only when the
-/// first round keeps another cut-off.
+/// The states and full-rate series of each low-pass observed so far, per estimation and
+/// validation experiment: the second round's dead bands share the first round's (about
+/// three quarters of a candidate's cost). Kept while they fit in
+/// `processing.series_memory_mib` together (the real TX40 log's four low-passes: 244 MB);
+/// beyond, a low-pass's series are let go once observed, and computed again if the second
+/// round needs them.
 #[derive(Default)]
 pub(super) struct Prepared<'l> {
     /// Per low-pass: its key (each experiment's cut-off and `hold_midpoint`), its experiments'.
@@ -153,9 +152,11 @@ impl<'l> Prepared<'l> {
             }
         }
     }
-    /// Lets go of entry `i`'s series unless it is the first.
-    fn trim(&mut self, i: usize) {
-        if i > 0 {
+    /// Lets go of entry `i`'s series when all together are above `budget` bytes.
+    fn trim(&mut self, i: usize, budget: usize) {
+        let bytes = |v: &[Option<PreparedLog>]| v.iter().flatten().map(PreparedLog::series_bytes).sum::<usize>();
+        let total: usize = self.lowpasses.iter().map(|(_, e, v)| bytes(e) + bytes(v)).sum();
+        if total > budget {
             let (_, e, v) = &mut self.lowpasses[i];
             e.iter_mut().chain(v.iter_mut()).flatten().for_each(PreparedLog::drop_series);
         }
@@ -212,7 +213,7 @@ pub(super) fn observe<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], v
         let est = observe_group(model, pm, logs, &ctx.spectra, &ps, opts, &mut prepared.lowpasses[i].1)?;
         let val: Vec<Option<Result<(Observation, Option<DelayScan>)>>> =
             if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &ctx.vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts, &mut prepared.lowpasses[i].2)?.into_iter().map(Some).collect() };
-        prepared.trim(i);
+        prepared.trim(i, opts.processing.series_memory_mib << 20);
         for ((r, v), &c) in est.into_iter().zip(val).zip(&group) {
             match (r, v.transpose()) {
                 (Ok((obs, delay)), Ok(v)) => slots[c] = Some(Observed { multiples: list[c].0, ps: list[c].1.clone(), obs, delay, validation: v.map(|(o, _)| o), rules: ctx.rules.iter().map(|(st, _)| st.choices.clone()).collect() }),
