@@ -122,10 +122,17 @@ fn solve_normal(g: &DMatrix<f64>, h: &DVector<f64>) -> DVector<f64> {
             return DVector::from_fn(p, |i, _| x[i] * d[i]);
         }
     }
+    let x = solve_by_svd(gs, &hs);
+    DVector::from_fn(p, |i, _| x[i] * d[i])
+}
+
+/// The scaled normal equations solved by the SVD, the directions below 1e-10 of the largest
+/// singular value left at zero.
+fn solve_by_svd(gs: DMatrix<f64>, hs: &DVector<f64>) -> DVector<f64> {
+    let p = gs.nrows();
     let svd = gs.svd(true, true);
     let tol = svd.singular_values.max() * 1e-10;
-    let x = svd.solve(&hs, tol).unwrap_or_else(|_| DVector::zeros(p));
-    DVector::from_fn(p, |i, _| x[i] * d[i])
+    svd.solve(hs, tol).unwrap_or_else(|_| DVector::zeros(p))
 }
 
 /// Blocks of the held-back residual are this fraction of a period of the motion band `B`
@@ -282,6 +289,57 @@ impl Scores {
                 })
                 .collect(),
             None => vec![solve_normal(&g, &h)],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Normal equations of `w` (rows x columns, row-major) and `y`.
+    fn normal(w: &[Vec<f64>], y: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
+        let a = DMatrix::from_fn(w.len(), w[0].len(), |i, j| w[i][j]);
+        let b = DVector::from_column_slice(y);
+        (a.transpose() * &a, a.transpose() * b)
+    }
+
+    /// Rows of a few sinusoids of different scales (columns from 1e-3 to 1e3).
+    fn rows(n: usize, p: usize) -> Vec<Vec<f64>> {
+        (0..n).map(|k| (0..p).map(|c| 10f64.powi(c as i32 % 7 - 3) * ((k as f64 + 0.5) * (0.37 + 0.11 * c as f64)).sin()).collect()).collect()
+    }
+
+    #[test]
+    fn a_well_conditioned_fit_by_cholesky_is_the_svds_to_round_off() {
+        let w = rows(200, 9);
+        let truth: Vec<f64> = (0..9).map(|c| (c as f64 - 4.0) / 10f64.powi(c as i32 % 7 - 3)).collect();
+        let y: Vec<f64> = w.iter().map(|r| r.iter().zip(&truth).map(|(a, b)| a * b).sum()).collect();
+        let (g, h) = normal(&w, &y);
+        let x = solve_normal(&g, &h);
+        for (a, b) in x.iter().zip(&truth) {
+            assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-3), "{a} against {b}");
+        }
+    }
+
+    #[test]
+    fn a_direction_the_rows_do_not_excite_is_left_at_zero_by_the_svd() {
+        // Column 3 is column 1 twice: the fit is the minimum-norm one in the scaled columns,
+        // not a Cholesky of a singular matrix.
+        let mut w = rows(120, 5);
+        for r in &mut w {
+            r[3] = 2.0 * r[1];
+        }
+        let y: Vec<f64> = w.iter().map(|r| r[0] + r[1] + r[4]).collect();
+        let (g, h) = normal(&w, &y);
+        let x = solve_normal(&g, &h);
+        assert!(x.iter().all(|v| v.is_finite()));
+        // The prediction is exact, and the split between the twin columns is the SVD's.
+        let pred: Vec<f64> = w.iter().map(|r| r.iter().zip(x.iter()).map(|(a, b)| a * b).sum()).collect();
+        assert!(pred.iter().zip(&y).all(|(a, b)| (a - b).abs() < 1e-8 * b.abs().max(1.0)));
+        let d: Vec<f64> = (0..5).map(|i| 1.0 / g[(i, i)].sqrt()).collect();
+        let by_svd = solve_by_svd(DMatrix::from_fn(5, 5, |i, j| g[(i, j)] * d[i] * d[j]), &DVector::from_fn(5, |i, _| h[i] * d[i]));
+        for i in 0..5 {
+            assert!((x[i] - by_svd[i] * d[i]).abs() < 1e-12 * (1.0 + x[i].abs()));
         }
     }
 }
