@@ -130,15 +130,27 @@ pub fn transient_len(tf: &TransferFunction) -> usize {
 }
 
 /// The number of samples until the decimation filter's impulse response stays below 1e-3
-/// of its peak (the second-order sections' response above `SOS_ABOVE`).
+/// of its peak (the second-order sections' response above `SOS_ABOVE`). A function of the
+/// factor alone, remembered per factor: a selection settles a dozen candidates, and each
+/// response of the sections over 200 000 samples cost a millisecond and 1.6 MB of fresh pages.
 fn decimation_transient(r: usize) -> Result<usize> {
-    if r <= crate::signal::SOS_ABOVE {
-        return Ok(transient_len(&cheby1(8, 0.05, 0.8 / r as f64)?));
+    static KNOWN: std::sync::Mutex<Vec<(usize, usize)>> = std::sync::Mutex::new(Vec::new());
+    let known = |r: usize| KNOWN.lock().ok().and_then(|k| k.iter().find(|(f, _)| *f == r).map(|(_, len)| *len));
+    if let Some(len) = known(r) {
+        return Ok(len);
     }
-    // The cascade's impulse response over 200 000 samples.
-    let x = crate::signal::sos_impulse_response(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, 200_000);
-    let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    Ok(x.iter().rposition(|v| v.abs() >= 1e-3 * peak).map_or(0, |k| k + 1))
+    let len = if r <= crate::signal::SOS_ABOVE {
+        transient_len(&cheby1(8, 0.05, 0.8 / r as f64)?)
+    } else {
+        // The cascade's impulse response over 200 000 samples.
+        let x = crate::signal::sos_impulse_response(&cheby1_sos(8, 0.05, 0.8 / r as f64)?, 200_000);
+        let peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        x.iter().rposition(|v| v.abs() >= 1e-3 * peak).map_or(0, |k| k + 1)
+    };
+    if let Ok(mut k) = KNOWN.lock() {
+        k.push((r, len));
+    }
+    Ok(len)
 }
 
 /// The low-pass cut-off as [`settle`] chooses it.
@@ -154,7 +166,8 @@ pub fn settle(p: &Processing, log: &Log, coulomb: bool, params: usize) -> Result
 /// Each joint's position spectrum at the processing's period.
 pub fn spectra(p: &Processing, log: &Log) -> Vec<PositionSpectrum> {
     let dt = p.dt.unwrap_or(log.dt);
-    log.q.iter().map(|q| position_spectrum(q, dt)).collect()
+    // One joint a thread (the same spectra whatever the count).
+    crate::parallel::map_indexed(log.q.len(), p.threads, |j| position_spectrum(&log.q[j], dt))
 }
 
 /// [`settle`] with the log's [`spectra`] computed already (several settings of one log).

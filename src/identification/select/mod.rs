@@ -108,7 +108,7 @@ pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Lo
     let ctx = candidates::Context::new(pm, logs, validation, p, incumbent)?;
     let mut prepared = candidates::Prepared::default();
     let Some((mut observed, mut refused)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &mut prepared, &candidates::settings(&ctx, p, incumbent), true)? else { return Ok(None) };
-    let mut scores = score::Scores::new(&observed, validation.is_empty());
+    let mut scores = score::Scores::new(&observed, validation.is_empty(), p.threads);
     if candidates::scores_dead_bands(p, incumbent, pm.has_coulomb()) {
         // The second round: the dead bands at the rules' cut-off and decimation, and at the
         // ones the first round keeps.

@@ -231,15 +231,18 @@ pub(super) struct Scores {
     estimates: Vec<Vec<DVector<f64>>>,
     /// `held[c][y]`: candidate `c`'s relative error [%] on candidate `y`'s processing.
     pub held: Vec<Vec<f64>>,
+    /// Threads for the fits and the scores, one candidate each at a time (the same result
+    /// whatever the count).
+    threads: usize,
 }
 
 impl Scores {
     /// The scores of `observed`: with `folds`, contiguous spans of the estimation experiments
     /// held back in turn (the spans and their guard from these candidates), else on the
     /// validation experiments.
-    pub fn new(observed: &[Observed], folds: bool) -> Scores {
+    pub fn new(observed: &[Observed], folds: bool, threads: usize) -> Scores {
         let folds = folds.then(|| Folds::of(observed));
-        let mut scores = Scores { folds, times: Vec::new(), estimates: Vec::new(), held: Vec::new() };
+        let mut scores = Scores { folds, times: Vec::new(), estimates: Vec::new(), held: Vec::new(), threads };
         scores.extend(observed);
         scores
     }
@@ -248,26 +251,30 @@ impl Scores {
     /// every pair with one of them scored.
     pub fn extend(&mut self, observed: &[Observed]) {
         let (old, n) = (self.estimates.len(), observed.len());
-        for o in &observed[old..] {
-            let times = row_times(self.scored_on(o));
-            self.estimates.push(self.fit(o, &times));
+        let fitted = crate::parallel::map_indexed(n - old, self.threads, |i| {
+            let times = row_times(self.scored_on(&observed[old + i]));
+            (self.fit(&observed[old + i], &times), times)
+        });
+        for (estimates, times) in fitted {
+            self.estimates.push(estimates);
             self.times.push(times);
         }
         for row in &mut self.held {
             row.resize(n, f64::NAN);
         }
         self.held.resize(n, vec![f64::NAN; n]);
-        for (y, o) in observed.iter().enumerate() {
-            let by: Vec<usize> = if y < old { (old..n).collect() } else { (0..n).collect() };
-            let errors = {
-                let chis: Vec<&[DVector<f64>]> = by.iter().map(|&c| self.estimates[c].as_slice()).collect();
-                let times = &self.times[y];
-                match &self.folds {
-                    Some(folds) => errors_pct(&o.obs, times, |r| folds.held(times[r]), &chis),
-                    None => errors_pct(self.scored_on(o), times, |_| Some(0), &chis),
-                }
-            };
-            for (&c, e) in by.iter().zip(errors) {
+        // Per processing `y`, the candidates not yet scored on it.
+        let by = |y: usize| -> Vec<usize> { if y < old { (old..n).collect() } else { (0..n).collect() } };
+        let errors = crate::parallel::map_indexed(n, self.threads, |y| {
+            let chis: Vec<&[DVector<f64>]> = by(y).iter().map(|&c| self.estimates[c].as_slice()).collect();
+            let times = &self.times[y];
+            match &self.folds {
+                Some(folds) => errors_pct(&observed[y].obs, times, |r| folds.held(times[r]), &chis),
+                None => errors_pct(self.scored_on(&observed[y]), times, |_| Some(0), &chis),
+            }
+        });
+        for (y, errors) in errors.into_iter().enumerate() {
+            for (c, e) in by(y).into_iter().zip(errors) {
                 self.held[c][y] = e;
             }
         }
