@@ -686,7 +686,9 @@ impl Shape {
             _ => decimate_in_blocks(&pass(false), r)?,
         };
         let sampler = p.torque_delay.map(|_| TorqueSampler::new(&log.tau, &known, range, st, p)).transpose()?;
-        let mut w = DMatrix::zeros(rows_total, np);
+        // Zeroed on huge pages where the kernel grants them: `W` was a third of a selection's
+        // page faults (its rows x parameters, of which each row fills its joint's columns).
+        let mut w = DMatrix::from_vec(rows_total, np, crate::parallel::large_zeroed(rows_total * np));
         for (si, e) in pm.structure.iter().enumerate() {
             for k in 0..nout {
                 w[(e.row * nout + k, e.col)] = outputs[n + si][k];
