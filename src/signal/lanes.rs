@@ -313,44 +313,33 @@ impl<const L: usize> State<L> {
 /// they are never read.
 #[inline(always)]
 fn extend_lanes<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], pad: usize, range: std::ops::Range<usize>) {
-    let n = chunk[0].len();
+    extend_lanes_with(ext, chunk.len(), chunk[0].len(), pad, range, |lane, i| chunk[lane][i]);
+}
+
+/// [`extend_lanes`] of the signals with the samples `zero` marks taken as zeros (the padding
+/// reflects the zeroed values, as it would a zeroed copy's).
+fn extend_lanes_zeroed<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], zero: Zero, pad: usize, range: std::ops::Range<usize>) {
+    extend_lanes_with(ext, chunk.len(), chunk[0].len(), pad, range, |lane, i| if zero[lane].is_some_and(|z| z[i]) { 0.0 } else { chunk[lane][i] });
+}
+
+/// [`extend_lanes`] of `lanes` signals of `n` samples read through `at(lane, sample)`.
+#[inline(always)]
+fn extend_lanes_with<const L: usize>(ext: &mut [[f64; L]], lanes: usize, n: usize, pad: usize, range: std::ops::Range<usize>, at: impl Fn(usize, usize) -> f64) {
     // Sample by sample, the lanes innermost: each sample's lanes are one contiguous store
     // (a signal-by-signal loop was vectorised as scatters into the interleaved buffer).
     for k in range.start..range.end.min(pad) {
-        for (lane, x) in chunk.iter().enumerate() {
-            ext[k][lane] = 2.0 * x[0] - x[pad - k];
-        }
-    }
-    for k in range.start.max(pad)..range.end.min(pad + n) {
-        for (lane, x) in chunk.iter().enumerate() {
-            ext[k][lane] = x[k - pad];
-        }
-    }
-    for k in range.start.max(pad + n)..range.end {
-        let i = k - pad - n;
-        for (lane, x) in chunk.iter().enumerate() {
-            ext[k][lane] = 2.0 * x[n - 1] - x[n - 2 - i];
-        }
-    }
-}
-
-/// [`extend_lanes`] of the signals with the samples `zero` marks taken as zeros.
-fn extend_lanes_zeroed<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], zero: Zero, pad: usize, range: std::ops::Range<usize>) {
-    let n = chunk[0].len();
-    let at = |lane: usize, i: usize| if zero[lane].is_some_and(|z| z[i]) { 0.0 } else { chunk[lane][i] };
-    for k in range.start..range.end.min(pad) {
-        for lane in 0..chunk.len() {
+        for lane in 0..lanes {
             ext[k][lane] = 2.0 * at(lane, 0) - at(lane, pad - k);
         }
     }
     for k in range.start.max(pad)..range.end.min(pad + n) {
-        for lane in 0..chunk.len() {
+        for lane in 0..lanes {
             ext[k][lane] = at(lane, k - pad);
         }
     }
     for k in range.start.max(pad + n)..range.end {
         let i = k - pad - n;
-        for lane in 0..chunk.len() {
+        for lane in 0..lanes {
             ext[k][lane] = 2.0 * at(lane, n - 1) - at(lane, n - 2 - i);
         }
     }
