@@ -306,15 +306,11 @@ impl FullRate {
         if dead_band {
             inputs.extend(qd.iter().map(|v| &v[sub.clone()]));
         }
-        let rest: Vec<Option<Vec<bool>>> = match mask {
+        let rest = mask.map(|v_min| rest_samples(&qd, sub.clone(), v_min));
+        // The |qd| channels after them are never masked.
+        let zero: Vec<Option<&[bool]>> = match &rest {
             None => Vec::new(),
-            Some(v_min) => v_min.iter().enumerate().map(|(j, &v)| (v > 0.0).then(|| qd[j][sub.clone()].iter().map(|x| x.abs() < v).collect())).collect(),
-        };
-        let zero: Vec<Option<&[bool]>> = if rest.is_empty() {
-            Vec::new()
-        } else {
-            let of = |j: usize| rest[j].as_deref();
-            (0..self.tau.len()).map(of).chain(pm.structure.iter().map(|e| of(e.row))).chain(inputs.iter().skip(self.tau.len() + pm.structure.len()).map(|_| None)).collect()
+            Some(rest) => channel_masks(pm, rest).chain(inputs.iter().skip(self.tau.len() + pm.structure.len()).map(|_| None)).collect(),
         };
         let outputs = crate::signal::decimate_many_zeroed_on(&inputs, &zero, r, p.padding, p.decimate_offset, p.threads)?;
         Ok((outputs, self.known.iter().map(|k| k[part.clone()].to_vec()).collect()))
@@ -522,18 +518,31 @@ fn torque_less_known(tau: &[f64], known: Option<&[f64]>, out: &mut [f64]) {
 /// below `v_min[j]`, its torque `tau[j]` and every series of its rows are zeroed (`0 = 0 chi`
 /// holds there exactly, and the filter, linear, keeps `Y = W chi` on what it smears).
 fn mask_rest(pm: &ParameterModel, qd: &[impl AsRef<[f64]>], range: std::ops::Range<usize>, v_min: &[f64], tau: &mut [&mut [f64]], series: &mut [&mut [f64]]) {
-    for (j, v) in v_min.iter().enumerate().filter(|(_, v)| **v > 0.0) {
-        let rest: Vec<usize> = qd[j].as_ref()[range.clone()].iter().enumerate().filter(|(_, x)| x.abs() < *v).map(|(k, _)| k).collect();
-        for &k in &rest {
-            tau[j][k] = 0.0;
-        }
-        for (si, e) in pm.structure.iter().enumerate().filter(|(_, e)| e.row == j) {
-            let _ = e;
-            for &k in &rest {
-                series[si][k] = 0.0;
+    let rest = rest_samples(qd, range, v_min);
+    let masks: Vec<Option<&[bool]>> = channel_masks(pm, &rest).collect();
+    let (of_tau, of_series) = masks.split_at(tau.len());
+    fn zero_where(xs: &mut [&mut [f64]], zs: &[Option<&[bool]>]) {
+        for (x, z) in xs.iter_mut().zip(zs) {
+            for (v, _) in x.iter_mut().zip(z.unwrap_or(&[])).filter(|(_, z)| **z) {
+                *v = 0.0;
             }
         }
     }
+    zero_where(tau, of_tau);
+    zero_where(series, of_series);
+}
+
+/// Per joint, whether each sample of `qd[j][range]` is at rest (its speed below `v_min[j]`);
+/// none for a joint without a dead band.
+fn rest_samples(qd: &[impl AsRef<[f64]>], range: std::ops::Range<usize>, v_min: &[f64]) -> Vec<Option<Vec<bool>>> {
+    v_min.iter().enumerate().map(|(j, &v)| (v > 0.0).then(|| qd[j].as_ref()[range.clone()].iter().map(|x| x.abs() < v).collect())).collect()
+}
+
+/// The rest masks of the decimation's channels `[Y of each joint, every series of W]`: a
+/// joint's own for its torque and for each series of its rows.
+fn channel_masks<'a>(pm: &'a ParameterModel, rest: &'a [Option<Vec<bool>>]) -> impl Iterator<Item = Option<&'a [bool]>> + 'a {
+    let of = |j: usize| rest[j].as_deref();
+    (0..rest.len()).map(of).chain(pm.structure.iter().map(move |e| of(e.row)))
 }
 
 /// The samples kept after dropping the borders.
