@@ -11,6 +11,7 @@ use crate::model::Model;
 use crate::trajectory::Trajectory;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 /// `[closed_loop]`: how the data were taken.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -61,6 +62,47 @@ pub struct ClosedLoop {
     /// The model the controller is built on (a CTC's structure and, with `initial = "true"`,
     /// its values).
     controller_model: Model,
+    /// The reference at the control ticks of the replays run so far, per start time: every
+    /// iteration of IDIM-IV and DIDIM replays the same ticks with another estimate.
+    tables: Mutex<Vec<Arc<ReferenceTable>>>,
+}
+
+/// The reference `(q, qd, qdd)` at the ticks `t_start + k dt`, `k < ticks`: `3 n` values a
+/// tick, each from [`Trajectory::eval`] at the same time the replay's loop computes, so a
+/// replay reads the same bits it would evaluate.
+struct ReferenceTable {
+    t_start: f64,
+    dt: f64,
+    values: Vec<f64>,
+}
+
+/// The largest table kept (a longer replay evaluates the reference as it goes).
+const TABLE_BYTES: usize = 64 << 20;
+
+impl ReferenceTable {
+    /// The ticks of a replay from `t_start` to `last`, or none when they would not fit in
+    /// [`TABLE_BYTES`].
+    fn new(trajectory: &dyn Trajectory, t_start: f64, dt: f64, last: f64) -> Option<ReferenceTable> {
+        let n = trajectory.dof();
+        let ticks = ((last - t_start) / dt).ceil().max(0.0) + 2.0;
+        if ticks * (3 * n * 8) as f64 > TABLE_BYTES as f64 {
+            return None;
+        }
+        let ticks = ticks as usize;
+        let mut values = vec![0.0; 3 * n * ticks];
+        for (k, v) in values.chunks_exact_mut(3 * n).enumerate() {
+            let (q, rest) = v.split_at_mut(n);
+            let (qd, qdd) = rest.split_at_mut(n);
+            trajectory.eval(t_start + k as f64 * dt, q, qd, qdd);
+        }
+        Some(ReferenceTable { t_start, dt, values })
+    }
+
+    /// Tick `k`'s values, if the table holds it.
+    fn at(&self, k: usize, n: usize) -> Option<(&[f64], &[f64], &[f64])> {
+        let v = self.values.get(3 * n * k..3 * n * (k + 1))?;
+        Some((&v[..n], &v[n..2 * n], &v[2 * n..]))
+    }
 }
 
 impl ClosedLoopSpec {
@@ -91,7 +133,33 @@ impl ClosedLoop {
         }
         // Refuse a bad controller table now rather than at the first simulation.
         spec.controller.build(model, 1.0 / spec.rate).map_err(|e| e.in_key("closed_loop"))?;
-        Ok(ClosedLoop { spec: spec.clone(), trajectory, controller_model: model.clone() })
+        Ok(ClosedLoop { spec: spec.clone(), trajectory, controller_model: model.clone(), tables: Mutex::new(Vec::new()) })
+    }
+
+    /// The reference table of the replays from `t_start` reaching `last` (built on the first).
+    fn table(&self, t_start: f64, dt: f64, last: f64) -> Option<Arc<ReferenceTable>> {
+        let mut tables = self.tables.lock().unwrap_or_else(|e| e.into_inner());
+        let covers = |t: &ReferenceTable| t.t_start.to_bits() == t_start.to_bits() && t.dt.to_bits() == dt.to_bits() && t_start + (t.values.len() / (3 * self.trajectory.dof())) as f64 * dt > last + dt;
+        if let Some(t) = tables.iter().find(|t| covers(t)) {
+            return Some(t.clone());
+        }
+        let table = Arc::new(ReferenceTable::new(self.trajectory.as_ref(), t_start, dt, last)?);
+        tables.retain(|t| t.t_start.to_bits() != t_start.to_bits());
+        tables.push(table.clone());
+        Some(table)
+    }
+
+    /// The reference at tick `k` of a replay from `t_start` (time `t`), from `table` when it
+    /// holds the tick.
+    fn reference_at(&self, table: Option<&ReferenceTable>, k: usize, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+        match table.and_then(|tb| tb.at(k, q.len())) {
+            Some((a, b, c)) => {
+                q.copy_from_slice(a);
+                qd.copy_from_slice(b);
+                qdd.copy_from_slice(c);
+            }
+            None => self.reference(t, q, qd, qdd),
+        }
     }
 
     /// The reference at `t`.
@@ -105,9 +173,16 @@ impl ClosedLoop {
     /// of the period's start with its held torque's acceleration (exact at the period's start,
     /// where a log sampled at a divisor of the control rate falls).
     pub fn states_at(&self, plant: &Model, t_start: f64, at: &[f64]) -> Result<SimulatedStates> {
-        let n = plant.dof();
         let dt = 1.0 / self.spec.rate;
         check_times(t_start, at, dt)?;
+        let table = at.last().and_then(|&last| self.table(t_start, dt, last));
+        self.replay(plant, t_start, at, table.as_deref())
+    }
+
+    /// [`states_at`](Self::states_at) reading the reference from `table` where it holds the tick.
+    fn replay(&self, plant: &Model, t_start: f64, at: &[f64], table: Option<&ReferenceTable>) -> Result<SimulatedStates> {
+        let n = plant.dof();
+        let dt = 1.0 / self.spec.rate;
         let mut controller = self.spec.controller.build(&self.controller_model, dt)?;
         let (mut qr, mut qdr, mut qddr, mut tau, mut qdd, mut qm) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.reference(t_start, &mut qr, &mut qdr, &mut qddr);
@@ -121,7 +196,7 @@ impl ClosedLoop {
         let mut k = 0usize;
         while next < at.len() {
             let t = t_start + k as f64 * dt;
-            self.reference(t, &mut qr, &mut qdr, &mut qddr);
+            self.reference_at(table, k, t, &mut qr, &mut qdr, &mut qddr);
             qm.copy_from_slice(&robot.q);
             controller.command(&qm, &qr, &qdr, &qddr, &mut tau);
             if let Some(j) = tau.iter().position(|v| !v.is_finite()) {
@@ -159,4 +234,43 @@ fn check_times(t_start: f64, at: &[f64], dt: f64) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulation::Scenario;
+
+    fn birdy() -> (ClosedLoop, Model) {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/birdy");
+        let s = Scenario::load(dir.join("scenario.toml")).unwrap();
+        let model = s.plant.load().unwrap();
+        let spec = ClosedLoopSpec { rate: s.rate, trajectory: s.trajectory.clone(), controller: s.controller.clone(), substeps: 1, integrator: Default::default(), plant_friction: s.plant_friction, q0: None };
+        (ClosedLoop::new(&spec, &model).unwrap(), model)
+    }
+
+    fn bits(s: &SimulatedStates) -> Vec<u64> {
+        s.q.iter().chain(&s.qd).chain(&s.qdd).flatten().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn replays_from_the_reference_table_are_the_evaluated_replay_bit_for_bit() {
+        let (cl, model) = birdy();
+        for t_start in [0.0, 0.0137] {
+            let at: Vec<f64> = (0..300).map(|k| t_start + k as f64 * 1e-3).collect();
+            let evaluated = cl.replay(&model, t_start, &at, None).unwrap();
+            let first = cl.states_at(&model, t_start, &at).unwrap();
+            let again = cl.states_at(&model, t_start, &at).unwrap();
+            assert_eq!(bits(&evaluated), bits(&first));
+            assert_eq!(bits(&evaluated), bits(&again));
+            // A later replay reaching past the table builds a longer one; a shorter reads it.
+            let longer: Vec<f64> = (0..400).map(|k| t_start + k as f64 * 1e-3).collect();
+            assert_eq!(bits(&cl.replay(&model, t_start, &longer, None).unwrap()), bits(&cl.states_at(&model, t_start, &longer).unwrap()));
+            let shorter = &at[..100];
+            assert_eq!(bits(&cl.replay(&model, t_start, shorter, None).unwrap()), bits(&cl.states_at(&model, t_start, shorter).unwrap()));
+        }
+        assert_eq!(cl.tables.lock().unwrap().len(), 2, "one table per start time");
+        // A table past the size limit is not built: the replay evaluates as it goes.
+        assert!(ReferenceTable::new(cl.trajectory.as_ref(), 0.0, 1e-6, 1e4).is_none());
+    }
 }
