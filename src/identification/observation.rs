@@ -532,6 +532,18 @@ fn mask_rest(pm: &ParameterModel, qd: &[impl AsRef<[f64]>], range: std::ops::Ran
     zero_where(series, of_series);
 }
 
+/// The rest samples of experiment `st`'s kept range under its dead band before the
+/// decimation (none when its dead band is applied after it): per joint, where the samples of
+/// its torque and of its rows' series are taken as zeros at the decimation's input.
+pub(crate) fn rest_before_decimation(log: &Log, p: &Processing, st: &Settled) -> Result<Option<Vec<Option<Vec<bool>>>>> {
+    if !st.masks_before_decimation(p) {
+        return Ok(None);
+    }
+    let js = JointStates::new(log, p, st.dt, st.lowpass_cutoff)?;
+    let qd: Vec<std::borrow::Cow<[f64]>> = (0..st.min_velocity.len()).map(|j| js.qd(j)).collect();
+    Ok(Some(rest_samples(&qd, kept_range(log, st)?, &st.min_velocity)))
+}
+
 /// Per joint, whether each sample of `qd[j][range]` is at rest (its speed below `v_min[j]`);
 /// none for a joint without a dead band.
 fn rest_samples(qd: &[impl AsRef<[f64]>], range: std::ops::Range<usize>, v_min: &[f64]) -> Vec<Option<Vec<bool>>> {

@@ -92,6 +92,19 @@ fn on_noise_free_closed_loop_data_didim_returns_the_true_base_parameters() {
     let (e_iv, e_ls) = (scaled_error(id.values(), &beta, &scale), scaled_error(ls.values(), &beta, &scale));
     eprintln!("decimated: IV {e_iv:.3e}, LS {e_ls:.3e}");
     assert!(e_iv < 2.0 * e_ls.max(1e-5), "IV {e_iv:e} against LS {e_ls:e}");
+    // DIDIM on the derived filtering: the dead band zeroes the measured rest samples before
+    // the decimation in Y and W, and in W_s too, so Y = W_s chi holds on the decimated rows
+    // and DIDIM stays exact (4e-11; without W_s's zeros 5.5e-3).
+    let mut o = options(&s, Method::Didim);
+    o.processing.lowpass_cutoff = None;
+    o.processing.decimate = None;
+    o.refinement.start = idim::identification::refine::Start::Model;
+    let id = identify(&start_model, &pm, &log, &o).unwrap();
+    let st = &id.observation.experiments[0].settled;
+    assert!(st.decimate > 1 && st.masks_before_decimation(&o.processing), "decimated, the dead band before the filter");
+    let e = scaled_error(id.values(), &beta, &scale);
+    eprintln!("decimated: DIDIM {e:.3e}");
+    assert!(e < 1e-6, "DIDIM on the derived filtering {e:e}");
 }
 
 #[test]

@@ -79,9 +79,10 @@ fn fill(z: &mut DMatrix<f64>, obs: &Observation, e: usize, g: &DVector<f64>, val
 }
 
 /// The rows of experiment `e` at every kept full-rate sample, each series (joint `j`, column
-/// `c`: `j p + c`) passed through the experiment's parallel decimation as `W`'s are (the dead
-/// band, applied to `W` before its decimation, is left to the rows' use: the simulated
-/// robot's rest is not the measured one's).
+/// `c`: `j p + c`) passed through the experiment's parallel decimation as `W`'s are: with a
+/// dead band before the decimation, the measured robot's rest samples read as zeros in its
+/// rows' series as they do in `W` and `Y` (DIDIM's `Y = W_s chi` then holds on the decimated
+/// rows; IDIM-IV's instruments mimic `W`).
 fn decimated_series(obs: &Observation, inputs: &LoopInputs, robot: &crate::model::Model, e: usize) -> Result<Vec<Vec<f64>>> {
     let (model, pm, p) = (inputs.model, inputs.pm, inputs.processing);
     let (n, np) = (model.dof(), pm.len());
@@ -104,7 +105,12 @@ fn decimated_series(obs: &Observation, inputs: &LoopInputs, robot: &crate::model
     let mut out = vec![vec![0.0; x.t.len()]; n * np];
     let structural: Vec<usize> = pm.structure.iter().map(|en| en.row * np + en.col).collect();
     let inputs_: Vec<&[f64]> = structural.iter().map(|&i| series[i].as_slice()).collect();
-    let decimated = crate::signal::decimate_many_on(&inputs_, x.settled.decimate, p.padding, p.decimate_offset, p.threads)?;
+    let rest = crate::identification::observation::rest_before_decimation(log, p, &x.settled)?;
+    let zero: Vec<Option<&[bool]>> = match &rest {
+        Some(rest) => pm.structure.iter().map(|en| rest[en.row].as_deref()).collect(),
+        None => Vec::new(),
+    };
+    let decimated = crate::signal::decimate_many_zeroed_on(&inputs_, &zero, x.settled.decimate, p.padding, p.decimate_offset, p.threads)?;
     for (&i, d) in structural.iter().zip(decimated) {
         if d.len() != x.t.len() {
             return Err(crate::error::Error::numerical(format!("the simulated regressor decimated to {} samples, the observation has {}", d.len(), x.t.len())));
