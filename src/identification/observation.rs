@@ -184,6 +184,14 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threa
     (series, known)
 }
 
+/// The full-rate series of every structural entry of `W` (entry `s` of `pm.structure` at
+/// `s m..(s + 1) m`) at the states `q, qd, qdd` (per joint, `m` samples each), built as the
+/// observation's are: a simulated robot's (IDIM-IV's instruments, DIDIM's regressor).
+pub(crate) fn structural_series(model: &Model, pm: &ParameterModel, q: &[Vec<f64>], qd: &[Vec<f64>], qdd: &[Vec<f64>], threads: usize) -> Vec<f64> {
+    let states = States { q, qd, qdd, range: 0..q.first().map_or(0, |x| x.len()) };
+    observation_series(model, pm, &states, threads).0
+}
+
 /// [`observation_series`] into the caller's slices: `series[s]` (every structural entry) and,
 /// with known parameters, `known[j]`, each as long as the range (every sample written).
 fn series_into(model: &Model, pm: &ParameterModel, states: &States, threads: usize, series: &mut [&mut [f64]], known: &mut [&mut [f64]]) {
