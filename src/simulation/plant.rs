@@ -55,6 +55,9 @@ pub struct Plant {
     tmp_qd: Vec<f64>,
     tau_eff: Vec<f64>,
     sign: Vec<f64>,
+    /// The free accelerations (no joint held) of the last [`Plant::accel`] with a joint stuck:
+    /// the stiction decision's holding forces come from them.
+    free_qdd: Vec<f64>,
     /// The `(q, qd, tau)` at which [`Plant::acceleration`] left `k[0]` (and the stiction
     /// state), when nothing has moved since: the next step starts from them instead of
     /// computing them again (a replay asks for the acceleration at every logged sample).
@@ -89,6 +92,7 @@ impl Plant {
             tmp_qd: vec![0.0; n],
             tau_eff: vec![0.0; n],
             sign: vec![0.0; n],
+            free_qdd: vec![0.0; n],
             started: Vec::with_capacity(3 * n),
             has_started: false,
         };
@@ -118,7 +122,7 @@ impl Plant {
     /// (the reduced system `M_FF qdd_F = (tau - h)_F`). Allocates nothing while no joint is
     /// stuck.
     fn accel(&mut self, which: usize, use_tmp: bool, tau: &[f64]) -> Result<()> {
-        let Plant { rigid, fc, data, friction, q, qd, stuck, k, tmp_q, tmp_qd, tau_eff, sign, .. } = self;
+        let Plant { rigid, fc, data, friction, q, qd, stuck, k, tmp_q, tmp_qd, tau_eff, sign, free_qdd, .. } = self;
         let (q, qd) = if use_tmp { (&*tmp_q, &*tmp_qd) } else { (&*q, &*qd) };
         for j in 0..q.len() {
             let c = match *friction {
@@ -129,6 +133,7 @@ impl Plant {
         }
         forward_dynamics(rigid, data, q, qd, tau_eff, Coulomb::Sign, &mut k[which])?;
         if stuck.iter().any(|s| *s) {
+            free_qdd.copy_from_slice(&k[which]);
             held_accelerations(&data.mass, stuck, &mut k[which])?;
         }
         Ok(())
@@ -141,7 +146,8 @@ impl Plant {
         let mut started = std::mem::take(&mut self.has_started) && self.is_at(&self.started, tau);
         for _ in 0..self.substeps {
             if self.friction == PlantFriction::Sign && !started {
-                self.update_stiction(tau)?;
+                // With a joint stuck the decision left the accelerations of its outcome in k[0].
+                started = self.update_stiction(tau)?;
             }
             match self.integrator {
                 Integrator::Rk4 => self.rk4(tau, h, started)?,
@@ -178,10 +184,10 @@ impl Plant {
     /// The accelerations at the current state under the held torque `tau` (stuck joints at
     /// zero), as the next [`step`](Self::step) starts with them.
     pub fn acceleration(&mut self, tau: &[f64], qdd: &mut [f64]) -> Result<()> {
-        if self.friction == PlantFriction::Sign {
-            self.update_stiction(tau)?;
+        let decided = self.friction == PlantFriction::Sign && self.update_stiction(tau)?;
+        if !decided {
+            self.accel(0, false, tau)?;
         }
-        self.accel(0, false, tau)?;
         qdd.copy_from_slice(&self.k[0]);
         self.started.clear();
         self.started.extend(self.q.iter().chain(&self.qd).chain(tau));
@@ -218,18 +224,20 @@ impl Plant {
     /// resting joints start stuck; the one whose holding force (the Coulomb force that keeps
     /// it at rest while the others move with it held) most exceeds its `Fc` breaks away in
     /// that force's direction, and the rest are decided again, until every stuck joint's
-    /// holding force is within its `Fc`.
-    fn update_stiction(&mut self, tau: &[f64]) -> Result<()> {
+    /// holding force is within its `Fc`. True when a joint was at rest: `k[0]` then holds the
+    /// accelerations of the outcome at the current state (the step need not compute them).
+    fn update_stiction(&mut self, tau: &[f64]) -> Result<bool> {
         let n = self.dof();
         for j in 0..n {
             self.sign[j] = Coulomb::Sign.eval(self.qd[j]);
             self.stuck[j] = self.qd[j] == 0.0;
         }
+        let resting = self.stuck.iter().any(|s| *s);
         while self.stuck.iter().any(|s| *s) {
             self.accel(0, false, tau)?;
             // forward_dynamics left M(q) of the current state in the workspace; k[0] holds
             // the held accelerations, so M qdd - (tau - Fc sign - h) is the holding force.
-            let free = self.free_rhs(tau)?;
+            let free = self.free_rhs();
             let mut worst: Option<(usize, f64, f64)> = None;
             for j in (0..n).filter(|&j| self.stuck[j]) {
                 let hold = free[j] - (0..n).map(|i| self.data.mass[(j, i)] * self.k[0][i]).sum::<f64>();
@@ -242,23 +250,23 @@ impl Plant {
                 Some((j, _, hold)) => {
                     self.stuck[j] = false;
                     self.sign[j] = hold.signum();
+                    if !self.stuck.iter().any(|s| *s) {
+                        // The last stuck joint broke away: the free motion under the new signs.
+                        self.accel(0, false, tau)?;
+                    }
                 }
                 None => break,
             }
         }
-        Ok(())
+        Ok(resting)
     }
 
     /// `tau - Fc sign - h(q, qd)` at the current state: the force each joint's acceleration
-    /// answers to, from the free accelerations `M^-1 (tau - Fc sign - h)`.
-    fn free_rhs(&mut self, tau: &[f64]) -> Result<Vec<f64>> {
+    /// answers to, `M` times the free accelerations `M^-1 (tau - Fc sign - h)` that the last
+    /// [`accel`](Self::accel) there computed before holding the stuck joints.
+    fn free_rhs(&self) -> Vec<f64> {
         let n = self.dof();
-        for j in 0..n {
-            self.tau_eff[j] = tau[j] - self.fc[j] * self.sign[j];
-        }
-        let mut qdd = vec![0.0; n];
-        forward_dynamics(&self.rigid, &mut self.data, &self.q, &self.qd, &self.tau_eff, Coulomb::Sign, &mut qdd)?;
-        Ok((0..n).map(|j| (0..n).map(|i| self.data.mass[(j, i)] * qdd[i]).sum()).collect())
+        (0..n).map(|j| (0..n).map(|i| self.data.mass[(j, i)] * self.free_qdd[i]).sum()).collect()
     }
 }
 
