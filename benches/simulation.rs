@@ -53,6 +53,10 @@ fn replay(c: &mut Criterion) {
     let mut g = c.benchmark_group("closed_loop_replay");
     g.sample_size(10);
     g.bench_function("birdy_tx40_1s_5khz_rk4", |b| b.iter(|| cl.states_at(&model, 0.0, &at).unwrap().q[0].len()));
+    // BIRDy's integrator inside IDIM-IV and DIDIM (the study's default): one forward dynamics
+    // a control period instead of four.
+    let euler = ClosedLoop::new(&ClosedLoopSpec { integrator: Integrator::Euler, ..spec.clone() }, &model).unwrap();
+    g.bench_function("birdy_tx40_1s_5khz_euler", |b| b.iter(|| euler.states_at(&model, 0.0, &at).unwrap().q[0].len()));
     let mut d = Data::new(&model);
     let (q, qd, tau) = ([0.1, -0.4, 0.5, 0.2, 0.3, -0.1], [0.2, 0.1, -0.3, 0.5, 0.1, 0.2], [1.0, 20.0, 5.0, 0.5, 0.3, 0.1]);
     let mut qdd = [0.0; 6];

@@ -31,7 +31,8 @@ pub enum StudyMethod {
     /// IDIM-IV (weighted per joint), instruments from the closed loop simulated with the
     /// estimate, on the derived filtering (`iv_filtered = false`: unfiltered).
     Iv,
-    /// DIDIM (weighted per joint): the torque on the simulated closed loop's regressor.
+    /// DIDIM (weighted per joint): the torque on the simulated closed loop's regressor, on the
+    /// derived filtering (`didim_filtered = false`: unfiltered).
     Didim,
     /// Their physically consistent variants (every update projected by the LMI solve).
     IvLmi,
@@ -87,10 +88,12 @@ struct StudyFile {
     tolerance: f64,
     #[serde(default = "d_iterations")]
     iterations: usize,
-    #[serde(default)]
+    #[serde(default = "d_integrator")]
     integrator: Integrator,
     #[serde(default = "d_iv_filtered")]
     iv_filtered: bool,
+    #[serde(default = "d_didim_filtered")]
+    didim_filtered: bool,
     #[serde(rename = "level")]
     levels: Vec<Level>,
 }
@@ -113,7 +116,15 @@ fn d_tolerance() -> f64 {
 fn d_iterations() -> usize {
     10
 }
+/// BIRDy's: its IDIM-IV and DIDIM simulate the closed loop by Euler at the control rate
+/// (the data being RK4's), a quarter of RK4's forward dynamics.
+fn d_integrator() -> Integrator {
+    Integrator::Euler
+}
 fn d_iv_filtered() -> bool {
+    true
+}
+fn d_didim_filtered() -> bool {
     true
 }
 
@@ -131,15 +142,20 @@ pub struct Study {
     pub methods: Vec<StudyMethod>,
     pub levels: Vec<Level>,
     /// IDIM-IV / DIDIM: the tolerance and the iteration budget (BIRDy's 2.5 % and 10), the
-    /// integrator of their simulation.
+    /// integrator of their simulation (BIRDy's semi-implicit Euler by default; `"rk4"` replays
+    /// the loop as the data were taken, which DIDIM needs to be exact on noise-free data).
     pub tolerance: f64,
     pub iterations: usize,
     pub integrator: Integrator,
     /// IDIM-IV on idim's derived filtering and decimation (true, the default: its measured
     /// `W` is otherwise noise-dominated at 1e-3 deg and the instruments weak), or unfiltered as
-    /// BIRDy runs it (false). DIDIM runs unfiltered (its `W_s` is noise-free; decimating `Y`
-    /// and `W_s` alike would need the measured dead band in `W_s` too).
+    /// BIRDy runs it (false).
     pub iv_filtered: bool,
+    /// DIDIM on the derived filtering and decimation too (true, the default: `W_s` and `Y`
+    /// decimated through the same filter, a fourteenth of the rows to factor; on 20 datasets the
+    /// same e_beta at 1e-4 deg and within 6 % at 1e-3 and 1e-2 deg as unfiltered, in 0.6
+    /// times the time), or unfiltered as BIRDy runs it (false).
+    pub didim_filtered: bool,
 }
 
 impl Study {
@@ -171,13 +187,20 @@ impl Study {
         let truth = scenario.plant.load()?;
         let parameters = ParameterModel::with_spec(&truth, &ParameterSpec::new(FrictionModel::Symmetric, false), &Default::default())?;
         let methods = f.methods.unwrap_or_else(|| StudyMethod::ALL.to_vec());
-        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, iv_filtered: f.iv_filtered })
+        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, iv_filtered: f.iv_filtered, didim_filtered: f.didim_filtered })
     }
 
-    /// The closed loop as an identification config describes it.
+    /// The closed loop as an identification config describes it (IDIM-IV and DIDIM simulate
+    /// it with the study's integrator).
     pub fn closed_loop(&self) -> ClosedLoopSpec {
         let s = &self.scenario;
         ClosedLoopSpec { rate: s.rate, trajectory: s.trajectory.clone(), controller: s.controller.clone(), substeps: s.substeps, integrator: self.integrator, plant_friction: s.plant_friction, q0: s.q0.clone() }
+    }
+
+    /// The closed loop as the data were taken (`idim simulate`'s RK4): the figures of merit's
+    /// noise-free reference and the mean estimates' `d_q`, whatever the methods simulate with.
+    fn data_loop(&self) -> ClosedLoopSpec {
+        ClosedLoopSpec { integrator: Integrator::Rk4, ..self.closed_loop() }
     }
 
     fn log_rate(&self) -> f64 {
@@ -223,11 +246,12 @@ fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
     p.drop_start = Some(study.drop);
     p.drop_end = Some(study.drop);
     p.threads = 1;
-    // IDIM-IV on the filtered, decimated observation (`iv_filtered`; the instruments are
-    // noise-free, W and Y are not), DIDIM unfiltered as BIRDy runs both.
+    // IDIM-IV and DIDIM on the filtered, decimated observation (`iv_filtered`,
+    // `didim_filtered`; the simulated regressor goes through the same filter, with the measured
+    // rest samples as zeros), or unfiltered as BIRDy runs them.
     let iv = matches!(method, StudyMethod::Iv | StudyMethod::IvLmi);
     let didim = matches!(method, StudyMethod::Didim | StudyMethod::DidimLmi);
-    if matches!(method, StudyMethod::Ols | StudyMethod::Wls) || didim || (iv && !study.iv_filtered) {
+    if matches!(method, StudyMethod::Ols | StudyMethod::Wls) || (didim && !study.didim_filtered) || (iv && !study.iv_filtered) {
         p.lowpass_cutoff = Some(0.45 * study.log_rate());
         p.decimate = Some(1);
         p.select = false;
@@ -363,7 +387,7 @@ pub fn run(study: &Study, runs: Option<usize>, levels: &[usize], progress: impl 
     if let Some(l) = levels.iter().find(|l| **l == 0 || **l > study.levels.len()) {
         return Err(Error::setting("--levels", format!("{l}: the study has levels 1 to {}", study.levels.len())));
     }
-    let cl = ClosedLoop::new(&study.closed_loop(), &study.truth)?;
+    let cl = ClosedLoop::new(&study.data_loop(), &study.truth)?;
     let reference = reference(study, &cl)?;
     let truth = study.parameters.values_of(&study.truth);
     let mut out = Vec::new();
@@ -417,4 +441,28 @@ fn parallel_runs<T: Send>(runs: usize, f: impl Fn(usize) -> Result<T> + Sync, pr
     });
     parts.sort_by_key(|(r, _)| *r);
     parts.into_iter().map(|(_, r)| r).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_protocol_simulates_by_euler_on_the_derived_filtering_and_judges_on_the_rk4_loop() {
+        let study = Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/birdy/study.toml")).unwrap();
+        // BIRDy's integrator inside the iterations; the data's own for the figures of merit.
+        assert_eq!(study.closed_loop().integrator, Integrator::Euler);
+        assert_eq!(study.data_loop().integrator, Integrator::Rk4);
+        for m in [StudyMethod::Iv, StudyMethod::Didim, StudyMethod::IvLmi, StudyMethod::DidimLmi, StudyMethod::OlsFiltered] {
+            let o = options(&study, m);
+            assert!(o.processing.lowpass_cutoff.is_none() && o.processing.decimate.is_none(), "{m:?} on the derived filtering");
+        }
+        for m in [StudyMethod::Ols, StudyMethod::Wls] {
+            assert_eq!(options(&study, m).processing.decimate, Some(1), "{m:?} unfiltered");
+        }
+        let unfiltered = Study { didim_filtered: false, iv_filtered: false, ..study };
+        for m in [StudyMethod::Iv, StudyMethod::Didim] {
+            assert_eq!(options(&unfiltered, m).processing.decimate, Some(1), "{m:?} unfiltered as BIRDy");
+        }
+    }
 }
