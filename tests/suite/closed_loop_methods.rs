@@ -177,7 +177,7 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
         // d_q is a number, or absent with the reason (a mean estimate that is no robot).
         assert!(m.d_q_pct.is_finite() != m.d_q_unavailable.is_some(), "{}: d_q {} ({:?})", m.method, m.d_q_pct, m.d_q_unavailable);
     }
-    // Measured on 100 datasets: OLS 49 %, IV-LMI 15.5 %, DIDIM-LMI 12.2 % (README).
+    // Measured on 100 datasets: OLS 49.0 %, IV-LMI 17.2 %, DIDIM-LMI 17.0 % (README).
     let (ols, iv_lmi) = (get("ols"), get("iv-lmi"));
     assert_eq!(iv_lmi.converged_pct, 100.0);
     assert!(iv_lmi.e_beta_pct < 0.5 * ols.e_beta_pct, "{} against {}", iv_lmi.e_beta_pct, ols.e_beta_pct);
