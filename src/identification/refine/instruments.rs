@@ -56,8 +56,7 @@ fn decimated_series(obs: &Observation, inputs: &LoopInputs, robot: &crate::model
     let states = inputs.closed_loop.states_at(robot, inputs.t_start[e], t)?;
     let series = structural_series(inputs.model, pm, &states.q, &states.qd, &states.qdd, p.threads);
     let inputs_: Vec<&[f64]> = series.chunks(t.len().max(1)).collect();
-    let rest = crate::identification::observation::rest_before_decimation(log, p, &x.settled)?;
-    let zero: Vec<Option<&[bool]>> = match &rest {
+    let zero: Vec<Option<&[bool]>> = match &inputs.rest[e] {
         Some(rest) => pm.structure.iter().map(|en| rest[en.row].as_deref()).collect(),
         None => Vec::new(),
     };

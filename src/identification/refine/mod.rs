@@ -138,6 +138,9 @@ pub struct LoopInputs<'a> {
     /// The experiments' logs and processing (a decimated experiment's simulated regressor
     /// goes through the same decimation).
     pub logs: &'a [crate::identification::Log],
+    /// Per experiment, the measured rest samples its dead band zeroes before the decimation
+    /// (none when it has no such dead band): the same zeros in `W_s` at every iteration.
+    pub rest: &'a [Option<Vec<Option<Vec<bool>>>>],
     pub processing: &'a crate::identification::Processing,
     pub estimation: &'a crate::identification::Estimation,
 }

@@ -6,6 +6,7 @@ use crate::consistency::{prior_of, ConsistencyMode};
 use crate::error::{Error, Result};
 use crate::identification::config::IdentifyOptions;
 use crate::identification::log::Log;
+use crate::identification::observation::rest_before_decimation;
 use crate::identification::ls::LsSolution;
 use crate::identification::solve::wls_weights;
 use crate::identification::{Observation, ObservationMatrix};
@@ -25,6 +26,7 @@ pub(crate) fn stage(model: &Model, pm: &ParameterModel, logs: &[Log], obs: &Obse
     let weights = weights.map_or_else(|| if model.dof() > 1 { wls_weights(obs, solution, model.dof()) } else { vec![1.0] }, |w| w.to_vec());
     let prior = prior_of(model, pm);
     let t_start: Vec<f64> = logs.iter().map(|l| l.t[0]).collect();
+    let rest = logs.iter().zip(&obs.experiments).map(|(l, x)| if x.settled.decimate > 1 { rest_before_decimation(l, &opts.processing, &x.settled) } else { Ok(None) }).collect::<Result<Vec<_>>>()?;
     let inputs = LoopInputs {
         model,
         pm,
@@ -35,6 +37,7 @@ pub(crate) fn stage(model: &Model, pm: &ParameterModel, logs: &[Log], obs: &Obse
         consistency: (opts.estimation.consistency == ConsistencyMode::Lmi).then_some(&opts.consistency),
         prior: &prior,
         logs,
+        rest: &rest,
         processing: &opts.processing,
         estimation: &opts.estimation,
     };
