@@ -106,6 +106,10 @@ pub(super) trait Lanes<const L: usize>: Copy {
     fn add(self, o: Self) -> Self;
     fn sub(self, o: Self) -> Self;
     fn mul(self, o: Self) -> Self;
+    /// Each lane whose `zero` entry is true set to `+0.0`, the others unchanged (a select).
+    fn zero_where(self, zero: &[bool; L]) -> Self;
+    /// The `L x L` transpose: lane `l` of result `i` is lane `i` of `rows[l]`.
+    fn transpose(rows: [Self; L]) -> [Self; L];
 }
 
 /// Lanes as a plain array (any width; the compiler vectorises what it can).
@@ -136,6 +140,14 @@ impl<const L: usize> Lanes<L> for Portable<L> {
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
         Portable(std::array::from_fn(|l| self.0[l] * o.0[l]))
+    }
+    #[inline(always)]
+    fn zero_where(self, zero: &[bool; L]) -> Self {
+        Portable(std::array::from_fn(|l| if zero[l] { 0.0 } else { self.0[l] }))
+    }
+    #[inline(always)]
+    fn transpose(rows: [Self; L]) -> [Self; L] {
+        std::array::from_fn(|i| Portable(std::array::from_fn(|l| rows[l].0[i])))
     }
 }
 
@@ -179,6 +191,17 @@ pub(super) mod x86 {
         fn mul(self, o: Self) -> Self {
             unsafe { Avx512(_mm512_mul_pd(self.0, o.0)) }
         }
+        #[inline(always)]
+        fn zero_where(self, zero: &[bool; 8]) -> Self {
+            // The eight bools (bytes 0 or 1) as one word, their low bits gathered into a mask.
+            let bytes = u64::from_le_bytes(zero.map(u8::from));
+            let set = (bytes.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u8;
+            unsafe { Avx512(_mm512_maskz_mov_pd(!set, self.0)) }
+        }
+        #[inline(always)]
+        fn transpose(rows: [Self; 8]) -> [Self; 8] {
+            unsafe { crate::simd::transpose::x86::transpose8(rows.map(|r| r.0)).map(Avx512) }
+        }
     }
 
     impl Lanes<4> for Avx2 {
@@ -206,6 +229,16 @@ pub(super) mod x86 {
         fn mul(self, o: Self) -> Self {
             unsafe { Avx2(_mm256_mul_pd(self.0, o.0)) }
         }
+        #[inline(always)]
+        fn zero_where(self, zero: &[bool; 4]) -> Self {
+            // All-ones where a lane is kept, as the blend's mask.
+            let keep = zero.map(|z| if z { 0.0 } else { f64::from_bits(u64::MAX) });
+            unsafe { Avx2(_mm256_and_pd(self.0, _mm256_loadu_pd(keep.as_ptr()))) }
+        }
+        #[inline(always)]
+        fn transpose(rows: [Self; 4]) -> [Self; 4] {
+            unsafe { crate::simd::transpose::x86::transpose4(rows.map(|r| r.0)).map(Avx2) }
+        }
     }
 }
 
@@ -227,11 +260,7 @@ pub(super) fn run<const L: usize, V: Lanes<L>>(f: &Prepared, xs: &[&[f64]], zero
         let mut state = None;
         for b0 in (0..len).step_by(BLOCK) {
             let block = b0..(b0 + BLOCK).min(len);
-            if zeros.iter().any(Option::is_some) {
-                extend_lanes_zeroed(&mut ext, chunk, zeros, pad, block.clone());
-            } else {
-                extend_lanes(&mut ext, chunk, pad, block.clone());
-            }
+            extend_lanes_tiled::<L, V>(&mut ext, chunk, zeros, pad, block.clone());
             let st = state.get_or_insert_with(|| State::initial(f, ext[0]));
             st.advance::<V>(f, &mut ext[block], false);
         }
@@ -320,6 +349,66 @@ fn extend_lanes<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], pad: usi
 /// reflects the zeroed values, as it would a zeroed copy's).
 fn extend_lanes_zeroed<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], zero: Zero, pad: usize, range: std::ops::Range<usize>) {
     extend_lanes_with(ext, chunk.len(), chunk[0].len(), pad, range, |lane, i| if zero[lane].is_some_and(|z| z[i]) { 0.0 } else { chunk[lane][i] });
+}
+
+/// [`extend_lanes`] (and [`extend_lanes_zeroed`] where `zero` marks samples) with the
+/// samples inside the signals moved in tiles when the chunk fills every lane: each signal's
+/// next `L` samples loaded as one register, the marked ones cleared, the `L x L` tile
+/// transposed into `L` samples of lanes. The same values bit for bit (loads, selects and
+/// shuffles); the padding, a partial chunk and a tail shorter than a tile go sample by
+/// sample. (Element by element, with the mask tested per value, the filling had been half of
+/// a decimation's time.)
+#[inline(always)]
+fn extend_lanes_tiled<const L: usize, V: Lanes<L>>(ext: &mut [[f64; L]], chunk: &[&[f64]], zero: Zero, pad: usize, range: std::ops::Range<usize>) {
+    let masked = zero.iter().any(Option::is_some);
+    let by_sample = |ext: &mut [[f64; L]], r: std::ops::Range<usize>| {
+        if masked {
+            extend_lanes_zeroed(ext, chunk, zero, pad, r);
+        } else {
+            extend_lanes(ext, chunk, pad, r);
+        }
+    };
+    let n = chunk[0].len();
+    let inner = range.start.max(pad)..range.end.min(pad + n);
+    if chunk.len() < L || inner.len() < L {
+        by_sample(ext, range);
+        return;
+    }
+    let tiles_end = inner.start + inner.len() / L * L;
+    by_sample(ext, range.start..inner.start);
+    for k in (inner.start..tiles_end).step_by(L) {
+        let i = k - pad;
+        for x in chunk {
+            prefetch(x, i + PREFETCH);
+        }
+        let rows: [V; L] = std::array::from_fn(|l| {
+            let x = V::load(chunk[l][i..i + L].try_into().expect("a tile of L samples"));
+            match zero.get(l).copied().flatten() {
+                Some(z) => x.zero_where(z[i..i + L].try_into().expect("a tile of L samples")),
+                None => x,
+            }
+        });
+        for (s, v) in V::transpose(rows).into_iter().enumerate() {
+            v.store(&mut ext[k + s]);
+        }
+    }
+    by_sample(ext, tiles_end..range.end);
+}
+
+/// How far ahead of the tile the signals are fetched into the cache [samples]: a block (the
+/// filter works on the block in between). The series of a decimation are read from memory
+/// (a selection holds hundreds of megabytes of them); without the hint a decimation of 181
+/// series of 45 000 samples took 12-15 ms, with it 7-9 ms (2 threads on the 2-core VM).
+const PREFETCH: usize = BLOCK;
+
+/// A hint to fetch `x[at]`'s cache line (nothing past the end, nothing off x86-64).
+#[inline(always)]
+fn prefetch(x: &[f64], at: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v) = x.get(at) {
+        // SAFETY: a prefetch of an address inside the slice; SSE is part of x86-64.
+        unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>((v as *const f64).cast()) };
+    }
 }
 
 /// [`extend_lanes`] of `lanes` signals of `n` samples read through `at(lane, sample)`.
@@ -492,5 +581,41 @@ mod tests {
         }
         assert_eq!(run::<1, Portable<1>>(&prepared, &refs, &[], pad, Keep::ALL), all);
         assert_eq!(run::<8, Portable<8>>(&prepared, &refs, &[], pad, Keep::ALL), all);
+    }
+
+    /// The tiled filling of the lanes, with and without masks, at every width the machine
+    /// runs: the values of the one-lane filling of zeroed copies, bit for bit (signals whose
+    /// length is no multiple of a tile, a partial last chunk, masks on some signals only,
+    /// runs of masked samples across tiles and blocks, negative zeros and a NaN kept).
+    #[test]
+    fn tiled_lanes_fill_as_the_sample_by_sample_copy_does() {
+        let mut xs = signals(19, 1037);
+        xs[2][5] = -0.0;
+        xs[4][600] = f64::NAN;
+        let masks: Vec<Vec<bool>> = (0..19).map(|s| (0..1037).map(|k| (k / (7 + s)) % 3 == 0 || k % 11 == s % 11).collect()).collect();
+        let zero: Vec<Option<&[bool]>> = (0..19).map(|s| (s % 4 != 1).then_some(masks[s].as_slice())).collect();
+        let copies: Vec<Vec<f64>> = xs.iter().zip(&zero).map(|(x, z)| x.iter().enumerate().map(|(k, v)| if z.is_some_and(|z| z[k]) { 0.0 } else { *v }).collect()).collect();
+        let (refs, crefs): (Vec<&[f64]>, Vec<&[f64]>) = (xs.iter().map(|x| x.as_slice()).collect(), copies.iter().map(|x| x.as_slice()).collect());
+        let tf = cheby1(8, 0.05, 0.1).unwrap();
+        let prepared = crate::signal::filtfilt::prepare_tf(&tf).unwrap();
+        let pad = Padding::Matlab.len(&tf);
+        let bits = |v: Vec<Vec<f64>>| -> Vec<Vec<u64>> { v.into_iter().map(|x| x.into_iter().map(f64::to_bits).collect()).collect() };
+        let expected = bits(run::<1, Portable<1>>(&prepared, &crefs, &[], pad, Keep::ALL));
+        assert_eq!(bits(run::<1, Portable<1>>(&prepared, &refs, &zero, pad, Keep::ALL)), expected);
+        assert_eq!(bits(run::<4, Portable<4>>(&prepared, &refs, &zero, pad, Keep::ALL)), expected);
+        assert_eq!(bits(run::<8, Portable<8>>(&prepared, &refs, &zero, pad, Keep::ALL)), expected);
+        assert_eq!(bits(run::<8, Portable<8>>(&prepared, &crefs, &[], pad, Keep::ALL)), expected);
+        assert_eq!(bits(filtfilt_lanes(&prepared, &refs, &zero, pad, Keep::ALL, 2)), expected);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has just been found to support AVX2.
+                assert_eq!(bits(unsafe { run_avx2(&prepared, &refs, &zero, pad, Keep::ALL) }), expected);
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU has just been found to support AVX-512F.
+                assert_eq!(bits(unsafe { run_avx512(&prepared, &refs, &zero, pad, Keep::ALL) }), expected);
+            }
+        }
     }
 }

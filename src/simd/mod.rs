@@ -27,7 +27,7 @@ pub fn widest<R>(f: impl FnOnce() -> R) -> R {
 mod atan;
 mod lanes;
 mod stream;
-mod transpose;
+pub(crate) mod transpose;
 mod trig;
 
 pub use atan::atan_slice;

@@ -84,8 +84,56 @@ fn transpose<const L: usize>(lanes: &[F64s<L>], rows: &mut [f64], start: usize, 
 }
 
 #[cfg(target_arch = "x86_64")]
-mod x86 {
+pub(crate) mod x86 {
     use std::arch::x86_64::*;
+
+    /// The 8 x 8 transpose of eight registers: entry `l` of result `i` is entry `i` of `r[l]`.
+    ///
+    /// # Safety
+    /// Only for code compiled with AVX-512F on a CPU that has it.
+    #[inline(always)]
+    pub(crate) unsafe fn transpose8(r: [__m512d; 8]) -> [__m512d; 8] {
+        // Pairs of entries within 128-bit lanes, then 128-bit lanes gathered twice.
+        let t: [__m512d; 8] = std::array::from_fn(|i| {
+            let (a, b) = (r[i / 2 * 2], r[i / 2 * 2 + 1]);
+            if i % 2 == 0 { _mm512_unpacklo_pd(a, b) } else { _mm512_unpackhi_pd(a, b) }
+        });
+        // t[0] = (r0,r1) of lanes 0 2 4 6; t[1] of lanes 1 3 5 7; t[2], t[3] for (r2,r3)...
+        let u0 = _mm512_shuffle_f64x2::<0x88>(t[0], t[2]);
+        let u1 = _mm512_shuffle_f64x2::<0xDD>(t[0], t[2]);
+        let u2 = _mm512_shuffle_f64x2::<0x88>(t[1], t[3]);
+        let u3 = _mm512_shuffle_f64x2::<0xDD>(t[1], t[3]);
+        let v0 = _mm512_shuffle_f64x2::<0x88>(t[4], t[6]);
+        let v1 = _mm512_shuffle_f64x2::<0xDD>(t[4], t[6]);
+        let v2 = _mm512_shuffle_f64x2::<0x88>(t[5], t[7]);
+        let v3 = _mm512_shuffle_f64x2::<0xDD>(t[5], t[7]);
+        [
+            _mm512_shuffle_f64x2::<0x88>(u0, v0),
+            _mm512_shuffle_f64x2::<0x88>(u2, v2),
+            _mm512_shuffle_f64x2::<0x88>(u1, v1),
+            _mm512_shuffle_f64x2::<0x88>(u3, v3),
+            _mm512_shuffle_f64x2::<0xDD>(u0, v0),
+            _mm512_shuffle_f64x2::<0xDD>(u2, v2),
+            _mm512_shuffle_f64x2::<0xDD>(u1, v1),
+            _mm512_shuffle_f64x2::<0xDD>(u3, v3),
+        ]
+    }
+
+    /// The 4 x 4 transpose of four registers (AVX).
+    ///
+    /// # Safety
+    /// Only for code compiled with AVX on a CPU that has it.
+    #[inline(always)]
+    pub(crate) unsafe fn transpose4(r: [__m256d; 4]) -> [__m256d; 4] {
+        let (t0, t1) = (_mm256_unpacklo_pd(r[0], r[1]), _mm256_unpackhi_pd(r[0], r[1]));
+        let (t2, t3) = (_mm256_unpacklo_pd(r[2], r[3]), _mm256_unpackhi_pd(r[2], r[3]));
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
+    }
 
     /// Blocks of 8 entries x 8 lanes for entries `start..end` (a multiple of 8 long).
     #[target_feature(enable = "avx512f")]
@@ -100,30 +148,7 @@ mod x86 {
                 }
                 continue;
             }
-            // Pairs of entries within 128-bit lanes, then 128-bit lanes gathered twice.
-            let t: [__m512d; 8] = std::array::from_fn(|i| {
-                let (a, b) = (r[i / 2 * 2], r[i / 2 * 2 + 1]);
-                if i % 2 == 0 { _mm512_unpacklo_pd(a, b) } else { _mm512_unpackhi_pd(a, b) }
-            });
-            // t[0] = (r0,r1) of lanes 0 2 4 6; t[1] of lanes 1 3 5 7; t[2], t[3] for (r2,r3)...
-            let u0 = _mm512_shuffle_f64x2::<0x88>(t[0], t[2]);
-            let u1 = _mm512_shuffle_f64x2::<0xDD>(t[0], t[2]);
-            let u2 = _mm512_shuffle_f64x2::<0x88>(t[1], t[3]);
-            let u3 = _mm512_shuffle_f64x2::<0xDD>(t[1], t[3]);
-            let v0 = _mm512_shuffle_f64x2::<0x88>(t[4], t[6]);
-            let v1 = _mm512_shuffle_f64x2::<0xDD>(t[4], t[6]);
-            let v2 = _mm512_shuffle_f64x2::<0x88>(t[5], t[7]);
-            let v3 = _mm512_shuffle_f64x2::<0xDD>(t[5], t[7]);
-            let lanes = [
-                _mm512_shuffle_f64x2::<0x88>(u0, v0),
-                _mm512_shuffle_f64x2::<0x88>(u2, v2),
-                _mm512_shuffle_f64x2::<0x88>(u1, v1),
-                _mm512_shuffle_f64x2::<0x88>(u3, v3),
-                _mm512_shuffle_f64x2::<0xDD>(u0, v0),
-                _mm512_shuffle_f64x2::<0xDD>(u2, v2),
-                _mm512_shuffle_f64x2::<0xDD>(u1, v1),
-                _mm512_shuffle_f64x2::<0xDD>(u3, v3),
-            ];
+            let lanes = transpose8(r);
             for (l, x) in lanes.into_iter().enumerate() {
                 store(dst.add(l * m + k), x);
             }
@@ -143,14 +168,7 @@ mod x86 {
                 }
                 continue;
             }
-            let (t0, t1) = (_mm256_unpacklo_pd(r[0], r[1]), _mm256_unpackhi_pd(r[0], r[1]));
-            let (t2, t3) = (_mm256_unpacklo_pd(r[2], r[3]), _mm256_unpackhi_pd(r[2], r[3]));
-            let lanes = [
-                _mm256_permute2f128_pd::<0x20>(t0, t2),
-                _mm256_permute2f128_pd::<0x20>(t1, t3),
-                _mm256_permute2f128_pd::<0x31>(t0, t2),
-                _mm256_permute2f128_pd::<0x31>(t1, t3),
-            ];
+            let lanes = transpose4(r);
             for (l, x) in lanes.into_iter().enumerate() {
                 store(dst.add(l * m + k), x);
             }
