@@ -4,10 +4,12 @@
 
 mod cascade;
 mod ctc;
+mod mean_command;
 mod pd;
 
 pub use cascade::Cascade;
 pub use ctc::{Ctc, EdotMode};
+pub use mean_command::pd_mean_command;
 pub use pd::Pd;
 
 /// A discrete-time joint controller running at a fixed period.

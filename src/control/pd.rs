@@ -40,6 +40,13 @@ impl Pd {
     }
 }
 
+impl Pd {
+    /// The control period `T`.
+    pub fn period(&self) -> f64 {
+        self.dt
+    }
+}
+
 impl Controller for Pd {
     fn command(&mut self, q: &[f64], qr: &[f64], qdr: &[f64], _qddr: &[f64], tau: &mut [f64]) {
         if !self.started {
