@@ -49,6 +49,9 @@ pub fn run(cmd: StudyCommand) -> Result<()> {
     for l in &levels {
         print!("{}", table(l));
     }
+    if s.torque == idim::study::StudyTorque::MeanCommand {
+        println!("\ntorque: the PD's mean command over each log period, rebuilt from the logged readings (the logged torque and its noise unused)");
+    }
     println!("\nd_beta: (2/b) sum |b_i - b*_i| / (|b*_i| + |b_i|) (floored by the true zeros); e_beta:");
     println!("||S (b - b*)|| / ||S b*||, S the noise-free regressor's column norms, per dataset; e_b(mean):");
     println!("e_beta of the mean estimate (its bias); d_tau, d_q: the mean estimate on the noise-free loop");
@@ -57,7 +60,11 @@ pub fn run(cmd: StudyCommand) -> Result<()> {
         println!("plot written to {}", p.display());
     }
     if let Some(p) = &args.json {
-        let v = serde_json::json!({ "runs": runs, "levels": levels });
+        let torque = match s.torque {
+            idim::study::StudyTorque::Logged => "logged",
+            idim::study::StudyTorque::MeanCommand => "mean-command",
+        };
+        let v = serde_json::json!({ "runs": runs, "torque": torque, "levels": levels });
         std::fs::write(p, serde_json::to_string_pretty(&v).expect("figures serialise")).map_err(|e| idim::error::Error::io(p, e))?;
         println!("figures written to {}", p.display());
     }

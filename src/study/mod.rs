@@ -9,4 +9,4 @@ mod merit;
 mod starts;
 
 pub use merit::{MethodSummary, RunResult};
-pub use montecarlo::{run, LevelSummary, Study, StudyMethod};
+pub use montecarlo::{run, LevelSummary, Study, StudyMethod, StudyTorque};

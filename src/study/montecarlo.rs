@@ -94,6 +94,8 @@ struct StudyFile {
     iv_filtered: bool,
     #[serde(default = "d_didim_filtered")]
     didim_filtered: bool,
+    #[serde(default)]
+    torque: StudyTorque,
     #[serde(rename = "level")]
     levels: Vec<Level>,
 }
@@ -128,6 +130,19 @@ fn d_didim_filtered() -> bool {
     true
 }
 
+/// The torque every method regresses.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StudyTorque {
+    /// The logged command of one control tick per log sample, torque noise added (BIRDy's).
+    #[default]
+    Logged,
+    /// The PD's mean command over each log period, rebuilt from the logged readings and the
+    /// reference ([`crate::control::pd_mean_command`]); the logged torque and its noise unused,
+    /// the log one sample shorter.
+    MeanCommand,
+}
+
 /// A loaded study: the closed loop, the truth, the parameters and the protocol's settings.
 pub struct Study {
     pub scenario: Scenario,
@@ -156,6 +171,8 @@ pub struct Study {
     /// same e_beta at 1e-4 deg and within 6 % at 1e-3 and 1e-2 deg as unfiltered, in 0.6
     /// times the time), or unfiltered as BIRDy runs it (false).
     pub didim_filtered: bool,
+    /// The logged torque (BIRDy's) or the PD's mean command over each log period.
+    pub torque: StudyTorque,
 }
 
 impl Study {
@@ -187,7 +204,7 @@ impl Study {
         let truth = scenario.plant.load()?;
         let parameters = ParameterModel::with_spec(&truth, &ParameterSpec::new(FrictionModel::Symmetric, false), &Default::default())?;
         let methods = f.methods.unwrap_or_else(|| StudyMethod::ALL.to_vec());
-        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, iv_filtered: f.iv_filtered, didim_filtered: f.didim_filtered })
+        Ok(Study { scenario, truth, parameters, runs: f.runs, seed: f.seed, start_noise: f.start_noise, drop: f.drop, methods, levels: f.levels, tolerance: f.tolerance, iterations: f.iterations, integrator: f.integrator, iv_filtered: f.iv_filtered, didim_filtered: f.didim_filtered, torque: f.torque })
     }
 
     /// The closed loop as an identification config describes it (IDIM-IV and DIDIM simulate
@@ -236,7 +253,28 @@ fn dataset(study: &Study, level: &Level, level_index: usize, run: usize) -> Resu
         let normal = Normal::new(0.0, level.torque_noise).expect("a positive standard deviation");
         tau.iter_mut().flatten().for_each(|v| *v += normal.sample(&mut rng));
     }
-    Ok(Log { source: format!("level {} run {}", level_index + 1, run + 1), dt: 1.0 / study.log_rate(), t: sim.t, q: sim.q, qd: None, qdd: None, tau, jitter: None })
+    let (mut t, mut q) = (sim.t, sim.q);
+    if study.torque == StudyTorque::MeanCommand {
+        tau = mean_command(study, &t, &q)?;
+        t.pop();
+        q.iter_mut().for_each(|x| {
+            x.pop();
+        });
+    }
+    Ok(Log { source: format!("level {} run {}", level_index + 1, run + 1), dt: 1.0 / study.log_rate(), t, q, qd: None, qdd: None, tau, jitter: None })
+}
+
+/// Control ticks per log period.
+fn ticks_per_sample(study: &Study) -> usize {
+    (study.scenario.rate / study.log_rate()).round() as usize
+}
+
+/// The PD's mean command over each log period of a dataset (one fewer than its samples).
+fn mean_command(study: &Study, t: &[f64], q: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    let s = &study.scenario;
+    let pd = s.controller.pd(study.truth.dof(), 1.0 / s.rate)?;
+    let reference = s.trajectory(&study.truth)?;
+    crate::control::pd_mean_command(&pd, reference.as_ref(), t, q, ticks_per_sample(study))
 }
 
 /// The identification options of `method` in this protocol.
@@ -257,9 +295,13 @@ fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
         p.select = false;
     }
     // The torque is held over each control period; central differences see the motion's
-    // average there: half a period of offset (DIDIM's simulated regressor has none).
-    if !matches!(method, StudyMethod::Didim | StudyMethod::DidimLmi) {
-        p.torque_delay = Some(TorqueDelay::Seconds(-0.5 / study.scenario.rate));
+    // average there: half a period of offset (DIDIM's simulated regressor has none). The
+    // mean command after a sample is centred `per / 2 + 1` periods after it, for every method.
+    let period = 1.0 / study.scenario.rate;
+    match study.torque {
+        StudyTorque::Logged if !matches!(method, StudyMethod::Didim | StudyMethod::DidimLmi) => p.torque_delay = Some(TorqueDelay::Seconds(-0.5 * period)),
+        StudyTorque::Logged => {}
+        StudyTorque::MeanCommand => p.torque_delay = Some(TorqueDelay::Seconds(-(0.5 * ticks_per_sample(study) as f64 + 1.0) * period)),
     }
     o.estimation.weighting = if method == StudyMethod::Ols || method == StudyMethod::OlsFiltered { Weighting::Ols } else { Weighting::Wls };
     o.refinement.method = match method {
@@ -459,6 +501,17 @@ mod tests {
         }
         for m in [StudyMethod::Ols, StudyMethod::Wls] {
             assert_eq!(options(&study, m).processing.decimate, Some(1), "{m:?} unfiltered");
+        }
+        // BIRDy's logged torque: held over a period, central differences see its middle; DIDIM's
+        // simulated regressor has no offset.
+        assert_eq!(study.torque, StudyTorque::Logged);
+        assert_eq!(options(&study, StudyMethod::Ols).processing.torque_delay, Some(TorqueDelay::Seconds(-1e-4)));
+        assert_eq!(options(&study, StudyMethod::Didim).processing.torque_delay, None);
+        // The mean command over ticks 1..=5 after a sample is centred 3.5 periods after it.
+        let mean = Study { torque: StudyTorque::MeanCommand, ..Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/birdy/study.toml")).unwrap() };
+        for m in StudyMethod::ALL {
+            let d = options(&mean, m).processing.torque_delay;
+            assert!(matches!(d, Some(TorqueDelay::Seconds(s)) if (s + 7e-4).abs() < 1e-15), "{m:?}: {d:?}");
         }
         let unfiltered = Study { didim_filtered: false, iv_filtered: false, ..study };
         for m in [StudyMethod::Iv, StudyMethod::Didim] {

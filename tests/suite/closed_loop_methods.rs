@@ -184,6 +184,26 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
     assert!(iv_lmi.iterations >= 1.0 && iv_lmi.simulations >= iv_lmi.iterations);
 }
 
+/// At 1e-2 deg the logged torque, one tick's command in five, carries the PD's derivative
+/// noise aliased white; regressing the PD's mean command over each log period instead takes
+/// filtered IDIM-LS and DIDIM from above 20 % to below 10 % (measured on 100 datasets: 55.3 ->
+/// 2.46 % and 38.5 -> 4.52 %, README).
+#[test]
+fn the_mean_command_removes_the_aliased_derivative_noise_at_high_noise() {
+    let mut e_beta = Vec::new();
+    for file in ["birdy/study.toml", "birdy/study-mean-command.toml"] {
+        let mut study = idim::study::Study::load(&example(file)).unwrap();
+        study.methods = vec![idim::study::StudyMethod::OlsFiltered, idim::study::StudyMethod::Didim];
+        let levels = idim::study::run(&study, Some(2), &[3], |_, _| {}).unwrap();
+        assert_eq!(levels[0].position_noise_deg, 1e-2);
+        e_beta.push(levels[0].methods.iter().map(|m| (m.method.clone(), m.e_beta_pct)).collect::<Vec<_>>());
+    }
+    eprintln!("logged {:?}, mean command {:?}", e_beta[0], e_beta[1]);
+    for ((name, logged), (_, mean)) in e_beta[0].iter().zip(&e_beta[1]) {
+        assert!(*logged > 20.0 && *mean < 10.0, "{name}: e_beta {logged} % on the logged torque, {mean} % on the mean command");
+    }
+}
+
 #[test]
 fn identify_with_didim_says_what_it_ran_in_the_console_and_the_json() {
     let dir = std::env::temp_dir().join(format!("idim-didim-cli-{}", std::process::id()));
