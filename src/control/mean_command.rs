@@ -2,7 +2,7 @@
 //! loop runs `per` times faster than the log (BIRDy's PD at 5 kHz logged at 1 kHz).
 //!
 //! A logged torque sample is the command of one control tick. With a derivative gain on the
-//! noisy reading, `Kd (q_m(i) - q_m(i-1)) / T` swings by `sqrt(2) Kd sigma / T` from tick to
+//! noisy reading, `K_tau Kd (q_m(i) - q_m(i-1)) / T` swings by `sqrt(2) K_tau Kd sigma / T` from tick to
 //! tick (113 N m rms on the TX40's joint 1 at 1e-2 deg), and one tick in `per` sampled is
 //! that noise aliased white into the log; what moves the robot is the command over the whole
 //! period. Its mean over ticks `i = 1..per` after log sample `k`, held from `t_k + T` to

@@ -38,9 +38,7 @@ impl Pd {
         }
         Ok(Pd { kp: kp.to_vec(), kd: kd.to_vec(), gain: gain.to_vec(), saturation: saturation.to_vec(), dt, prev_q: vec![0.0; n], started: false })
     }
-}
 
-impl Pd {
     /// The control period `T`.
     pub fn period(&self) -> f64 {
         self.dt

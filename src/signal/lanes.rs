@@ -356,8 +356,9 @@ fn extend_lanes_zeroed<const L: usize>(ext: &mut [[f64; L]], chunk: &[&[f64]], z
 /// next `L` samples loaded as one register, the marked ones cleared, the `L x L` tile
 /// transposed into `L` samples of lanes. The same values bit for bit (loads, selects and
 /// shuffles); the padding, a partial chunk and a tail shorter than a tile go sample by
-/// sample. (Element by element, with the mask tested per value, the filling had been half of
-/// a decimation's time.)
+/// sample. Each series is fetched a block ahead ([`PREFETCH`]): the filling had been half of
+/// a decimation's time, waiting on the series' reads from memory (the tiles alone measured
+/// the same as the sample-by-sample copy; they give the prefetch one line per series a tile).
 #[inline(always)]
 fn extend_lanes_tiled<const L: usize, V: Lanes<L>>(ext: &mut [[f64; L]], chunk: &[&[f64]], zero: Zero, pad: usize, range: std::ops::Range<usize>) {
     let masked = zero.iter().any(Option::is_some);
