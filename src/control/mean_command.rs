@@ -31,6 +31,9 @@ pub fn pd_mean_command(pd: &Pd, reference: &dyn Trajectory, t: &[f64], q: &[Vec<
     if per == 0 || t.len() < 2 || q.iter().any(|x| x.len() != t.len()) || n != pd.kp.len() || reference.dof() != n {
         return Err(Error::setting("closed_loop", format!("the mean command needs per-joint readings for the {} joints at every logged time, at least two samples, and ticks per log period >= 1", pd.kp.len())));
     }
+    if let Some((j, k)) = (0..n).flat_map(|j| (0..t.len()).map(move |k| (j, k))).find(|&(j, k)| !(q[j][k].is_finite() && t[k].is_finite())) {
+        return Err(Error::setting("closed_loop", format!("joint {}'s reading at sample {k} (t = {} s) is {}: the mean command needs finite readings and times", j + 1, t[k], q[j][k])));
+    }
     let (mut qr, mut qdr, mut qddr) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut out = vec![Vec::with_capacity(t.len() - 1); n];
     let (mut error, mut qd_ref) = (vec![0.0; n], vec![0.0; n]);
@@ -128,5 +131,19 @@ mod tests {
         let reference = s.trajectory(&plant).unwrap();
         let e = pd_mean_command(&pd, reference.as_ref(), &log.t[2500..2511], &log.q.iter().map(|x| x[2500..2511].to_vec()).collect::<Vec<_>>(), 5).unwrap_err().to_string();
         assert!(e.contains("controller.saturation"), "{e}");
+    }
+
+    #[test]
+    fn a_reading_that_is_no_number_is_refused_by_name() {
+        let (s, log) = every_tick(0.0);
+        let plant = s.plant.load().unwrap();
+        let pd = s.controller.pd(plant.dof(), 1.0 / s.rate).unwrap();
+        let reference = s.trajectory(&plant).unwrap();
+        let mut q: Vec<Vec<f64>> = log.q.iter().map(|x| x[..11].to_vec()).collect();
+        q[2][4] = f64::NAN;
+        let e = pd_mean_command(&pd, reference.as_ref(), &log.t[..11], &q, 5).unwrap_err().to_string();
+        assert!(e.contains("closed_loop") && e.contains("joint 3") && e.contains("sample 4"), "{e}");
+        let e = pd_mean_command(&pd, reference.as_ref(), &log.t[..11], &q[..2], 5).unwrap_err().to_string();
+        assert!(e.contains("closed_loop"), "{e}");
     }
 }
