@@ -60,11 +60,7 @@ pub fn run(cmd: StudyCommand) -> Result<()> {
         println!("plot written to {}", p.display());
     }
     if let Some(p) = &args.json {
-        let torque = match s.torque {
-            idim::study::StudyTorque::Logged => "logged",
-            idim::study::StudyTorque::MeanCommand => "mean-command",
-        };
-        let v = serde_json::json!({ "runs": runs, "torque": torque, "levels": levels });
+        let v = serde_json::json!({ "runs": runs, "torque": s.torque, "levels": levels });
         std::fs::write(p, serde_json::to_string_pretty(&v).expect("figures serialise")).map_err(|e| idim::error::Error::io(p, e))?;
         println!("figures written to {}", p.display());
     }

@@ -131,7 +131,7 @@ fn d_didim_filtered() -> bool {
 }
 
 /// The torque every method regresses.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StudyTorque {
     /// The logged command of one control tick per log sample, torque noise added (BIRDy's).
@@ -201,6 +201,8 @@ impl Study {
             Error::Setting { key, message } => Error::setting(key.trim_start_matches("estimation."), message),
             other => other,
         })?;
+        // The ticks of a log period, which the torque delays and the mean command count.
+        scenario.log_every()?;
         let truth = scenario.plant.load()?;
         let parameters = ParameterModel::with_spec(&truth, &ParameterSpec::new(FrictionModel::Symmetric, false), &Default::default())?;
         let methods = f.methods.unwrap_or_else(|| StudyMethod::ALL.to_vec());
@@ -247,24 +249,26 @@ fn dataset(study: &Study, level: &Level, level_index: usize, run: usize) -> Resu
     s.sensors.torque_noise = Vec::new();
     s.seed = dataset_seed(study, level_index, run);
     let sim = crate::simulation::simulate(&s)?;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x7a0_5eed);
-    let mut tau = sim.tau.clone();
-    if level.torque_noise > 0.0 {
-        let normal = Normal::new(0.0, level.torque_noise).expect("a positive standard deviation");
-        tau.iter_mut().flatten().for_each(|v| *v += normal.sample(&mut rng));
-    }
-    let (mut t, mut q) = (sim.t, sim.q);
-    if study.torque == StudyTorque::MeanCommand {
-        tau = mean_command(study, &t, &q)?;
-        t.pop();
-        q.iter_mut().for_each(|x| {
-            x.pop();
-        });
+    let (mut t, mut q, mut tau) = (sim.t, sim.q, sim.tau);
+    match study.torque {
+        StudyTorque::Logged if level.torque_noise > 0.0 => {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x7a0_5eed);
+            let normal = Normal::new(0.0, level.torque_noise).expect("a positive standard deviation");
+            tau.iter_mut().flatten().for_each(|v| *v += normal.sample(&mut rng));
+        }
+        StudyTorque::Logged => {}
+        StudyTorque::MeanCommand => {
+            tau = mean_command(study, &t, &q)?;
+            t.pop();
+            q.iter_mut().for_each(|x| {
+                x.pop();
+            });
+        }
     }
     Ok(Log { source: format!("level {} run {}", level_index + 1, run + 1), dt: 1.0 / study.log_rate(), t, q, qd: None, qdd: None, tau, jitter: None })
 }
 
-/// Control ticks per log period.
+/// Control ticks per log period (a whole number: checked when the study is loaded).
 fn ticks_per_sample(study: &Study) -> usize {
     (study.scenario.rate / study.log_rate()).round() as usize
 }
