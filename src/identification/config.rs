@@ -70,11 +70,13 @@ pub struct Processing {
     pub dt: Option<f64>,
     /// Velocity dead band: rows of a joint whose decimated estimated velocity is below this
     /// (joint units per s) are left out; 0 = none. Default, when a Coulomb term is identified:
-    /// 2 % of each joint's peak speed.
+    /// 2 % of each joint's peak speed, or the speed the low-pass smears into a joint stuck at
+    /// a reversal when that is more ([`super::dead_band`]).
     pub min_velocity: Option<DeadBand>,
     /// The derived dead band (`min_velocity` left out, a Coulomb term identified) as a share
     /// of each joint's peak speed. Default 0.02, and the selection (`select`) scores 0.01 and
-    /// 0.05 beside it; a value given here is used as given.
+    /// 0.05 beside it; a joint whose low-pass smears more into its rests at the reversals
+    /// gets that instead ([`super::dead_band`]).
     pub dead_band_fraction: Option<f64>,
     /// Where the dead band acts: `before-decimation` (the default) zeroes a joint's samples in
     /// the band in `Y` and its rows of `W` alike at the full rate, before the parallel filter;

@@ -20,6 +20,7 @@ mod experiment;
 mod log;
 mod read;
 pub mod settle;
+pub mod dead_band;
 pub mod select;
 mod observation;
 mod states;

@@ -632,7 +632,7 @@ pub fn observe_prepared<'l>(model: &Model, pm: &ParameterModel, log: &'l Log, ps
     let mut shapes = Vec::with_capacity(settled.len());
     for (mut st, p) in settled.into_iter().zip(ps) {
         let (js, peaks) = (&pr.js, &pr.peaks);
-        st.settle_dead_band(p, n, pm.has_coulomb(), || peaks.get_or_init(|| (0..n).map(|j| super::settle::robust_peak_speed(&js.qd(j))).collect()).clone());
+        st.settle_dead_band(p, n, pm.has_coulomb(), || peaks.get_or_init(|| (0..n).map(|j| super::dead_band::robust_peak_speed(&js.qd(j))).collect()).clone());
         shapes.push(Shape::new(model, pm, log, p, st));
     }
     // The full-rate series over the union of the dense shapes' ranges, once.
@@ -758,7 +758,7 @@ fn experiment_warnings(log: &Log, pm: &ParameterModel, st: &Settled, js: &JointS
         for j in 0..js.dof() {
             let v = js.qd(j);
             let s = &v[range.clone()];
-            let peak = super::settle::robust_peak_speed(s);
+            let peak = super::dead_band::robust_peak_speed(s);
             rest += s.iter().filter(|x| x.abs() < 0.02 * peak).count();
             total += s.len();
         }

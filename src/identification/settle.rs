@@ -20,9 +20,10 @@
 //!   twice, which biased the corpus's noisiest case 4-5 fold), and at least 8 B.
 //! - Borders: the transients of the position low-pass and of the decimation filter (their
 //!   impulse responses down to 1e-3 of the peak), at both ends.
-//! - Velocity dead band, when a Coulomb term is identified: 2 % of each joint's peak speed;
-//!   below it `sign(qd)` follows the noise of the estimated velocity while the friction is a
-//!   static force anywhere in `±Fc`.
+//! - Velocity dead band, when a Coulomb term is identified ([`super::dead_band`]): 2 % of
+//!   each joint's peak speed (below it `sign(qd)` follows the noise of the estimated velocity
+//!   while the friction is a static force anywhere in `±Fc`), or the speed the low-pass
+//!   smears into a joint stuck at a reversal when that is more.
 //!
 //! Measured on the defaults corpus (README, "Defaults"): the band of the raw periodogram put
 //! white encoder noise of 1e-4 rad at 470-490 Hz for motion below 1 Hz.
@@ -236,7 +237,8 @@ impl Settled {
     /// The velocity dead band of `n` joints, from their robust peak speeds (`peaks`, asked for only
     /// when the band is derived).
     pub fn settle_dead_band(&mut self, p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Vec<f64>) {
-        let v = dead_band(p, n, coulomb, peaks, &mut self.choices);
+        let fc = (p.derivatives != Derivatives::Logged).then_some(self.lowpass_cutoff);
+        let v = super::dead_band::dead_band(p, n, coulomb, fc, &self.spectra, peaks, &mut self.choices);
         if !v.is_empty() {
             self.min_velocity = v;
         }
@@ -311,39 +313,4 @@ fn borders(p: &Processing, filtered: bool, fc: f64, dt: f64, decimate: usize, ch
         choices.push(Choice { key: "edge_rows".into(), value: edge.to_string(), derived: true, reason: format!("decimated rows left out at {ends}: the decimation filter's transient (its impulse response to 1e-3 over {edge} rows of {decimate} samples), which carries the edge samples' noise into W and not into Y") });
     }
     Ok(Borders { drop_start, drop_end, edge_start, edge_end })
-}
-
-/// A robust peak of a velocity: the 99.5th percentile of its magnitude (the value a sort
-/// would put there, found without the sort); 0 for an empty series.
-pub(super) fn robust_peak_speed(v: &[f64]) -> f64 {
-    let mut s: Vec<f64> = v.iter().map(|x| x.abs()).collect();
-    let k = s.len() * 995 / 1000;
-    if k < s.len() { *s.select_nth_unstable_by(k, f64::total_cmp).1 } else { 0.0 }
-}
-
-/// The derived dead band's share of each joint's peak speed, unless
-/// `processing.dead_band_fraction` gives one.
-pub const DEAD_BAND_FRACTION: f64 = 0.02;
-
-/// The velocity dead band per joint: configured (one value for all), or a share of each
-/// joint's peak speed ([`DEAD_BAND_FRACTION`]) when a Coulomb term is identified (empty: none).
-fn dead_band(p: &Processing, n: usize, coulomb: bool, peaks: impl FnOnce() -> Vec<f64>, choices: &mut Vec<Choice>) -> Vec<f64> {
-    match &p.min_velocity {
-        Some(b) => {
-            // Checked against the model's joint count when the observation is built.
-            let v = b.per_joint(n, "processing.min_velocity").unwrap_or_else(|_| vec![0.0; n]);
-            let none = v.iter().all(|x| *x == 0.0);
-            choices.push(Choice { key: "min_velocity".into(), value: format!("{v:?}"), derived: false, reason: if none { "set in the config: no dead band".into() } else { "set in the config".into() } });
-            v
-        }
-        None if !coulomb => Vec::new(),
-        None => {
-            let share = p.dead_band_fraction.unwrap_or(DEAD_BAND_FRACTION);
-            let v: Vec<f64> = peaks().iter().map(|p| share * p).collect();
-            let shown: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
-            let given = if p.dead_band_fraction.is_some() { " (processing.dead_band_fraction)" } else { "" };
-            choices.push(Choice { key: "min_velocity".into(), value: format!("[{}]", shown.join(", ")), derived: true, reason: format!("{} % of each joint's peak speed{given}: below it sign(qd) follows the noise of the estimated velocity", 100.0 * share) });
-            v
-        }
-    }
 }

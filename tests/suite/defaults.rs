@@ -184,6 +184,43 @@ fn a_sticking_joint_is_identified_better_with_the_dead_band_before_the_decimatio
 }
 
 #[test]
+fn fast_motion_raises_the_dead_band_to_what_the_low_pass_smears_into_the_rests() {
+    // The corpus's 2-joint arm at 5 Hz (10 harmonics of 0.5 Hz, 1e-4 rad): each joint sticks
+    // at its reversals, and the rules' low-pass (about 60 Hz, at 8 x the band) spreads the
+    // velocity of a joint leaving a rest back into it, about 3-4 % of the peak speed: at the
+    // rules' 2 % the stuck samples with their static friction stay in the fit.
+    let mut errors = (Vec::new(), Vec::new());
+    for seed in 0..4 {
+        let mut c = Case::base(&format!("planar2-5Hz-smear-{seed}"), "planar2");
+        (c.period, c.harmonics, c.duration, c.noise_seed) = (2.0, 10, 20.0, seed);
+        let peaks = score::peak_speeds(&simulate(&c, false));
+        let w = written(c);
+        let derived = w.run("select = false");
+        let st = &derived.identification.observation.experiments[0].settled;
+        let band = st.choices.iter().find(|c| c.key == "min_velocity").unwrap();
+        assert!(band.derived && band.reason.contains("smears"), "{band:?}");
+        assert!(st.min_velocity[0] > 0.025 * peaks[0], "joint 1's dead band {} against its peak speed {}", st.min_velocity[0], peaks[0]);
+        let two = w.run(&format!("select = false\nlowpass_cutoff = {}\ndecimate = {}\nmin_velocity = [{}, {}]", st.lowpass_cutoff, st.decimate, 0.02 * peaks[0], 0.02 * peaks[1]));
+        errors.0.push(w.model_error(&derived));
+        errors.1.push(w.model_error(&two));
+        if seed == 0 {
+            // With the selection: a dead band candidate whose share the smear overrides on
+            // every joint is the same processing as another, and is not scored twice.
+            let r = w.run("");
+            let sel = r.identification.selection.as_ref().unwrap();
+            assert!(sel.refused.iter().any(|x| x.contains("the same processing as")), "{:?}", sel.refused);
+            for (i, a) in sel.candidates.iter().enumerate() {
+                assert!(sel.candidates[..i].iter().all(|b| b.held_out_pct != a.held_out_pct), "{} scored twice: {sel:?}", a.label());
+            }
+        }
+    }
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let (d, two) = (rms(&errors.0), rms(&errors.1));
+    eprintln!("planar2 at 5 Hz: model error {d:.4} % with the smear's dead band, {two:.4} % with 2 %: {errors:?}");
+    assert!(d < 0.9 * two, "{d} against {two}");
+}
+
+#[test]
 fn the_score_within_the_motion_band_ranks_the_quantised_emps_candidates_as_their_true_errors_do() {
     // The EMPS drive with its position quantised to 20 µm: the rules' 40 Hz cut-off against
     // half of it at the same decimation. Their held-back residuals share the torque noise,

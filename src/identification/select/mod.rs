@@ -54,7 +54,8 @@ pub struct Candidate {
     pub lowpass_cutoff_hz: Vec<f64>,
     pub decimate: Vec<usize>,
     /// The derived dead band's share of each joint's peak speed, when this candidate scores
-    /// one other than the default's ([`super::settle::DEAD_BAND_FRACTION`]).
+    /// one other than the default's ([`super::dead_band::DEAD_BAND_FRACTION`]); a joint
+    /// whose low-pass smears more into its rests gets that ([`super::dead_band`]).
     pub dead_band_fraction: Option<f64>,
     /// Relative error [%] of its held-back predictions on each candidate's processing of the
     /// held-back rows, in candidate order.
@@ -118,8 +119,15 @@ pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Lo
             list.extend(candidates::dead_bands(&ctx, at));
         }
         if let Some((more, why)) = candidates::observe(model, pm, logs, validation, opts, &ctx, &mut prepared, &list, false)? {
-            observed.extend(more);
             refused.extend(why);
+            for o in more {
+                // A dead band the low-pass's smear sets on every joint whatever the share: the
+                // same processing again, whose rows would count twice in the scores.
+                match observed.iter().find(|x| x.processes_alike(&o)) {
+                    Some(x) => refused.push(format!("{}: not scored, the same processing as {} (the low-pass's smear sets each joint's dead band)", o.label(), x.label())),
+                    None => observed.push(o),
+                }
+            }
             scores.extend(&observed);
         }
     }
