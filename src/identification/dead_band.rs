@@ -11,7 +11,7 @@
 //!   while still at rest, with `tau_f ~ 0.05 / fc`. At a reversal of motion in the band `B`,
 //!   `a ~ 2 pi B` times the peak speed, so this share is `2 pi B tau_f ~ 0.33 B / fc` (Butterworth
 //!   order 4). It matters for fast motion under a low cut-off: on the 2-joint arm at 5 Hz
-//!   (`B / fc = 0.12`: 4 %) the model error at the rules' setting was 0.147 % with 2 %,
+//!   (2.7 and 4.0 % on its joints) the model error at the rules' setting was 0.147 % with 2 %,
 //!   0.117 % with 5 % (NOTES.md, "The dead band and the low-pass's smear").
 
 use super::config::Processing;

@@ -187,7 +187,7 @@ fn a_sticking_joint_is_identified_better_with_the_dead_band_before_the_decimatio
 fn fast_motion_raises_the_dead_band_to_what_the_low_pass_smears_into_the_rests() {
     // The corpus's 2-joint arm at 5 Hz (10 harmonics of 0.5 Hz, 1e-4 rad): each joint sticks
     // at its reversals, and the rules' low-pass (about 60 Hz, at 8 x the band) spreads the
-    // velocity of a joint leaving a rest back into it, about 3-4 % of the peak speed: at the
+    // velocity of a joint leaving a rest back into it, 2.7 and 4.0 % of the peak speeds: at the
     // rules' 2 % the stuck samples with their static friction stay in the fit.
     let mut errors = (Vec::new(), Vec::new());
     for seed in 0..4 {
