@@ -49,11 +49,6 @@ impl Observed {
         let alike = |a: &Settled, b: &Settled| a.lowpass_cutoff == b.lowpass_cutoff && a.decimate == b.decimate && a.min_velocity == b.min_velocity;
         self.obs.experiments.len() == other.obs.experiments.len() && self.obs.experiments.iter().zip(&other.obs.experiments).all(|(a, b)| alike(&a.settled, &b.settled))
     }
-    /// As shown: its multiples of the rules' settings and its dead band's share.
-    pub fn label(&self) -> String {
-        let band = self.ps.first().and_then(|p| p.dead_band_fraction).map_or(String::new(), |f| format!(", dead band {} %", 100.0 * f));
-        format!("{}{band}", label(self.multiples))
-    }
 }
 
 /// The rules' settings of each experiment, and the most decimation that keeps 20 rows per

@@ -68,15 +68,21 @@ pub struct Candidate {
 impl Candidate {
     /// As shown: whose setting, and its multiples.
     pub fn label(&self) -> String {
-        let setting = match self.multiples {
-            None => "the config's".into(),
-            Some((1.0, 1.0)) => "the rules'".into(),
-            Some((a, b)) => format!("{a} x cut-off, {b} x f_d"),
-        };
-        match self.dead_band_fraction {
-            Some(f) => format!("{setting}, dead band {} %", 100.0 * f),
-            None => setting,
-        }
+        label(self.multiples, self.dead_band_fraction)
+    }
+}
+
+/// A candidate as shown: whose setting, its multiples (none: the config's), its dead band's
+/// share when scored.
+fn label(multiples: Option<(f64, f64)>, dead_band_fraction: Option<f64>) -> String {
+    let setting = match multiples {
+        None => "the config's".into(),
+        Some((1.0, 1.0)) => "the rules'".into(),
+        Some((a, b)) => format!("{a} x cut-off, {b} x f_d"),
+    };
+    match dead_band_fraction {
+        Some(f) => format!("{setting}, dead band {} %", 100.0 * f),
+        None => setting,
     }
 }
 
@@ -123,8 +129,9 @@ pub fn select(model: &Model, pm: &ParameterModel, logs: &[Log], validation: &[Lo
             for o in more {
                 // A dead band the low-pass's smear sets on every joint whatever the share: the
                 // same processing again, whose rows would count twice in the scores.
+                let shown = |x: &Observed| label(x.multiples, x.ps[0].dead_band_fraction);
                 match observed.iter().find(|x| x.processes_alike(&o)) {
-                    Some(x) => refused.push(format!("{}: not scored, the same processing as {} (the low-pass's smear sets each joint's dead band)", o.label(), x.label())),
+                    Some(x) => refused.push(format!("{}: not scored, the same processing as {} (the low-pass's smear sets each joint's dead band)", shown(&o), shown(x))),
                     None => observed.push(o),
                 }
             }
