@@ -268,21 +268,17 @@ fn dataset(study: &Study, level: &Level, level_index: usize, run: usize) -> Resu
     Ok(Log { source: format!("level {} run {}", level_index + 1, run + 1), dt: 1.0 / study.log_rate(), t, q, qd: None, qdd: None, tau, jitter: None })
 }
 
-/// Control ticks per log period (a whole number: checked when the study is loaded).
-fn ticks_per_sample(study: &Study) -> usize {
-    (study.scenario.rate / study.log_rate()).round() as usize
-}
-
 /// The PD's mean command over each log period of a dataset (one fewer than its samples).
 fn mean_command(study: &Study, t: &[f64], q: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
     let s = &study.scenario;
     let pd = s.controller.pd(study.truth.dof(), 1.0 / s.rate)?;
     let reference = s.trajectory(&study.truth)?;
-    crate::control::pd_mean_command(&pd, reference.as_ref(), t, q, ticks_per_sample(study))
+    crate::control::pd_mean_command(&pd, reference.as_ref(), t, q, s.log_every()?)
 }
 
-/// The identification options of `method` in this protocol.
-fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
+/// The identification options of `method` in this protocol (an error: a log rate that is no
+/// whole fraction of the control rate, which the mean command's delay counts in ticks).
+fn options(study: &Study, method: StudyMethod) -> Result<IdentifyOptions> {
     let mut o = IdentifyOptions::default();
     let p = &mut o.processing;
     p.drop_start = Some(study.drop);
@@ -305,7 +301,7 @@ fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
     match study.torque {
         StudyTorque::Logged if !matches!(method, StudyMethod::Didim | StudyMethod::DidimLmi) => p.torque_delay = Some(TorqueDelay::Seconds(-0.5 * period)),
         StudyTorque::Logged => {}
-        StudyTorque::MeanCommand => p.torque_delay = Some(TorqueDelay::Seconds(-(0.5 * ticks_per_sample(study) as f64 + 1.0) * period)),
+        StudyTorque::MeanCommand => p.torque_delay = Some(TorqueDelay::Seconds(-(0.5 * study.scenario.log_every()? as f64 + 1.0) * period)),
     }
     o.estimation.weighting = if method == StudyMethod::Ols || method == StudyMethod::OlsFiltered { Weighting::Ols } else { Weighting::Wls };
     o.refinement.method = match method {
@@ -323,7 +319,7 @@ fn options(study: &Study, method: StudyMethod) -> IdentifyOptions {
         o.estimation.consistency = ConsistencyMode::Lmi;
     }
     o.closed_loop = Some(study.closed_loop());
-    o
+    Ok(o)
 }
 
 /// Every method on dataset `run` of `level`, from one drawn start.
@@ -344,7 +340,7 @@ fn one_run(study: &Study, level: &Level, level_index: usize, run: usize) -> Resu
                     Err(e) => RunResult { values: None, start: start.clone(), seconds: clock.elapsed().as_secs_f64(), iterations: 0, simulations: 0, budget_stopped: false, error: Some(format!("{} (ilic): {e}", log.source)) },
                 };
             }
-            match identify(&prior, pm, &log, &options(study, *m)) {
+            match options(study, *m).and_then(|o| identify(&prior, pm, &log, &o)) {
                 Ok(id) => {
                     let (iterations, simulations, budget_stopped) = id.refined.as_ref().map_or((0, 0, false), |r| (r.steps.len(), r.simulations, !r.converged));
                     RunResult { values: Some(id.values().to_vec()), start: start.clone(), seconds: clock.elapsed().as_secs_f64(), iterations, simulations, budget_stopped, error: None }
@@ -500,26 +496,26 @@ mod tests {
         assert_eq!(study.closed_loop().integrator, Integrator::Euler);
         assert_eq!(study.data_loop().integrator, Integrator::Rk4);
         for m in [StudyMethod::Iv, StudyMethod::Didim, StudyMethod::IvLmi, StudyMethod::DidimLmi, StudyMethod::OlsFiltered] {
-            let o = options(&study, m);
+            let o = options(&study, m).unwrap();
             assert!(o.processing.lowpass_cutoff.is_none() && o.processing.decimate.is_none(), "{m:?} on the derived filtering");
         }
         for m in [StudyMethod::Ols, StudyMethod::Wls] {
-            assert_eq!(options(&study, m).processing.decimate, Some(1), "{m:?} unfiltered");
+            assert_eq!(options(&study, m).unwrap().processing.decimate, Some(1), "{m:?} unfiltered");
         }
         // BIRDy's logged torque: held over a period, central differences see its middle; DIDIM's
         // simulated regressor has no offset.
         assert_eq!(study.torque, StudyTorque::Logged);
-        assert_eq!(options(&study, StudyMethod::Ols).processing.torque_delay, Some(TorqueDelay::Seconds(-1e-4)));
-        assert_eq!(options(&study, StudyMethod::Didim).processing.torque_delay, None);
+        assert_eq!(options(&study, StudyMethod::Ols).unwrap().processing.torque_delay, Some(TorqueDelay::Seconds(-1e-4)));
+        assert_eq!(options(&study, StudyMethod::Didim).unwrap().processing.torque_delay, None);
         // The mean command over ticks 1..=5 after a sample is centred 3.5 periods after it.
         let mean = Study { torque: StudyTorque::MeanCommand, ..Study::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/birdy/study.toml")).unwrap() };
         for m in StudyMethod::ALL {
-            let d = options(&mean, m).processing.torque_delay;
+            let d = options(&mean, m).unwrap().processing.torque_delay;
             assert!(matches!(d, Some(TorqueDelay::Seconds(s)) if (s + 7e-4).abs() < 1e-15), "{m:?}: {d:?}");
         }
         let unfiltered = Study { didim_filtered: false, iv_filtered: false, ..study };
         for m in [StudyMethod::Iv, StudyMethod::Didim] {
-            assert_eq!(options(&unfiltered, m).processing.decimate, Some(1), "{m:?} unfiltered as BIRDy");
+            assert_eq!(options(&unfiltered, m).unwrap().processing.decimate, Some(1), "{m:?} unfiltered as BIRDy");
         }
     }
 }

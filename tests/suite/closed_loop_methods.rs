@@ -186,8 +186,8 @@ fn the_montecarlo_study_reports_every_method_and_the_consistent_iv_beats_ols_at_
 
 /// At 1e-2 deg the logged torque, one tick's command in five, carries the PD's derivative
 /// noise aliased white; regressing the PD's mean command over each log period instead takes
-/// filtered IDIM-LS and DIDIM from above 20 % to below 10 % (measured on 100 datasets: 55.3 ->
-/// 2.46 % and 38.5 -> 4.52 %, README).
+/// filtered IDIM-LS and DIDIM from above 20 % to below 10 % (measured on 100 datasets: 56.2 ->
+/// 2.45 % and 38.5 -> 4.49 %, README).
 #[test]
 fn the_mean_command_removes_the_aliased_derivative_noise_at_high_noise() {
     let mut e_beta = Vec::new();
