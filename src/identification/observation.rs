@@ -172,9 +172,25 @@ impl Observation {
 /// One buffer, zeroed by the allocator (fresh pages from the system): a vector per series
 /// cloned from a zeroed one cost a copy of every byte on top (a sixth of a 6-joint IDIM-LS).
 fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threads: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+    observation_series_in(model, pm, states, threads, &mut Vec::new())
+}
+
+/// [`observation_series`] into a buffer of `spare` large enough to hold them (every entry is
+/// written), else into fresh memory: a buffer another low-pass let go has its pages mapped
+/// already, where fresh ones cost the kernel's zeroing (a fifth of a selection's time on the
+/// real TX40 log; NOTES.md, "The selection's cost").
+fn observation_series_in(model: &Model, pm: &ParameterModel, states: &States, threads: usize, spare: &mut Vec<Vec<f64>>) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = model.dof();
     let m = states.range.len();
-    let mut series = crate::parallel::large_zeroed(m * pm.structure.len());
+    let need = m * pm.structure.len();
+    let mut series = match spare.iter().position(|b| b.capacity() >= need) {
+        Some(i) => {
+            let mut b = spare.swap_remove(i);
+            b.resize(need, 0.0);
+            b
+        }
+        None => crate::parallel::large_zeroed(need),
+    };
     let mut known = if pm.known().is_empty() { Vec::new() } else { vec![vec![0.0; m]; n] };
     {
         let mut s: Vec<&mut [f64]> = series.chunks_mut(m.max(1)).collect();
@@ -283,11 +299,11 @@ struct FullRate {
 }
 
 impl FullRate {
-    fn new(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>) -> FullRate {
+    fn new(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, js: &JointStates, range: std::ops::Range<usize>, spare: &mut Vec<Vec<f64>>) -> FullRate {
         let n = model.dof();
         let whole = js.whole();
         let states = States { range: range.clone(), ..whole.states() };
-        let (series, known) = observation_series(model, pm, &states, p.threads);
+        let (series, known) = observation_series_in(model, pm, &states, p.threads, spare);
         // Known parameters: their torque is not to be explained by the identified ones.
         let tau: Vec<Vec<f64>> = (0..n)
             .map(|j| {
@@ -587,7 +603,7 @@ pub fn build_observation(model: &Model, pm: &ParameterModel, log: &Log, p: &Proc
 /// all of them when they fit in memory. An error of one decimation is its own.
 pub fn build_observations(model: &Model, pm: &ParameterModel, log: &Log, p: &Processing, decimations: &[Option<usize>], spectra: &[crate::signal::PositionSpectrum]) -> Result<Vec<Result<Observation>>> {
     let ps: Vec<Processing> = decimations.iter().map(|r| Processing { decimate: r.or(p.decimate), ..p.clone() }).collect();
-    observe_prepared(model, pm, log, &ps, spectra, &mut None)
+    observe_prepared(model, pm, log, &ps, spectra, &mut None, &mut Vec::new())
 }
 
 /// One log's states under one low-pass, with the full-rate series once computed: what every
@@ -607,14 +623,23 @@ impl Prepared<'_> {
     pub fn drop_series(&mut self) {
         self.full = None;
     }
+    /// Whether it holds its full-rate series.
+    pub fn has_series(&self) -> bool {
+        self.full.is_some()
+    }
+    /// Its full-rate series let go, their buffer returned for another low-pass's
+    /// ([`observe_prepared`]'s `spare`).
+    pub fn take_series(&mut self) -> Option<Vec<f64>> {
+        self.full.take().map(|f| f.series)
+    }
 }
 
 /// The observations of one log under several processings `ps` that share the low-pass (its
 /// cut-off, order, `hold_midpoint`, derivatives) but not the decimation or the dead band:
 /// the states and the full-rate series (when they fit in `processing.series_memory_mib`) come
-/// from `prepared`, computed into it when it is empty or does not cover the samples. An error
-/// of one processing is its own.
-pub fn observe_prepared<'l>(model: &Model, pm: &ParameterModel, log: &'l Log, ps: &[Processing], spectra: &[crate::signal::PositionSpectrum], prepared: &mut Option<Prepared<'l>>) -> Result<Vec<Result<Observation>>> {
+/// from `prepared`, computed into it when it is empty or does not cover the samples (into a
+/// buffer of `spare` when one is large enough). An error of one processing is its own.
+pub fn observe_prepared<'l>(model: &Model, pm: &ParameterModel, log: &'l Log, ps: &[Processing], spectra: &[crate::signal::PositionSpectrum], prepared: &mut Option<Prepared<'l>>, spare: &mut Vec<Vec<f64>>) -> Result<Vec<Result<Observation>>> {
     let n = model.dof();
     for p in ps {
         super::config::check_min_velocity("processing.min_velocity", p.min_velocity.as_ref())?;
@@ -643,7 +668,10 @@ pub fn observe_prepared<'l>(model: &Model, pm: &ParameterModel, log: &'l Log, ps
     let covered = |f: &FullRate, u: &std::ops::Range<usize>| f.range.start <= u.start && u.end <= f.range.end;
     if let Some(u) = &union {
         if series_bytes <= p.series_memory_mib << 20 && !pr.full.as_ref().is_some_and(|f| covered(f, u)) {
-            pr.full = Some(FullRate::new(model, pm, log, p, &pr.js, u.clone()));
+            if let Some(f) = pr.full.take() {
+                spare.push(f.series);
+            }
+            pr.full = Some(FullRate::new(model, pm, log, p, &pr.js, u.clone(), spare));
         }
     }
     Ok(shapes.into_iter().zip(ps).map(|(s, p)| s.and_then(|s| s.observe(model, pm, log, p, &pr.js, pr.full.as_ref()))).collect())

@@ -137,16 +137,21 @@ pub(super) fn dead_bands(ctx: &Context, at: (f64, f64)) -> Vec<Listed> {
     DEAD_BANDS.iter().map(|&share| (Some(at), scaled(&ctx.free, &ctx.rules, at).into_iter().map(|q| Processing { dead_band_fraction: Some(share), ..q }).collect())).collect()
 }
 
-/// The states and full-rate series of each low-pass observed so far, per estimation and
+/// The states and full-rate series of the low-passes observed so far, per estimation and
 /// validation experiment: the second round's dead bands share the first round's (about
-/// three quarters of a candidate's cost). Kept while they fit in
-/// `processing.series_memory_mib` together (the real TX40 log's four low-passes: 244 MB);
-/// beyond, a low-pass's series are let go once observed, and computed again if the second
-/// round needs them.
+/// three quarters of a candidate's cost). The second round needs the incumbent's low-pass
+/// and the one the first round keeps, so the incumbent's series are held and the others'
+/// buffers handed on to the next low-pass ([`Prepared::recycle_for`]): fresh pages cost
+/// the kernel's zeroing, a fifth of the selection's time with every low-pass held (the real
+/// TX40 log's four: 244 MB). Held only while they fit in `processing.series_memory_mib`
+/// together; beyond, a low-pass's series are let go once observed. A low-pass let go is
+/// computed again if the second round needs it.
 #[derive(Default)]
 pub(super) struct Prepared<'l> {
     /// Per low-pass: its key (each experiment's cut-off and `hold_midpoint`), its experiments'.
     lowpasses: Vec<(Vec<(Option<f64>, bool)>, Vec<Option<PreparedLog<'l>>>, Vec<Option<PreparedLog<'l>>>)>,
+    /// Series buffers let go, for the next low-pass to fill.
+    spare: Vec<Vec<f64>>,
 }
 
 impl<'l> Prepared<'l> {
@@ -159,6 +164,17 @@ impl<'l> Prepared<'l> {
                 self.lowpasses.push((key, (0..experiments).map(|_| None).collect(), (0..validations).map(|_| None).collect()));
                 self.lowpasses.len() - 1
             }
+        }
+    }
+    /// When entry `i` is to be computed (it holds no series), the series of every low-pass
+    /// but the incumbent's (the first) let go, their buffers kept for `i` to fill.
+    fn recycle_for(&mut self, i: usize) {
+        let (_, e, v) = &self.lowpasses[i];
+        if e.iter().chain(v).all(|x| x.as_ref().is_some_and(PreparedLog::has_series)) {
+            return;
+        }
+        for (_, e, v) in self.lowpasses.iter_mut().enumerate().filter(|(k, _)| *k != 0 && *k != i).map(|(_, l)| l) {
+            self.spare.extend(e.iter_mut().chain(v.iter_mut()).flatten().filter_map(PreparedLog::take_series));
         }
     }
     /// Lets go of entry `i`'s series when all together are above `budget` bytes.
@@ -181,11 +197,12 @@ fn lowpass_key(ps: &[Processing]) -> Vec<(Option<f64>, bool)> {
 /// Several candidates' observations of `logs` (one processing per log and candidate; all with
 /// the same low-pass, whose states and series `prepared` holds per log), each stack with its
 /// torque delay applied.
-fn observe_group<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], spectra: &[Vec<PositionSpectrum>], ps: &[&Vec<Processing>], opts: &IdentifyOptions, prepared: &mut [Option<PreparedLog<'l>>]) -> Result<Vec<Result<(Observation, Option<DelayScan>)>>> {
+#[allow(clippy::too_many_arguments)]
+fn observe_group<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], spectra: &[Vec<PositionSpectrum>], ps: &[&Vec<Processing>], opts: &IdentifyOptions, prepared: &mut [Option<PreparedLog<'l>>], spare: &mut Vec<Vec<f64>>) -> Result<Vec<Result<(Observation, Option<DelayScan>)>>> {
     let mut parts: Vec<Vec<Result<Observation>>> = ps.iter().map(|_| Vec::new()).collect();
     for (e, log) in logs.iter().enumerate() {
         let each: Vec<Processing> = ps.iter().map(|p| p[e].clone()).collect();
-        for (c, o) in observe_prepared(model, pm, log, &each, &spectra[e], &mut prepared[e])?.into_iter().enumerate() {
+        for (c, o) in observe_prepared(model, pm, log, &each, &spectra[e], &mut prepared[e], spare)?.into_iter().enumerate() {
             parts[c].push(o);
         }
     }
@@ -219,9 +236,11 @@ pub(super) fn observe<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], v
     for group in groups(list) {
         let ps: Vec<&Vec<Processing>> = group.iter().map(|&c| &list[c].1).collect();
         let i = prepared.entry(&list[group[0]].1, logs.len(), validation.len());
-        let est = observe_group(model, pm, logs, &ctx.spectra, &ps, opts, &mut prepared.lowpasses[i].1)?;
+        prepared.recycle_for(i);
+        let Prepared { lowpasses, spare } = &mut *prepared;
+        let est = observe_group(model, pm, logs, &ctx.spectra, &ps, opts, &mut lowpasses[i].1, spare)?;
         let val: Vec<Option<Result<(Observation, Option<DelayScan>)>>> =
-            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &ctx.vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts, &mut prepared.lowpasses[i].2)?.into_iter().map(Some).collect() };
+            if validation.is_empty() { group.iter().map(|_| None).collect() } else { observe_group(model, pm, validation, &ctx.vspectra, &validation_processing(&ps, validation.len()).iter().collect::<Vec<_>>(), opts, &mut lowpasses[i].2, spare)?.into_iter().map(Some).collect() };
         prepared.trim(i, opts.processing.series_memory_mib << 20);
         for ((r, v), &c) in est.into_iter().zip(val).zip(&group) {
             match (r, v.transpose()) {
@@ -237,7 +256,11 @@ pub(super) fn observe<'l>(model: &Model, pm: &ParameterModel, logs: &'l [Log], v
     Ok(Some((slots.into_iter().flatten().collect(), refused)))
 }
 
-/// The candidates that share their low-pass in every experiment ([`lowpass_key`]).
+/// The candidates that share their low-pass in every experiment ([`lowpass_key`]): the
+/// first candidate's group first, the others by their number of candidates, so that the
+/// low-pass the first round most likely keeps (on the defaults corpus, the one with the most
+/// candidates when not the incumbent's) is the last observed, its series still held for the
+/// second round ([`Prepared`]). The order changes no result.
 fn groups(list: &[Listed]) -> Vec<Vec<usize>> {
     let mut groups: Vec<Vec<usize>> = Vec::new();
     for (c, (_, ps)) in list.iter().enumerate() {
@@ -245,6 +268,9 @@ fn groups(list: &[Listed]) -> Vec<Vec<usize>> {
             Some(g) => g.push(c),
             None => groups.push(vec![c]),
         }
+    }
+    if let Some(rest) = groups.get_mut(1..) {
+        rest.sort_by_key(Vec::len);
     }
     groups
 }
