@@ -172,25 +172,24 @@ impl Observation {
 /// One buffer, zeroed by the allocator (fresh pages from the system): a vector per series
 /// cloned from a zeroed one cost a copy of every byte on top (a sixth of a 6-joint IDIM-LS).
 fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threads: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
-    observation_series_in(model, pm, states, threads, &mut Vec::new())
+    observation_series_in(model, pm, states, threads, states.range.len(), &mut Vec::new())
 }
 
 /// [`observation_series`] into a buffer of `spare` large enough to hold them (every entry is
-/// written), else into fresh memory: a buffer another low-pass let go has its pages mapped
-/// already, where fresh ones cost the kernel's zeroing (a fifth of a selection's time on the
-/// real TX40 log; NOTES.md, "The selection's cost").
-fn observation_series_in(model: &Model, pm: &ParameterModel, states: &States, threads: usize, spare: &mut Vec<Vec<f64>>) -> (Vec<f64>, Vec<Vec<f64>>) {
+/// written), else into fresh memory with room for `samples` samples (the other low-passes'
+/// ranges of the same log, whose transients differ, then fit in it: the room beyond is never
+/// touched, so never mapped): a buffer another low-pass let go has its pages mapped already,
+/// where fresh ones cost the kernel's zeroing (a fifth of a selection's time on the real TX40
+/// log; NOTES.md, "Recycled series, and fewer candidates measured").
+fn observation_series_in(model: &Model, pm: &ParameterModel, states: &States, threads: usize, samples: usize, spare: &mut Vec<Vec<f64>>) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = model.dof();
     let m = states.range.len();
     let need = m * pm.structure.len();
     let mut series = match spare.iter().position(|b| b.capacity() >= need) {
-        Some(i) => {
-            let mut b = spare.swap_remove(i);
-            b.resize(need, 0.0);
-            b
-        }
-        None => crate::parallel::large_zeroed(need),
+        Some(i) => spare.swap_remove(i),
+        None => crate::parallel::large_zeroed(samples.max(m) * pm.structure.len()),
     };
+    series.resize(need, 0.0);
     let mut known = if pm.known().is_empty() { Vec::new() } else { vec![vec![0.0; m]; n] };
     {
         let mut s: Vec<&mut [f64]> = series.chunks_mut(m.max(1)).collect();
@@ -303,7 +302,7 @@ impl FullRate {
         let n = model.dof();
         let whole = js.whole();
         let states = States { range: range.clone(), ..whole.states() };
-        let (series, known) = observation_series_in(model, pm, &states, p.threads, spare);
+        let (series, known) = observation_series_in(model, pm, &states, p.threads, log.len(), spare);
         // Known parameters: their torque is not to be explained by the identified ones.
         let tau: Vec<Vec<f64>> = (0..n)
             .map(|j| {

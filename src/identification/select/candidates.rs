@@ -142,8 +142,8 @@ pub(super) fn dead_bands(ctx: &Context, at: (f64, f64)) -> Vec<Listed> {
 /// three quarters of a candidate's cost). The second round needs the incumbent's low-pass
 /// and the one the first round keeps, so the incumbent's series are held and the others'
 /// buffers handed on to the next low-pass ([`Prepared::recycle_for`]): fresh pages cost
-/// the kernel's zeroing, a fifth of the selection's time with every low-pass held (the real
-/// TX40 log's four: 244 MB). Held only while they fit in `processing.series_memory_mib`
+/// the kernel's zeroing, a fifth of the selection's CPU time with every low-pass held (the
+/// real TX40 log's four: 244 MB). Held only while they fit in `processing.series_memory_mib`
 /// together; beyond, a low-pass's series are let go once observed. A low-pass let go is
 /// computed again if the second round needs it.
 #[derive(Default)]
