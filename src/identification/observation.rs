@@ -179,7 +179,7 @@ fn observation_series(model: &Model, pm: &ParameterModel, states: &States, threa
 /// written), else into fresh memory with room for `samples` samples (the other low-passes'
 /// ranges of the same log, whose transients differ, then fit in it: the room beyond is never
 /// touched, so never mapped): a buffer another low-pass let go has its pages mapped already,
-/// where fresh ones cost the kernel's zeroing (a fifth of a selection's time on the real TX40
+/// where fresh ones cost the kernel's zeroing (a fifth of a selection's CPU time on the real TX40
 /// log; NOTES.md, "Recycled series, and fewer candidates measured").
 fn observation_series_in(model: &Model, pm: &ParameterModel, states: &States, threads: usize, samples: usize, spare: &mut Vec<Vec<f64>>) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = model.dof();
