@@ -786,12 +786,13 @@ fn experiment_warnings(log: &Log, pm: &ParameterModel, st: &Settled, js: &JointS
             let v = js.qd(j);
             let s = &v[range.clone()];
             let peak = super::dead_band::robust_peak_speed(s);
-            rest += s.iter().filter(|x| x.abs() < 0.02 * peak).count();
+            rest += s.iter().filter(|x| x.abs() < super::dead_band::DEAD_BAND_FRACTION * peak).count();
             total += s.len();
         }
         let share = 100.0 * rest as f64 / total.max(1) as f64;
         if share > 1.0 {
-            out.push(format!("{name}: {share:.1} % of the rows are at rest (|qd| < 2 % of the peak speed) while a Coulomb term is identified and no dead band is set: sign(qd) follows noise there and biases Fc (set processing.min_velocity)"));
+            let at = 100.0 * super::dead_band::DEAD_BAND_FRACTION;
+            out.push(format!("{name}: {share:.1} % of the rows are at rest (|qd| < {at} % of the peak speed) while a Coulomb term is identified and no dead band is set: sign(qd) follows noise there and biases Fc (set processing.min_velocity)"));
         }
     }
     for (j, t) in log.tau.iter().enumerate() {
