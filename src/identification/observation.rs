@@ -667,9 +667,7 @@ pub fn observe_prepared<'l>(model: &Model, pm: &ParameterModel, log: &'l Log, ps
     let covered = |f: &FullRate, u: &std::ops::Range<usize>| f.range.start <= u.start && u.end <= f.range.end;
     if let Some(u) = &union {
         if series_bytes <= p.series_memory_mib << 20 && !pr.full.as_ref().is_some_and(|f| covered(f, u)) {
-            if let Some(f) = pr.full.take() {
-                spare.push(f.series);
-            }
+            spare.extend(pr.take_series());
             pr.full = Some(FullRate::new(model, pm, log, p, &pr.js, u.clone(), spare));
         }
     }
